@@ -1,0 +1,1 @@
+"""mdoc: Model-Based Diffusion Optimal Control (MDOC) and MDOC-CBS."""
