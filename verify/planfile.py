@@ -1,0 +1,554 @@
+"""The mdoc plan file: a versioned JSON record of a multi-robot plan.
+
+A plan file holds everything needed to check a plan without the planner: the
+map geometry, robot radii, the dynamics model (registry name and parameters),
+the time step, each robot's start, goal, states and controls, and free-form
+planner statistics. The planner writes it with :func:`write_plan`; ``verify``
+reads it with :func:`read_plan`. The format is documented in
+``docs/plan-format.md``.
+
+This module imports only the standard library and NumPy, so the planner can
+import it cheaply; ``verify`` owns the format.
+
+Shapes (N robots, H states, nx state and nu control dimensions):
+
+========== ============= ====================================
+field      shape         unit
+========== ============= ====================================
+states     (N, H, nx)    the model's state units
+controls   (N, H-1, nu)  the model's control units
+starts     (N, nx)       state units
+goals      (N, nx|2)     a goal state, or a goal position [m]
+radii      (N,)          m
+bounds     (4,)          m: xmin, xmax, ymin, ymax
+boxes      (B, 4)        m: cx, cy, sx, sy (full side lengths)
+circles    (C, 3)        m: cx, cy, r
+========== ============= ====================================
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import types
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from verify.errors import PlanFormatError
+
+FORMAT = "mdoc-plan"
+VERSION = 1
+DEFAULT_RADIUS = 0.05
+
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "Plan",
+    "plan_from_dict",
+    "plan_to_dict",
+    "read_plan",
+    "write_plan",
+    "dynobench_result",
+    "write_dynobench_result",
+]
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=np.float64, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def _array(value: Any, name: str, ndim: int) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PlanFormatError(f"{name}: expected a rectangular array of numbers") from None
+    if a.ndim != ndim:
+        raise PlanFormatError(f"{name}: expected {ndim} dimensions, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise PlanFormatError(f"{name}: contains non-finite values")
+    return a
+
+
+def _rows(value: Any, name: str, width: int) -> np.ndarray:
+    if value is None or (isinstance(value, Sequence) and len(value) == 0):
+        return np.zeros((0, width))
+    a = _array(value, name, 2)
+    if a.shape[1] != width:
+        raise PlanFormatError(f"{name}: expected rows of {width} numbers, got shape {a.shape}")
+    return a
+
+
+def _positive(value: Any, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PlanFormatError(f"{name}: expected a number, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise PlanFormatError(f"{name}: must be a positive finite number, got {v}")
+    return v
+
+
+def _json_value(value: Any, name: str) -> Any:
+    """Convert planner statistics to plain JSON (NumPy scalars/arrays included)."""
+    if isinstance(value, np.ndarray):
+        return _json_value(value.tolist(), name)
+    if isinstance(value, np.generic):
+        return _json_value(value.item(), name)
+    if value is None or isinstance(value, (bool, str, int)):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise PlanFormatError(f"{name} is {value}; plan files are strict JSON, store null")
+        return value
+    if isinstance(value, Mapping):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise PlanFormatError(f"{name}: keys must be strings, got {k!r}")
+            out[k] = _json_value(v, f"{name}[{k!r}]")
+        return out
+    if isinstance(value, (list, tuple)):
+        return [_json_value(v, f"{name}[{i}]") for i, v in enumerate(value)]
+    raise PlanFormatError(f"{name}: {type(value).__name__} is not JSON-serialisable")
+
+
+def _freeze_json(value: Any) -> Any:
+    if isinstance(value, dict):
+        return types.MappingProxyType({k: _freeze_json(v) for k, v in value.items()})
+    if isinstance(value, list):
+        return tuple(_freeze_json(v) for v in value)
+    return value
+
+
+def _thaw_json(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _thaw_json(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_thaw_json(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A multi-robot plan: plain NumPy data with the shapes in the module docstring.
+
+    Build one with :meth:`Plan.create` (which validates), :func:`read_plan` or
+    :func:`plan_from_dict`; never with the bare constructor. Arrays are float64
+    and read-only.
+
+    Attributes:
+        states: (N, H, nx) state trajectories; ``states[i, h]`` at time ``h * dt``.
+        controls: (N, H-1, nu) controls; ``controls[i, h]`` acts from ``h*dt`` to ``(h+1)*dt``.
+        starts: (N, nx) the instance's start states.
+        goals: (N, nx) goal states or (N, 2) goal positions [m].
+        radii: (N,) robot disk radii [m].
+        dt: time step [s].
+        dynamics: registry name of the dynamics model.
+        dynamics_params: model parameters other than ``dt``, sorted by name.
+        bounds: (4,) workspace ``xmin, xmax, ymin, ymax`` [m].
+        boxes: (B, 4) box obstacles ``cx, cy, sx, sy`` (full side lengths) [m].
+        circles: (C, 3) circle obstacles ``cx, cy, r`` [m].
+        map_name: name of the map (informational).
+        goal_tolerance: goal distance tolerance [m]; ``None`` means each robot's radius.
+        planner: read-only free-form planner statistics (JSON values).
+        created: optional creation timestamp (ISO 8601 text).
+    """
+
+    states: np.ndarray
+    controls: np.ndarray
+    starts: np.ndarray
+    goals: np.ndarray
+    radii: np.ndarray
+    dt: float
+    dynamics: str
+    dynamics_params: tuple[tuple[str, float], ...]
+    bounds: np.ndarray
+    boxes: np.ndarray
+    circles: np.ndarray
+    map_name: str
+    goal_tolerance: float | None
+    planner: Mapping[str, Any]
+    created: str | None
+
+    @classmethod
+    def create(
+        cls,
+        *,
+        states: Any,
+        controls: Any,
+        starts: Any,
+        goals: Any,
+        dt: float,
+        dynamics: Any,
+        bounds: Any,
+        dynamics_params: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
+        boxes: Any = None,
+        circles: Any = None,
+        robot_radius: float | Sequence[float] = DEFAULT_RADIUS,
+        map_name: str = "",
+        goal_tolerance: float | None = None,
+        planner: Mapping[str, Any] | None = None,
+        created: str | None = None,
+    ) -> Plan:
+        """Validate and build a plan. Raises :class:`PlanFormatError` (one line) on bad input.
+
+        ``dynamics`` is a registry name, or a model object with ``name`` and
+        ``params`` (a ``dynamics.Model``); its ``dt`` parameter must equal ``dt``.
+        ``robot_radius`` is one radius for all robots or one per robot.
+        """
+        dt = _positive(dt, "dt")
+        if isinstance(dynamics, str):
+            name, model_params = dynamics, ()
+        elif hasattr(dynamics, "name") and hasattr(dynamics, "params"):
+            name, model_params = dynamics.name, tuple(dynamics.params)
+        else:
+            raise PlanFormatError(f"dynamics: expected a model name, got {dynamics!r}")
+        if not isinstance(name, str) or not name:
+            raise PlanFormatError("dynamics: the model name must be a non-empty string")
+        params: dict[str, float] = {}
+        given = (
+            dynamics_params.items()
+            if isinstance(dynamics_params, Mapping)
+            else (dynamics_params or ())
+        )
+        for key, value in (*model_params, *given):
+            if not isinstance(key, str):
+                raise PlanFormatError(f"dynamics.params: names must be strings, got {key!r}")
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise PlanFormatError(
+                    f"dynamics.params.{key}: expected a number, got {value!r}"
+                ) from None
+            if not math.isfinite(v):
+                raise PlanFormatError(f"dynamics.params.{key}: must be finite, got {v}")
+            if key in params and params[key] != v:
+                raise PlanFormatError(f"dynamics.params.{key}: given twice ({params[key]}, {v})")
+            params[key] = v
+        if "dt" in params:
+            if not math.isclose(params.pop("dt"), dt, rel_tol=1e-12, abs_tol=0.0):
+                raise PlanFormatError(f"dynamics.params.dt does not match dt = {dt}")
+
+        x = _array(states, "states", 3)
+        n, h, nx = x.shape
+        if n < 1:
+            raise PlanFormatError("states: a plan needs at least one robot")
+        if h < 2:
+            raise PlanFormatError(f"states: a plan needs H >= 2 states, got H = {h}")
+        if nx < 1:
+            raise PlanFormatError("states: the state dimension must be at least 1")
+        u = _array(controls, "controls", 3)
+        if u.shape[:2] != (n, h - 1) or u.shape[2] < 1:
+            raise PlanFormatError(
+                f"controls: expected shape ({n}, {h - 1}, nu) for states of shape {x.shape}, "
+                f"got {u.shape}"
+            )
+        s = _array(starts, "starts", 2)
+        if s.shape != (n, nx):
+            raise PlanFormatError(f"starts: expected shape ({n}, {nx}), got {s.shape}")
+        g = _array(goals, "goals", 2)
+        if g.shape[0] != n or g.shape[1] not in (2, nx):
+            raise PlanFormatError(
+                f"goals: expected shape ({n}, {nx}) (states) or ({n}, 2) (positions), got {g.shape}"
+            )
+
+        if np.ndim(robot_radius) == 0:
+            r = np.full(n, _positive(robot_radius, "robot_radius"))
+        else:
+            r = _array(robot_radius, "robot_radius", 1)
+            if r.shape != (n,):
+                raise PlanFormatError(f"robot_radius: expected {n} radii, got {r.shape[0]}")
+            if np.any(r <= 0):
+                raise PlanFormatError("robot_radius: radii must be positive")
+
+        b = _array(bounds, "map.bounds", 1)
+        if b.shape != (4,):
+            raise PlanFormatError(f"map.bounds: expected [xmin, xmax, ymin, ymax], got {b.shape}")
+        if not (b[0] < b[1] and b[2] < b[3]):
+            raise PlanFormatError(f"map.bounds: need xmin < xmax and ymin < ymax, got {b.tolist()}")
+        bx = _rows(boxes, "map.boxes", 4)
+        if np.any(bx[:, 2:] <= 0):
+            raise PlanFormatError("map.boxes: side lengths must be positive")
+        c = _rows(circles, "map.circles", 3)
+        if np.any(c[:, 2] <= 0):
+            raise PlanFormatError("map.circles: radii must be positive")
+
+        tol = None if goal_tolerance is None else _positive(goal_tolerance, "goal_tolerance")
+        if not isinstance(map_name, str):
+            raise PlanFormatError(f"map.name: expected a string, got {map_name!r}")
+        if created is not None and not isinstance(created, str):
+            raise PlanFormatError(f"created: expected a string, got {created!r}")
+        stats = _json_value(dict(planner or {}), "planner")
+
+        return cls(
+            states=_frozen(x),
+            controls=_frozen(u),
+            starts=_frozen(s),
+            goals=_frozen(g),
+            radii=_frozen(r),
+            dt=dt,
+            dynamics=name,
+            dynamics_params=tuple(sorted(params.items())),
+            bounds=_frozen(b),
+            boxes=_frozen(bx),
+            circles=_frozen(c),
+            map_name=map_name,
+            goal_tolerance=tol,
+            planner=_freeze_json(stats),
+            created=created,
+        )
+
+    def replace(self, **changes: Any) -> Plan:
+        """A validated copy with some :meth:`create` arguments changed."""
+        kwargs = dict(
+            states=self.states,
+            controls=self.controls,
+            starts=self.starts,
+            goals=self.goals,
+            dt=self.dt,
+            dynamics=self.dynamics,
+            dynamics_params=self.dynamics_params,
+            bounds=self.bounds,
+            boxes=self.boxes,
+            circles=self.circles,
+            robot_radius=self.radii,
+            map_name=self.map_name,
+            goal_tolerance=self.goal_tolerance,
+            planner=_thaw_json(self.planner),
+            created=self.created,
+        )
+        unknown = set(changes) - set(kwargs)
+        if unknown:
+            raise TypeError(f"Plan.replace: unknown field(s) {sorted(unknown)}")
+        kwargs.update(changes)
+        return Plan.create(**kwargs)
+
+    @property
+    def num_robots(self) -> int:
+        return self.states.shape[0]
+
+    @property
+    def horizon(self) -> int:
+        """Number of states H per robot."""
+        return self.states.shape[1]
+
+    @property
+    def nx(self) -> int:
+        return self.states.shape[2]
+
+    @property
+    def nu(self) -> int:
+        return self.controls.shape[2]
+
+    @property
+    def goal_is_position(self) -> bool:
+        """True when ``goals`` are (N, 2) positions, not states (with nx = 2 they are states)."""
+        return self.goals.shape[1] == 2 and self.nx != 2
+
+    @property
+    def goal_tolerances(self) -> np.ndarray:
+        """(N,) goal tolerance per robot [m]."""
+        if self.goal_tolerance is None:
+            return self.radii.copy()
+        return np.full(self.num_robots, self.goal_tolerance)
+
+    @property
+    def times(self) -> np.ndarray:
+        """(H,) time of each state [s]."""
+        return np.arange(self.horizon) * self.dt
+
+    def model_params(self) -> dict[str, float]:
+        """Keyword arguments for ``dynamics.get(self.dynamics, **...)``, ``dt`` included."""
+        return {**dict(self.dynamics_params), "dt": self.dt}
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The plan as plain JSON values (the file's content)."""
+    uniform = bool(np.all(plan.radii == plan.radii[0]))
+    robots = []
+    for i in range(plan.num_robots):
+        robot: dict[str, Any] = {}
+        if not uniform:
+            robot["radius"] = float(plan.radii[i])
+        robot["start"] = plan.starts[i].tolist()
+        robot["goal"] = plan.goals[i].tolist()
+        robot["states"] = plan.states[i].tolist()
+        robot["controls"] = plan.controls[i].tolist()
+        robots.append(robot)
+    out: dict[str, Any] = {
+        "format": FORMAT,
+        "version": VERSION,
+        "map": {
+            "name": plan.map_name,
+            "bounds": plan.bounds.tolist(),
+            "boxes": plan.boxes.tolist(),
+            "circles": plan.circles.tolist(),
+        },
+        "robot_radius": float(plan.radii[0]) if uniform else float(np.max(plan.radii)),
+        "dynamics": {"name": plan.dynamics, "params": dict(plan.dynamics_params)},
+        "dt": plan.dt,
+        "goal_tolerance": plan.goal_tolerance,
+        "robots": robots,
+        "planner": _thaw_json(plan.planner),
+    }
+    if plan.created is not None:
+        out["created"] = plan.created
+    return out
+
+
+_MISSING = object()
+
+
+def _key(d: Any, key: str, where: str, default: Any = _MISSING) -> Any:
+    if not isinstance(d, Mapping):
+        raise PlanFormatError(f"{where or 'plan'}: expected a JSON object")
+    if key not in d:
+        if default is _MISSING:
+            raise PlanFormatError(f"missing key '{where + '.' if where else ''}{key}'")
+        return default
+    return d[key]
+
+
+def plan_from_dict(data: Any) -> Plan:
+    """Build a :class:`Plan` from the file's JSON content (validated)."""
+    if not isinstance(data, Mapping):
+        raise PlanFormatError("not an mdoc plan: the top level must be a JSON object")
+    fmt = data.get("format")
+    if fmt != FORMAT:
+        raise PlanFormatError(f"not an mdoc plan: 'format' is {fmt!r}, expected {FORMAT!r}")
+    version = _key(data, "version", "")
+    if version != VERSION:
+        raise PlanFormatError(f"unsupported plan version {version!r} (this verify reads {VERSION})")
+    map_ = _key(data, "map", "")
+    dyn = _key(data, "dynamics", "")
+    robots = _key(data, "robots", "")
+    if not isinstance(robots, list) or not robots:
+        raise PlanFormatError("robots: expected a non-empty list")
+    default_radius = _key(data, "robot_radius", "", DEFAULT_RADIUS)
+    cols: dict[str, list[Any]] = {k: [] for k in ("start", "goal", "states", "controls", "radius")}
+    for i, robot in enumerate(robots):
+        where = f"robots[{i}]"
+        for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
+            cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
+        cols["radius"].append(_key(robot, "radius", where, default_radius))
+    for k in ("states", "controls", "goal"):
+        shapes = {a.shape for a in cols[k]}
+        if len(shapes) > 1:
+            raise PlanFormatError(f"robots[*].{k}: robots differ in shape {sorted(shapes)}")
+    try:
+        radius: Any = [float(r) for r in cols["radius"]]
+    except (TypeError, ValueError):
+        raise PlanFormatError("robot radius: expected numbers") from None
+    params = _key(dyn, "params", "dynamics", {})
+    if not isinstance(params, Mapping):
+        raise PlanFormatError("dynamics.params: expected a JSON object")
+    planner = _key(data, "planner", "", {})
+    if not isinstance(planner, Mapping):
+        raise PlanFormatError("planner: expected a JSON object")
+    return Plan.create(
+        states=np.stack(cols["states"]),
+        controls=np.stack(cols["controls"]),
+        starts=np.stack(cols["start"]),
+        goals=np.stack(cols["goal"]),
+        dt=_key(data, "dt", ""),
+        dynamics=_key(dyn, "name", "dynamics"),
+        dynamics_params=params,
+        bounds=_key(map_, "bounds", "map"),
+        boxes=_key(map_, "boxes", "map", None),
+        circles=_key(map_, "circles", "map", None),
+        robot_radius=radius,
+        map_name=_key(map_, "name", "map", ""),
+        goal_tolerance=_key(data, "goal_tolerance", "", None),
+        planner=planner,
+        created=_key(data, "created", "", None),
+    )
+
+
+def _dumps(data: dict[str, Any]) -> str:
+    """Indented JSON with each list of numbers on one line (one line per state row)."""
+    token = "\x00numbers-{}\x00"
+    flat: list[str] = []
+
+    def compact(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: compact(v) for k, v in value.items()}
+        if isinstance(value, list):
+            if value and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+            ):
+                flat.append(json.dumps(value, allow_nan=False))
+                return token.format(len(flat) - 1)
+            return [compact(v) for v in value]
+        return value
+
+    text = json.dumps(compact(data), indent=2, allow_nan=False)
+    for i, numbers in enumerate(flat):
+        text = text.replace(json.dumps(token.format(i)), numbers, 1)
+    return text + "\n"
+
+
+def write_plan(plan: Plan, path: str | Path) -> Path:
+    """Write ``plan`` as a plan file (JSON, format version 1). Returns the path."""
+    path = Path(path)
+    path.write_text(_dumps(plan_to_dict(plan)), encoding="utf-8")
+    return path
+
+
+def read_plan(path: str | Path) -> Plan:
+    """Read and validate a plan file. Raises :class:`PlanFormatError` with a one-line message."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise PlanFormatError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise PlanFormatError(f"{path}: cannot read ({e})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PlanFormatError(
+            f"{path}: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})"
+        ) from None
+    try:
+        return plan_from_dict(data)
+    except PlanFormatError as e:
+        raise PlanFormatError(f"{path}: {e}") from None
+
+
+def dynobench_result(plan: Plan) -> dict[str, Any]:
+    """The plan as a db-CBS / dynobench result: ``{"result": [{"states", "actions"}, ...]}``.
+
+    One entry per robot; ``len(states) == len(actions) + 1``. States and
+    actions are written in the order of the mdoc dynamics model.
+    """
+    return {
+        "result": [
+            {"states": plan.states[i].tolist(), "actions": plan.controls[i].tolist()}
+            for i in range(plan.num_robots)
+        ]
+    }
+
+
+def _yaml_rows(rows: list[list[float]], indent: str) -> str:
+    return "".join(f"\n{indent}- [{', '.join(repr(float(v)) for v in row)}]" for row in rows)
+
+
+def write_dynobench_result(plan: Plan, path: str | Path) -> Path:
+    """Write the db-CBS / dynobench result YAML (see :func:`dynobench_result`). Returns the path.
+
+    Written by hand (block lists of flow rows, ``repr`` floats that read back
+    exactly) so this module needs no YAML library.
+    """
+    lines = ["result:"]
+    for entry in dynobench_result(plan)["result"]:
+        lines.append("  - states:" + _yaml_rows(entry["states"], "      "))
+        lines.append("    actions:" + (_yaml_rows(entry["actions"], "      ")))
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
