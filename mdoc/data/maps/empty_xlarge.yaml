@@ -1,0 +1,4 @@
+name: empty_xlarge
+bounds: [-3.0, 3.0, -3.0, 3.0]
+boxes: []
+circles: []
