@@ -1,0 +1,338 @@
+"""Validate a :class:`ModelSpec` and derive its discrete map, Jacobians and metadata.
+
+This is the only module besides :mod:`dynamics._translate` that imports CasADi.
+The integrator is applied symbolically, so CasADi differentiates the discrete
+map itself: ``A = df/dx``, ``B = df/du`` of ``x_next = f(x, u; p)`` and
+``P = d position / dx``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import keyword
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from dynamics._meta import ModelMeta
+from dynamics._spec import INTEGRATORS, ModelSpec
+from dynamics.errors import InvalidModelError
+
+TRANSLATOR_VERSION = 1
+"""Bumped whenever generated code changes for the same model; part of the hash."""
+
+FUNCTIONS = (
+    ("step", ("x", "u", "p")),
+    ("step_with_jacobians", ("x", "u", "p")),
+    ("position", ("x", "p")),
+    ("position_with_jacobian", ("x", "p")),
+    ("state_from_position", ("q", "p")),
+)
+"""Generated functions and their argument names, in module order."""
+
+_PROBE_SEED = 20260
+_NONZERO = 1e-10
+
+
+@dataclass(frozen=True, eq=False)
+class Declaration:
+    """A validated model: its metadata and one CasADi ``Function`` per generated function."""
+
+    meta: ModelMeta
+    functions: dict[str, ca.Function]  # keys and argument order as in FUNCTIONS
+
+
+def _fail(name: str, message: str) -> InvalidModelError:
+    return InvalidModelError(f"model {name!r}: {message}")
+
+
+def _symbols(name: str, what: str, value: Any) -> ca.SX:
+    """A column of distinct scalar SX symbols, or an error naming ``what``."""
+    if not isinstance(value, ca.SX):
+        kind = type(value).__name__
+        raise _fail(name, f"{what} must be a CasADi SX column of symbols, got {kind}")
+    if value.size2() != 1 or value.size1() < 1:
+        raise _fail(name, f"{what} must be a column vector, got shape {value.shape}")
+    if not value.is_valid_input():
+        raise _fail(name, f"{what} must consist of distinct plain SX symbols")
+    return value
+
+
+def _expression(name: str, what: str, value: Any, rows: int) -> ca.SX:
+    try:
+        expr = ca.SX(value)
+    except (NotImplementedError, TypeError, RuntimeError) as exc:
+        raise _fail(name, f"{what} is not a CasADi SX expression ({type(value).__name__})") from exc
+    if expr.shape == (1, rows) and rows > 1:
+        expr = expr.T
+    if expr.shape != (rows, 1):
+        raise _fail(name, f"{what} must have shape ({rows}, 1), got {expr.shape}")
+    return ca.densify(expr)
+
+
+def _strings(name: str, what: str, value: Any, n: int, default: list[str]) -> tuple[str, ...]:
+    if value is None:
+        return tuple(default)
+    out = tuple(value)
+    if len(out) != n or not all(isinstance(s, str) for s in out):
+        raise _fail(name, f"{what} must be {n} strings, got {len(out)}")
+    return out
+
+
+def _floats(name: str, what: str, value: Any, n: int, fill: float) -> tuple[float, ...]:
+    if value is None:
+        return (fill,) * n
+    try:
+        out = tuple(float(v) for v in np.asarray(value, dtype=float).ravel())
+    except (TypeError, ValueError) as exc:
+        raise _fail(name, f"{what} must be {n} numbers") from exc
+    if len(out) != n:
+        raise _fail(name, f"{what} must have length {n}, got {len(out)}")
+    if any(math.isnan(v) for v in out):
+        raise _fail(name, f"{what} contains NaN")
+    return out
+
+
+def _bounds(name, what, lower, upper, n, finite):
+    lo = _floats(name, f"{what}_lower", lower, n, -math.inf)
+    hi = _floats(name, f"{what}_upper", upper, n, math.inf)
+    for i, (a, b) in enumerate(zip(lo, hi, strict=True)):
+        if a > b:
+            raise _fail(name, f"{what}_lower[{i}] = {a} > {what}_upper[{i}] = {b}")
+        if finite and not (math.isfinite(a) and math.isfinite(b)):
+            raise _fail(name, f"{what} bounds must be finite, got [{a}, {b}] at index {i}")
+    return lo, hi
+
+
+def _check_free_symbols(name: str, what: str, expr: ca.SX, allowed: list[ca.SX]) -> None:
+    known = {s.name() for v in allowed for s in ca.symvar(v)}
+    extra = sorted({s.name() for s in ca.symvar(expr)} - known)
+    if extra:
+        raise _fail(name, f"{what} uses undeclared symbols {extra}")
+
+
+def _discretise(spec_name: str, integrator: str, xdot_fn: ca.Function, x, u, p, dt) -> ca.SX:
+    if integrator == "euler":
+        return x + dt * xdot_fn(x, u, p)
+    if integrator == "rk4":
+        k1 = xdot_fn(x, u, p)
+        k2 = xdot_fn(x + dt / 2 * k1, u, p)
+        k3 = xdot_fn(x + dt / 2 * k2, u, p)
+        k4 = xdot_fn(x + dt * k3, u, p)
+        return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    raise _fail(spec_name, f"unknown integrator {integrator!r}; choose one of {list(INTEGRATORS)}")
+
+
+def _selection(pos: ca.SX, x: ca.SX) -> list[int] | None:
+    """State indices if ``pos`` is exactly ``(x[i], x[j])``, else None."""
+    picks = []
+    for r in range(2):
+        hits = [j for j in range(x.size1()) if ca.is_equal(pos[r], x[j])]
+        if len(hits) != 1:
+            return None
+        picks.append(hits[0])
+    return picks if picks[0] != picks[1] else None
+
+
+def _probe_points(meta_bounds, rng: np.random.Generator, n: int):
+    """``n`` probe vectors inside the box (``[-1, 1]`` where unbounded)."""
+    lo, hi = (np.asarray(b, dtype=float) for b in meta_bounds)
+    lo_f = np.where(np.isfinite(lo), lo, np.minimum(-1.0, hi - 2.0))
+    hi_f = np.where(np.isfinite(hi), hi, np.maximum(1.0, lo + 2.0))
+    return [lo_f + (hi_f - lo_f) * rng.uniform(0.15, 0.85, size=lo.shape) for _ in range(n)]
+
+
+def _relative_degree(name, fstep, fpos, x, u, p, dt, p_default, probes) -> int:
+    """Order in ``dt`` of the control's effect on the position over one step.
+
+    For continuous-time models this is the classical relative degree of the
+    position output; it also gives 2 for an exact (zero-order-hold)
+    double integrator, whose ``dt**2 / 2`` control term would make the purely
+    structural test "does position(f(x, u)) depend on u" answer 1.
+    """
+    pos1 = fpos(fstep(x, u, p), p)
+    if not ca.depends_on(pos1, u):
+        u2 = ca.SX.sym("u_second_step", u.size1())
+        pos2 = fpos(fstep(fstep(x, u, p), u2, p), p)
+        if ca.depends_on(pos2, u):
+            return 2
+        raise _fail(name, "relative degree > 2: the control does not reach position in two steps")
+    jac = ca.vec(ca.jacobian(pos1, u))
+    coefs = [jac]
+    for _ in range(2):
+        coefs.append(ca.jacobian(coefs[-1], dt))
+    at_zero = [ca.substitute(c, dt, ca.SX(0)) for c in coefs]
+    fn = ca.Function("taylor", [x, u, p], at_zero)
+    values = [fn(xs, us, p_default) for xs, us in probes]
+    for order in range(3):
+        if any(np.max(np.abs(np.asarray(v[order]))) > _NONZERO for v in values):
+            return 1 if order <= 1 else 2
+    if not ca.depends_on(jac, dt):
+        return 1
+    raise _fail(name, "relative degree > 2: the control enters position at order dt^3 or higher")
+
+
+def declare(spec: ModelSpec) -> Declaration:
+    """Validate ``spec`` and build its CasADi functions; raises :class:`InvalidModelError`."""
+    if not isinstance(spec, ModelSpec):
+        raise InvalidModelError(f"expected a dynamics.ModelSpec, got {type(spec).__name__}")
+    name = spec.name
+    if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
+        raise InvalidModelError(f"model name must be a Python identifier, got {name!r}")
+
+    x = _symbols(name, "state", spec.state)
+    u = _symbols(name, "control", spec.control)
+    nx, nu = x.size1(), u.size1()
+
+    # Parameters, sorted by name: the order of the parameter vector p.
+    if "dt" not in spec.params:
+        raise _fail(name, "params must include the step 'dt' (its symbol and default)")
+    param_names, param_syms, param_defaults = [], [], []
+    for pname in sorted(spec.params):
+        try:
+            sym, default = spec.params[pname]
+        except (TypeError, ValueError) as exc:
+            raise _fail(name, f"param {pname!r} must be (SX symbol, default)") from exc
+        if not (isinstance(pname, str) and pname.isidentifier()):
+            raise _fail(name, f"param name {pname!r} is not an identifier")
+        if not (isinstance(sym, ca.SX) and sym.is_scalar() and sym.is_symbolic()):
+            raise _fail(name, f"param {pname!r} must be a scalar SX symbol")
+        default = float(default)
+        if not math.isfinite(default):
+            raise _fail(name, f"param {pname!r} default must be finite, got {default}")
+        param_names.append(pname)
+        param_syms.append(sym)
+        param_defaults.append(default)
+    if param_defaults[param_names.index("dt")] <= 0:
+        raise _fail(name, "default dt must be > 0")
+    p = ca.vertcat(*param_syms)
+    dt = param_syms[param_names.index("dt")]
+    sym_names = [s.name() for s in ca.symvar(ca.vertcat(x, u, p))]
+    if len(set(sym_names)) != nx + nu + len(param_syms):
+        raise _fail(name, f"state, control and parameter symbols must be distinct: {sym_names}")
+
+    state_names = _strings(
+        name, "state_names", spec.state_names, nx, [x[i].name() for i in range(nx)]
+    )
+    control_names = _strings(
+        name, "control_names", spec.control_names, nu, [u[i].name() for i in range(nu)]
+    )
+    state_units = _strings(name, "state_units", spec.state_units, nx, [""] * nx)
+    control_units = _strings(name, "control_units", spec.control_units, nu, [""] * nu)
+    control_lower, control_upper = _bounds(
+        name, "control", spec.control_lower, spec.control_upper, nu, finite=True
+    )
+    state_lower, state_upper = _bounds(
+        name, "state", spec.state_lower, spec.state_upper, nx, finite=False
+    )
+    heading = spec.heading_index
+    if heading is not None and not (isinstance(heading, int) and 0 <= heading < nx):
+        raise _fail(name, f"heading_index must be None or an int in [0, {nx}), got {heading!r}")
+
+    # The discrete map x_next = f(x, u; p).
+    if spec.time == "continuous":
+        if spec.integrator not in INTEGRATORS:
+            raise _fail(
+                name, f"unknown integrator {spec.integrator!r}; choose one of {list(INTEGRATORS)}"
+            )
+        xdot = _expression(name, "xdot", spec.rhs, nx)
+        _check_free_symbols(name, "xdot", xdot, [x, u, p])
+        xdot_fn = ca.Function("xdot", [x, u, p], [xdot])
+        x_next = _discretise(name, spec.integrator, xdot_fn, x, u, p, dt)
+    elif spec.time == "discrete":
+        if spec.integrator is not None:
+            raise _fail(name, "a discrete-time model takes no integrator")
+        x_next = _expression(name, "next_state", spec.rhs, nx)
+        _check_free_symbols(name, "next_state", x_next, [x, u, p])
+    else:
+        raise _fail(name, f"time must be 'continuous' or 'discrete', got {spec.time!r}")
+
+    pos = _expression(name, "position", spec.position, 2)
+    _check_free_symbols(name, "position", pos, [x, p])
+
+    q = ca.SX.sym("q", 2)
+    if spec.state_from_position is not None:
+        rest = _expression(name, "state_from_position(q)", spec.state_from_position(q), nx)
+        _check_free_symbols(name, "state_from_position(q)", rest, [q, p])
+    else:
+        picks = _selection(pos, x)
+        if picks is None:
+            raise _fail(
+                name, "position is not a selection of two states; supply state_from_position"
+            )
+        rest = ca.SX.zeros(nx, 1)
+        rest[picks[0]] = q[0]
+        rest[picks[1]] = q[1]
+
+    dense = ca.densify
+    functions = {
+        "step": ca.Function("step", [x, u, p], [x_next]),
+        "step_with_jacobians": ca.Function(
+            "step_with_jacobians",
+            [x, u, p],
+            [x_next, dense(ca.jacobian(x_next, x)), dense(ca.jacobian(x_next, u))],
+        ),
+        "position": ca.Function("position", [x, p], [pos]),
+        "position_with_jacobian": ca.Function(
+            "position_with_jacobian", [x, p], [pos, dense(ca.jacobian(pos, x))]
+        ),
+        "state_from_position": ca.Function("state_from_position", [q, p], [dense(rest)]),
+    }
+
+    # Probe: finite values, and state_from_position inverts position.
+    rng = np.random.default_rng(_PROBE_SEED)
+    p0 = np.asarray(param_defaults)
+    xs = _probe_points((state_lower, state_upper), rng, 3)
+    us = _probe_points((control_lower, control_upper), rng, 3)
+    probes = list(zip(xs, us, strict=True))
+    for xp, up in probes:
+        outs = functions["step_with_jacobians"](xp, up, p0)
+        outs += functions["position_with_jacobian"](xp, p0)
+        for label, value in zip(("x_next", "A", "B", "position", "P"), outs, strict=True):
+            if not np.all(np.isfinite(np.asarray(value))):
+                raise _fail(
+                    name,
+                    f"non-finite {label} at the probe input x={np.round(xp, 3).tolist()}, "
+                    f"u={np.round(up, 3).tolist()}",
+                )
+    q0 = np.array([0.3, -0.2])
+    back = np.asarray(functions["position"](functions["state_from_position"](q0, p0), p0)).ravel()
+    if not np.allclose(back, q0, atol=1e-9):
+        raise _fail(name, f"position(state_from_position(q)) = {back.tolist()} != q = [0.3, -0.2]")
+
+    rel = _relative_degree(name, functions["step"], functions["position"], x, u, p, dt, p0, probes)
+
+    # Imported here: _translate imports this module for FUNCTIONS.
+    from dynamics._translate import check_supported
+
+    for fn in functions.values():
+        check_supported(name, fn)
+
+    fields = dict(
+        name=name,
+        description=str(spec.description),
+        time=spec.time,
+        integrator=spec.integrator,
+        state_names=state_names,
+        state_units=state_units,
+        control_names=control_names,
+        control_units=control_units,
+        control_lower=control_lower,
+        control_upper=control_upper,
+        state_lower=state_lower,
+        state_upper=state_upper,
+        param_names=tuple(param_names),
+        param_defaults=tuple(param_defaults),
+        heading_index=heading,
+        relative_degree=rel,
+    )
+    digest = hashlib.sha256()
+    digest.update(f"translator {TRANSLATOR_VERSION}\n".encode())
+    digest.update(json.dumps(fields, sort_keys=True).encode())
+    for fname, _ in FUNCTIONS:
+        digest.update(functions[fname].serialize().encode())
+    return Declaration(meta=ModelMeta(**fields, hash=digest.hexdigest()), functions=functions)

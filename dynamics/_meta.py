@@ -1,0 +1,53 @@
+"""Plain-data metadata of a model, shared by declarations and generated modules."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from types import ModuleType
+
+
+@dataclass(frozen=True)
+class ModelMeta:
+    """Everything about a model except its functions (no CasADi, no JAX).
+
+    A generated module stores each field as an upper-case constant
+    (``STATE_NAMES``, ``RELATIVE_DEGREE``, ...), see :meth:`from_module`.
+    """
+
+    name: str
+    description: str
+    time: str  # "continuous" | "discrete"
+    integrator: str | None  # "euler" | "rk4" | None (discrete)
+    state_names: tuple[str, ...]
+    state_units: tuple[str, ...]
+    control_names: tuple[str, ...]
+    control_units: tuple[str, ...]
+    control_lower: tuple[float, ...]
+    control_upper: tuple[float, ...]
+    state_lower: tuple[float, ...]
+    state_upper: tuple[float, ...]
+    param_names: tuple[str, ...]  # sorted; the order of the parameter vector p
+    param_defaults: tuple[float, ...]
+    heading_index: int | None
+    relative_degree: int
+    hash: str  # sha256 of the translator version, this metadata and the CasADi graphs
+
+    @property
+    def nx(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def nu(self) -> int:
+        return len(self.control_names)
+
+    @property
+    def default_dt(self) -> float:
+        return self.param_defaults[self.param_names.index("dt")]
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_module(cls, module: ModuleType) -> ModelMeta:
+        """Read the metadata constants of a generated module."""
+        return cls(**{f.name: getattr(module, f.name.upper()) for f in fields(cls)})

@@ -1,0 +1,117 @@
+"""The runtime model: hashable metadata plus pure per-sample JAX functions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+
+from dynamics._meta import ModelMeta
+
+
+@dataclass(frozen=True)
+class Model:
+    """A dynamics model with fixed parameter values (see ``docs/architecture.md``).
+
+    Equality and hash are by ``(name, params)``, so a model is a valid
+    ``jax.jit`` static argument. Get one with :func:`dynamics.get`; the
+    registry builds each ``(name, params)`` once.
+
+    The functions are per sample (callers ``vmap``); inputs are JAX or NumPy
+    arrays of float32 or float64 and outputs have the input dtype:
+
+    ===============================  ===========================================
+    ``step(x, u)``                   ``(nx,), (nu,) -> (nx,)``
+    ``step_with_jacobians(x, u)``    ``-> x_next (nx,), A (nx, nx), B (nx, nu)``
+    ``position(x)``                  ``(nx,) -> (2,)``, metres
+    ``position_with_jacobian(x)``    ``-> p (2,), P (2, nx)``
+    ``state_from_position(q)``       ``(2,) -> (nx,)``, a rest state at ``q``
+    ===============================  ===========================================
+    """
+
+    name: str
+    params: tuple[tuple[str, float], ...]  # sorted by name, incl. dt
+    meta: ModelMeta = field(compare=False, repr=False)
+    _code: ModuleType = field(compare=False, repr=False)
+    _p: np.ndarray = field(compare=False, repr=False)
+
+    @classmethod
+    def _create(cls, meta: ModelMeta, code: ModuleType, params: dict[str, float]) -> Model:
+        values = tuple((k, float(params[k])) for k in meta.param_names)
+        p = np.asarray([v for _, v in values], dtype=np.float64)
+        return cls(name=meta.name, params=values, meta=meta, _code=code, _p=p)
+
+    # --- metadata -------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        return dict(self.params)["dt"]
+
+    @property
+    def nx(self) -> int:
+        return self.meta.nx
+
+    @property
+    def nu(self) -> int:
+        return self.meta.nu
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.meta.state_names
+
+    @property
+    def state_units(self) -> tuple[str, ...]:
+        return self.meta.state_units
+
+    @property
+    def control_names(self) -> tuple[str, ...]:
+        return self.meta.control_names
+
+    @property
+    def control_units(self) -> tuple[str, ...]:
+        return self.meta.control_units
+
+    @property
+    def control_lower(self) -> tuple[float, ...]:
+        return self.meta.control_lower
+
+    @property
+    def control_upper(self) -> tuple[float, ...]:
+        return self.meta.control_upper
+
+    @property
+    def state_lower(self) -> tuple[float, ...]:
+        return self.meta.state_lower
+
+    @property
+    def state_upper(self) -> tuple[float, ...]:
+        return self.meta.state_upper
+
+    @property
+    def heading_index(self) -> int | None:
+        return self.meta.heading_index
+
+    @property
+    def relative_degree(self) -> int:
+        return self.meta.relative_degree
+
+    # --- functions ------------------------------------------------------------------------
+    def step(self, x, u):
+        """Next state.  ``(nx,), (nu,) -> (nx,)``"""
+        return self._code.step(x, u, self._p)
+
+    def step_with_jacobians(self, x, u):
+        """``(x_next, A = d x_next / dx, B = d x_next / du)``."""
+        return self._code.step_with_jacobians(x, u, self._p)
+
+    def position(self, x):
+        """Workspace position [m] seen by collision checking.  ``(nx,) -> (2,)``"""
+        return self._code.position(x, self._p)
+
+    def position_with_jacobian(self, x):
+        """``(position, d position / dx)``.  ``(nx,) -> (2,), (2, nx)``"""
+        return self._code.position_with_jacobian(x, self._p)
+
+    def state_from_position(self, q):
+        """A rest state at workspace position ``q``.  ``(2,) -> (nx,)``"""
+        return self._code.state_from_position(q, self._p)

@@ -1,0 +1,136 @@
+"""The declaration of a dynamics model: CasADi SX expressions plus metadata.
+
+A :class:`ModelSpec` is what a model author writes (about 20 lines, see the
+README). It only *holds* the declaration; :func:`dynamics._declare.declare`
+validates it, applies the integrator symbolically, derives the Jacobians and
+the relative degree. This module does not import CasADi, so ``import dynamics``
+stays free of it; building a spec of course needs CasADi expressions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+DEFAULT_DT = 5.0 / 64.0
+"""Default integration step [s] of every built-in model."""
+
+INTEGRATORS = ("euler", "rk4")
+"""Integrators a continuous-time model may use."""
+
+
+@dataclass(frozen=True, eq=False)
+class ModelSpec:
+    """A model declared symbolically with CasADi ``SX`` expressions.
+
+    Build one with :meth:`continuous` (``xdot = f(x, u; p)`` plus an integrator)
+    or :meth:`discrete` (``x_next = f(x, u; p)`` directly). Fields:
+
+    ============================  ============================================
+    ``name``                      registry name, a Python identifier
+    ``state``, ``control``        SX column vectors of distinct scalar symbols
+    ``params``                    ``{name: (scalar SX symbol, default)}``, incl. ``dt``
+    ``time``                      ``"continuous"`` or ``"discrete"``
+    ``rhs``                       ``xdot`` (continuous) or ``x_next`` (discrete), ``(nx, 1)``
+    ``integrator``                ``"euler"`` / ``"rk4"`` (continuous), ``None`` (discrete)
+    ``position``                  workspace position [m] as an SX ``(2, 1)`` of ``x`` and params
+    ``state_names`` ...           names and units; ``None`` takes the symbol names / ``""``
+    ``control_lower``/``upper``   finite control box, length ``nu``
+    ``state_lower``/``upper``     state box, ``±inf`` where unbounded; ``None`` = unbounded
+    ``heading_index``             index of a yaw angle [rad] in the state, or ``None``
+    ``state_from_position``       ``q -> x`` for an SX ``(2, 1)`` ``q``: a rest state at
+                                  position ``q``; ``None`` if ``position`` selects two states
+    ``description``               one line for ``mdoc dynamics``
+    ============================  ============================================
+    """
+
+    name: str
+    state: Any
+    control: Any
+    params: Mapping[str, tuple[Any, float]]
+    time: str
+    rhs: Any
+    integrator: str | None
+    position: Any
+    control_lower: Sequence[float]
+    control_upper: Sequence[float]
+    state_lower: Sequence[float] | None = None
+    state_upper: Sequence[float] | None = None
+    state_names: Sequence[str] | None = None
+    state_units: Sequence[str] | None = None
+    control_names: Sequence[str] | None = None
+    control_units: Sequence[str] | None = None
+    heading_index: int | None = None
+    state_from_position: Callable[[Any], Any] | None = None
+    description: str = ""
+
+    @classmethod
+    def continuous(
+        cls,
+        name: str,
+        *,
+        state: Any,
+        control: Any,
+        xdot: Any,
+        position: Any,
+        control_lower: Sequence[float],
+        control_upper: Sequence[float],
+        params: Mapping[str, tuple[Any, float]] | None = None,
+        dt: float = DEFAULT_DT,
+        integrator: str = "rk4",
+        **metadata: Any,
+    ) -> ModelSpec:
+        """A continuous-time model ``xdot = f(x, u; p)``, discretised by ``integrator``.
+
+        ``dt`` is the default step [s]; a ``dt`` symbol is created unless
+        ``params`` already has one. ``metadata`` takes the remaining fields
+        (names, units, state bounds, ``heading_index``, ...).
+        """
+        params = dict(params or {})
+        if "dt" not in params:
+            import casadi as ca
+
+            params["dt"] = (ca.SX.sym("dt"), dt)
+        return cls(
+            name=name,
+            state=state,
+            control=control,
+            params=params,
+            time="continuous",
+            rhs=xdot,
+            integrator=integrator,
+            position=position,
+            control_lower=control_lower,
+            control_upper=control_upper,
+            **metadata,
+        )
+
+    @classmethod
+    def discrete(
+        cls,
+        name: str,
+        *,
+        state: Any,
+        control: Any,
+        next_state: Any,
+        position: Any,
+        control_lower: Sequence[float],
+        control_upper: Sequence[float],
+        params: Mapping[str, tuple[Any, float]],
+        **metadata: Any,
+    ) -> ModelSpec:
+        """A discrete-time model ``x_next = f(x, u; p)``; ``params`` must hold ``dt``."""
+        return cls(
+            name=name,
+            state=state,
+            control=control,
+            params=dict(params),
+            time="discrete",
+            rhs=next_state,
+            integrator=None,
+            position=position,
+            control_lower=control_lower,
+            control_upper=control_upper,
+            **metadata,
+        )

@@ -1,0 +1,251 @@
+"""Translate CasADi SX functions into straight-line JAX source code.
+
+The SX graph of a ``casadi.Function`` is a register machine: instruction ``k``
+has an operation (``instruction_id``), input registers (``instruction_input``),
+output registers (``instruction_output``) and, for ``OP_CONST``, a value
+(``instruction_constant``). CasADi has already removed common subexpressions
+and folded constants; we give every instruction result its own local variable
+(so the text is in SSA form and XLA sees each subexpression once) and build
+outputs with ``jnp.stack``.
+
+Dtype rule of the emitted code: ``dtype = jnp.result_type(<inputs>, 0.0)``, the
+inputs are cast to it, and constants stay Python floats (weakly typed), so
+float32 in gives float32 out and float64 gives float64.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from dynamics._declare import FUNCTIONS, TRANSLATOR_VERSION, Declaration
+from dynamics._meta import ModelMeta
+from dynamics.errors import UnsupportedOperationError
+
+# Templates over operands {0}, {1}. Every result is assigned to a fresh local.
+_UNARY = {
+    "OP_ASSIGN": "{0}",
+    "OP_NEG": "-{0}",
+    "OP_EXP": "jnp.exp({0})",
+    "OP_LOG": "jnp.log({0})",
+    "OP_SQRT": "jnp.sqrt({0})",
+    "OP_SQ": "{0} * {0}",
+    "OP_TWICE": "{0} + {0}",
+    "OP_SIN": "jnp.sin({0})",
+    "OP_COS": "jnp.cos({0})",
+    "OP_TAN": "jnp.tan({0})",
+    "OP_ASIN": "jnp.arcsin({0})",
+    "OP_ACOS": "jnp.arccos({0})",
+    "OP_ATAN": "jnp.arctan({0})",
+    "OP_SINH": "jnp.sinh({0})",
+    "OP_COSH": "jnp.cosh({0})",
+    "OP_TANH": "jnp.tanh({0})",
+    "OP_ASINH": "jnp.arcsinh({0})",
+    "OP_ACOSH": "jnp.arccosh({0})",
+    "OP_ATANH": "jnp.arctanh({0})",
+    "OP_FLOOR": "jnp.floor({0})",
+    "OP_CEIL": "jnp.ceil({0})",
+    "OP_FABS": "jnp.abs({0})",
+    "OP_SIGN": "jnp.sign({0})",
+    "OP_INV": "1.0 / {0}",
+    "OP_ERF": "lax.erf({0})",
+    "OP_ERFINV": "lax.erf_inv({0})",
+    "OP_LOG1P": "jnp.log1p({0})",
+    "OP_EXPM1": "jnp.expm1({0})",
+    "OP_NOT": "({0} == 0).astype(dtype)",
+}
+_BINARY = {
+    "OP_ADD": "{0} + {1}",
+    "OP_SUB": "{0} - {1}",
+    "OP_MUL": "{0} * {1}",
+    "OP_DIV": "{0} / {1}",
+    "OP_POW": "jnp.power({0}, {1})",
+    "OP_CONSTPOW": "jnp.power({0}, {1})",
+    "OP_ATAN2": "jnp.arctan2({0}, {1})",
+    "OP_HYPOT": "jnp.hypot({0}, {1})",
+    "OP_FMIN": "jnp.fmin({0}, {1})",
+    "OP_FMAX": "jnp.fmax({0}, {1})",
+    "OP_FMOD": "jnp.fmod({0}, {1})",
+    "OP_REMAINDER": "{0} - {1} * jnp.round({0} / {1})",
+    "OP_COPYSIGN": "jnp.copysign({0}, {1})",
+    "OP_LT": "({0} < {1}).astype(dtype)",
+    "OP_LE": "({0} <= {1}).astype(dtype)",
+    "OP_EQ": "({0} == {1}).astype(dtype)",
+    "OP_NE": "({0} != {1}).astype(dtype)",
+    "OP_AND": "(({0} != 0) & ({1} != 0)).astype(dtype)",
+    "OP_OR": "(({0} != 0) | ({1} != 0)).astype(dtype)",
+    # 0 * {0} keeps the dtype of the condition when {1} is a constant.
+    "OP_IF_ELSE_ZERO": "jnp.where({0} != 0, {1}, 0.0 * {0})",
+}
+_UNARY_IDS = {getattr(ca, k): v for k, v in _UNARY.items()}
+_BINARY_IDS = {getattr(ca, k): v for k, v in _BINARY.items()}
+_OP_NAMES = {getattr(ca, k): k for k in dir(ca) if k.startswith("OP_")}
+_POW_IDS = {ca.OP_POW, ca.OP_CONSTPOW}
+_MAX_INTEGER_POW = 64
+
+
+def _literal(value: float) -> str:
+    if math.isnan(value):
+        return "jnp.nan"
+    if math.isinf(value):
+        return "jnp.inf" if value > 0 else "(-jnp.inf)"
+    text = repr(float(value))
+    return f"({text})" if math.copysign(1.0, value) < 0 else text
+
+
+def _unsupported(model: str, fn: ca.Function, op: int) -> UnsupportedOperationError:
+    return UnsupportedOperationError(
+        f"model {model!r}: CasADi operation {_OP_NAMES.get(op, op)} in {fn.name()} "
+        "is not supported by the JAX translator"
+    )
+
+
+def check_supported(model: str, fn: ca.Function) -> None:
+    """Raise :class:`UnsupportedOperationError` if ``fn`` has an untranslatable instruction."""
+    known = _UNARY_IDS.keys() | _BINARY_IDS.keys() | {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST}
+    for k in range(fn.n_instructions()):
+        op = fn.instruction_id(k)
+        if op not in known:
+            raise _unsupported(model, fn, op)
+
+
+def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, ...]) -> str:
+    """Python source of ``def py_name(*args)`` evaluating ``fn`` with ``jax.numpy``.
+
+    Inputs are vectors (one per CasADi input); outputs are dense, a column
+    ``(n, 1)`` becomes a vector ``(n,)`` and a matrix keeps its shape.
+    """
+    regs: dict[int, str] = {}  # register -> operand text (variable name or literal)
+    used_inputs: dict[str, tuple[int, int]] = {}
+    outputs = [[None] * fn.nnz_out(i) for i in range(fn.n_out())]
+    body: list[str] = []
+    for k in range(fn.n_instructions()):
+        op = fn.instruction_id(k)
+        ins = fn.instruction_input(k)
+        outs = fn.instruction_output(k)
+        if op == ca.OP_INPUT:
+            var = f"{args[ins[0]]}_{ins[1]}"
+            used_inputs[var] = (ins[0], ins[1])
+            regs[outs[0]] = var
+        elif op == ca.OP_OUTPUT:
+            outputs[outs[0]][outs[1]] = regs[ins[0]]
+        elif op == ca.OP_CONST:
+            regs[outs[0]] = _literal(fn.instruction_constant(k))
+        else:
+            operands = [regs[r] for r in ins]
+            if op in _POW_IDS and _is_small_integer(operands[1]):
+                expr = f"lax.integer_pow({operands[0]}, {int(float(operands[1].strip('()')))})"
+            elif op in _UNARY_IDS:
+                expr = _UNARY_IDS[op].format(*operands)
+            elif op in _BINARY_IDS:
+                expr = _BINARY_IDS[op].format(*operands)
+            else:
+                raise _unsupported(model, fn, op)
+            if all(_is_literal(o) for o in operands):
+                # CasADi folds constants, so this is rare; keep the dtype anyway.
+                expr = expr.replace(operands[0], f"jnp.asarray({operands[0]}, dtype)", 1)
+            var = f"t{k}"
+            body.append(f"{var} = {expr}")
+            regs[outs[0]] = var
+
+    inputs = [a for i, a in enumerate(args) if any(v[0] == i for v in used_inputs.values())]
+    casts = [a for a in args if a != "p"] or list(args)
+    lines = [f"def {py_name}({', '.join(args)}):"]
+    lines.append(f"    dtype = jnp.result_type({', '.join(casts)}, 0.0)")
+    for a in inputs:
+        lines.append(f"    {a} = jnp.asarray({a}, dtype)")
+    for var in sorted(used_inputs, key=lambda v: used_inputs[v]):
+        i, nz = used_inputs[var]
+        lines.append(f"    {var} = {args[i]}[{nz}]")
+    lines.extend(f"    {line}" for line in body)
+    results = []
+    for i, nzs in enumerate(outputs):
+        rows, cols = fn.size1_out(i), fn.size2_out(i)
+        entries = [e if e is not None else "0.0" for e in nzs]
+        # CasADi stores nonzeros column-major; emit row-major.
+        ordered = [entries[c * rows + r] for r in range(rows) for c in range(cols)]
+        results.append(_stack(ordered, rows, cols))
+    lines.append(f"    return {', '.join(results)}")
+    return "\n".join(lines) + "\n"
+
+
+def _is_literal(text: str) -> bool:
+    return not (text[0].isalpha() and not text.startswith("jnp."))
+
+
+def _is_small_integer(text: str) -> bool:
+    if not _is_literal(text) or "jnp" in text:
+        return False
+    value = float(text.strip("()"))
+    return value.is_integer() and abs(value) <= _MAX_INTEGER_POW
+
+
+def _stack(entries: list[str], rows: int, cols: int) -> str:
+    if all(_is_literal(e) for e in entries):
+        if cols == 1:
+            return f"jnp.asarray([{', '.join(entries)}], dtype)"
+        nested = ", ".join(
+            "[" + ", ".join(entries[r * cols : (r + 1) * cols]) + "]" for r in range(rows)
+        )
+        return f"jnp.asarray([{nested}], dtype)"
+    flat = f"jnp.stack([{', '.join(entries)}])"
+    return flat if cols == 1 else f"{flat}.reshape({rows}, {cols})"
+
+
+def _const(value) -> str:
+    if isinstance(value, tuple):
+        inner = ", ".join(_const(v) for v in value)
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "math.inf" if value > 0 else "-math.inf"
+        return repr(value)
+    return repr(value)
+
+
+_DOCS = {
+    "step": "Next state x' = f(x, u; p).  (nx,), (nu,), (np,) -> (nx,)",
+    "step_with_jacobians": (
+        "(x', A = df/dx, B = df/du).  (nx,), (nu,), (np,) -> (nx,), (nx, nx), (nx, nu)"
+    ),
+    "position": "Workspace position [m].  (nx,), (np,) -> (2,)",
+    "position_with_jacobian": "(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)",
+    "state_from_position": "A rest state at position q.  (2,), (np,) -> (nx,)",
+}
+
+
+def module_source(decl: Declaration) -> str:
+    """Complete source of the generated module for one model."""
+    meta = decl.meta
+    functions = [
+        function_source(meta.name, decl.functions[name], name, args) for name, args in FUNCTIONS
+    ]
+    functions = [
+        src.replace(":\n", f':\n    """{_DOCS[name]}"""\n', 1)
+        for src, (name, _) in zip(functions, FUNCTIONS, strict=True)
+    ]
+    code = "\n\n".join(functions)
+    imports = ["import math", "", "import jax.numpy as jnp"]
+    if "lax." in code:
+        imports.append("from jax import lax")
+    constants = [
+        f"{f.upper()} = {_const(getattr(meta, f))}" for f in ModelMeta.__dataclass_fields__
+    ]
+    header = (
+        f'"""Generated JAX code of the dynamics model {meta.name!r}.\n\n'
+        "Do not edit: written by the dynamics translator (version "
+        f"{TRANSLATOR_VERSION}) from the model's CasADi\n"
+        "declaration; regenerate built-ins with ``python -m dynamics.generate``.\n"
+        "The parameter vector p is ordered as PARAM_NAMES.\n"
+        '"""\n'
+    )
+    return (
+        header
+        + "\n"
+        + "\n".join(imports)
+        + "\n\n"
+        + "\n".join(constants)
+        + "\n\n\n"
+        + "\n\n".join(functions)
+    )

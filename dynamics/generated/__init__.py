@@ -1,0 +1,1 @@
+"""Generated JAX code of the built-in models; written by ``python -m dynamics.generate``."""

@@ -1,0 +1,121 @@
+"""Generated JAX code of the dynamics model 'double_integrator'.
+
+Do not edit: written by the dynamics translator (version 1) from the model's CasADi
+declaration; regenerate built-ins with ``python -m dynamics.generate``.
+The parameter vector p is ordered as PARAM_NAMES.
+"""
+
+import math
+
+import jax.numpy as jnp
+
+NAME = 'double_integrator'
+DESCRIPTION = 'planar point mass, acceleration control (exact ZOH)'
+TIME = 'discrete'
+INTEGRATOR = None
+STATE_NAMES = ('x', 'y', 'vx', 'vy')
+STATE_UNITS = ('m', 'm', 'm/s', 'm/s')
+CONTROL_NAMES = ('ax', 'ay')
+CONTROL_UNITS = ('m/s^2', 'm/s^2')
+CONTROL_LOWER = (-1.0, -1.0)
+CONTROL_UPPER = (1.0, 1.0)
+STATE_LOWER = (-math.inf, -math.inf, -1.0, -1.0)
+STATE_UPPER = (math.inf, math.inf, 1.0, 1.0)
+PARAM_NAMES = ('dt',)
+PARAM_DEFAULTS = (0.078125,)
+HEADING_INDEX = None
+RELATIVE_DEGREE = 2
+HASH = '949661626412bce10c32ff9815fd7cbb03ecc8e0d4cc10b7573f51b87a1c860b'
+
+
+def step(x, u, p):
+    """Next state x' = f(x, u; p).  (nx,), (nu,), (np,) -> (nx,)"""
+    dtype = jnp.result_type(x, u, 0.0)
+    x = jnp.asarray(x, dtype)
+    u = jnp.asarray(u, dtype)
+    p = jnp.asarray(p, dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    x_3 = x[3]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
+    t3 = x_2 * p_0
+    t4 = x_0 + t3
+    t6 = p_0 * p_0
+    t7 = u_0 * t6
+    t9 = t7 / 2.0
+    t10 = t4 + t9
+    t14 = x_3 * p_0
+    t15 = x_1 + t14
+    t17 = p_0 * p_0
+    t18 = u_1 * t17
+    t19 = t18 / 2.0
+    t20 = t15 + t19
+    t22 = u_0 * p_0
+    t23 = x_2 + t22
+    t25 = u_1 * p_0
+    t26 = x_3 + t25
+    return jnp.stack([t10, t20, t23, t26])
+
+
+def step_with_jacobians(x, u, p):
+    """(x', A = df/dx, B = df/du).  (nx,), (nu,), (np,) -> (nx,), (nx, nx), (nx, nu)"""
+    dtype = jnp.result_type(x, u, 0.0)
+    x = jnp.asarray(x, dtype)
+    u = jnp.asarray(u, dtype)
+    p = jnp.asarray(p, dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    x_3 = x[3]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
+    t3 = x_2 * p_0
+    t4 = x_0 + t3
+    t6 = p_0 * p_0
+    t7 = u_0 * t6
+    t9 = t7 / 2.0
+    t10 = t4 + t9
+    t14 = x_3 * p_0
+    t15 = x_1 + t14
+    t17 = p_0 * p_0
+    t18 = u_1 * t17
+    t19 = t18 / 2.0
+    t20 = t15 + t19
+    t22 = u_0 * p_0
+    t23 = x_2 + t22
+    t25 = u_1 * p_0
+    t26 = x_3 + t25
+    t47 = 0.5 * t6
+    t53 = 0.5 * t17
+    return jnp.stack([t10, t20, t23, t26]), jnp.stack([1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4), jnp.stack([t47, 0.0, 0.0, t53, p_0, 0.0, 0.0, p_0]).reshape(4, 2)
+
+
+def position(x, p):
+    """Workspace position [m].  (nx,), (np,) -> (2,)"""
+    dtype = jnp.result_type(x, 0.0)
+    x = jnp.asarray(x, dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    return jnp.stack([x_0, x_1])
+
+
+def position_with_jacobian(x, p):
+    """(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)"""
+    dtype = jnp.result_type(x, 0.0)
+    x = jnp.asarray(x, dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    return jnp.stack([x_0, x_1]), jnp.asarray([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]], dtype)
+
+
+def state_from_position(q, p):
+    """A rest state at position q.  (2,), (np,) -> (nx,)"""
+    dtype = jnp.result_type(q, 0.0)
+    q = jnp.asarray(q, dtype)
+    q_0 = q[0]
+    q_1 = q[1]
+    return jnp.stack([q_0, q_1, 0.0, 0.0])
