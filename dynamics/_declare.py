@@ -268,19 +268,22 @@ def declare(spec: ModelSpec) -> Declaration:
         rest[picks[0]] = q[0]
         rest[picks[1]] = q[1]
 
-    dense = ca.densify
+    def function(fname: str, inputs: list, outputs: list) -> ca.Function:
+        # cse merges subexpressions built separately (e.g. by the RK4 stages).
+        return ca.Function(fname, inputs, ca.cse([ca.densify(o) for o in outputs]))
+
     functions = {
-        "step": ca.Function("step", [x, u, p], [x_next]),
-        "step_with_jacobians": ca.Function(
+        "step": function("step", [x, u, p], [x_next]),
+        "step_with_jacobians": function(
             "step_with_jacobians",
             [x, u, p],
-            [x_next, dense(ca.jacobian(x_next, x)), dense(ca.jacobian(x_next, u))],
+            [x_next, ca.jacobian(x_next, x), ca.jacobian(x_next, u)],
         ),
-        "position": ca.Function("position", [x, p], [pos]),
-        "position_with_jacobian": ca.Function(
-            "position_with_jacobian", [x, p], [pos, dense(ca.jacobian(pos, x))]
+        "position": function("position", [x, p], [pos]),
+        "position_with_jacobian": function(
+            "position_with_jacobian", [x, p], [pos, ca.jacobian(pos, x)]
         ),
-        "state_from_position": ca.Function("state_from_position", [q, p], [dense(rest)]),
+        "state_from_position": function("state_from_position", [q, p], [rest]),
     }
 
     # Probe: finite values, and state_from_position inverts position.

@@ -25,7 +25,7 @@ PARAM_NAMES = ('dt',)
 PARAM_DEFAULTS = (0.078125,)
 HEADING_INDEX = None
 RELATIVE_DEGREE = 2
-HASH = '949661626412bce10c32ff9815fd7cbb03ecc8e0d4cc10b7573f51b87a1c860b'
+HASH = '5fe273bc462188cba958e2a6f9c978595235fc3eb19e977756ab0bd22446046a'
 
 
 def step(x, u, p):
@@ -49,15 +49,14 @@ def step(x, u, p):
     t10 = t4 + t9
     t14 = x_3 * p_0
     t15 = x_1 + t14
-    t17 = p_0 * p_0
-    t18 = u_1 * t17
-    t19 = t18 / 2.0
-    t20 = t15 + t19
-    t22 = u_0 * p_0
-    t23 = x_2 + t22
-    t25 = u_1 * p_0
-    t26 = x_3 + t25
-    return jnp.stack([t10, t20, t23, t26])
+    t17 = u_1 * t6
+    t18 = t17 / 2.0
+    t19 = t15 + t18
+    t21 = u_0 * p_0
+    t22 = x_2 + t21
+    t24 = u_1 * p_0
+    t25 = x_3 + t24
+    return jnp.stack([t10, t19, t22, t25])
 
 
 def step_with_jacobians(x, u, p):
@@ -81,17 +80,15 @@ def step_with_jacobians(x, u, p):
     t10 = t4 + t9
     t14 = x_3 * p_0
     t15 = x_1 + t14
-    t17 = p_0 * p_0
-    t18 = u_1 * t17
-    t19 = t18 / 2.0
-    t20 = t15 + t19
-    t22 = u_0 * p_0
-    t23 = x_2 + t22
-    t25 = u_1 * p_0
-    t26 = x_3 + t25
-    t47 = 0.5 * t6
-    t53 = 0.5 * t17
-    return jnp.stack([t10, t20, t23, t26]), jnp.stack([1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4), jnp.stack([t47, 0.0, 0.0, t53, p_0, 0.0, 0.0, p_0]).reshape(4, 2)
+    t17 = u_1 * t6
+    t18 = t17 / 2.0
+    t19 = t15 + t18
+    t21 = u_0 * p_0
+    t22 = x_2 + t21
+    t24 = u_1 * p_0
+    t25 = x_3 + t24
+    t46 = 0.5 * t6
+    return jnp.stack([t10, t19, t22, t25]), jnp.stack([1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4), jnp.stack([t46, 0.0, 0.0, t46, p_0, 0.0, 0.0, p_0]).reshape(4, 2)
 
 
 def position(x, p):
