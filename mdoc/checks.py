@@ -1,0 +1,49 @@
+"""Clearance checks of planned positions (planner side; ``verify`` has its own).
+
+* :func:`discrete_clearance` -- at the states only; cheap, used to weight the M
+  candidates at every reverse step.
+* ``mdoc.geometry.path_clearance`` (used as is) -- exact, for the disk moving
+  linearly between states; decides whether a plan is feasible.
+* :func:`sphere_clearance` -- distance outside the CBS spheres at the states
+  each sphere constrains.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from mdoc.constraints import Spheres
+from mdoc.geometry import box_signed_distance, circle_signed_distance
+from mdoc.maps import Map
+
+
+def static_clearance(p: jax.Array, env: Map, radius) -> jax.Array:
+    """Signed clearance [m] of a disk at ``p (2,)`` to obstacles and walls."""
+    inf = jnp.asarray(jnp.inf, p.dtype)
+    boxes = jax.vmap(lambda b: box_signed_distance(p, b)[0])(env.boxes)
+    circles = jax.vmap(lambda c: circle_signed_distance(p, c)[0])(env.circles)
+    lo, hi = env.bounds[jnp.array([0, 2])], env.bounds[jnp.array([1, 3])]
+    walls = jnp.min(jnp.concatenate([p - lo, hi - p]))
+    return (
+        jnp.minimum(jnp.minimum(jnp.min(boxes, initial=inf), jnp.min(circles, initial=inf)), walls)
+        - radius
+    )
+
+
+def sphere_clearance(positions: jax.Array, spheres: Spheres) -> jax.Array:
+    """Smallest ``||p_h - c|| - r`` over spheres and the steps they hold (``inf`` if none)."""
+    steps = jnp.arange(positions.shape[0])
+    dist = jnp.sqrt(jnp.sum((positions[:, None, :] - spheres.centers[None]) ** 2, -1) + 1e-12)
+    holds = (
+        spheres.active[None]
+        & (steps[:, None] >= spheres.first[None])
+        & (steps[:, None] <= spheres.last[None])
+    )
+    return jnp.min(jnp.where(holds, dist - spheres.radii[None], jnp.inf))
+
+
+def discrete_clearance(positions: jax.Array, env: Map, radius, spheres: Spheres) -> jax.Array:
+    """Min over states of the static and sphere clearance of ``positions (H, 2)``."""
+    static = jnp.min(jax.vmap(lambda p: static_clearance(p, env, radius))(positions))
+    return jnp.minimum(static, sphere_clearance(positions, spheres))

@@ -1,0 +1,143 @@
+"""Options of the MDOC planner.
+
+A field is static (part of the jit cache key) only if it fixes an array shape
+or a code path; every continuous option is a traced float32 leaf so that
+changing it never recompiles. Build configs with :meth:`MDOCConfig.create`,
+which validates and normalises every value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mdoc.errors import InvalidInputError, UnknownNameError
+
+PROPOSALS = ("paper", "mbd")
+INITS = ("noise", "zeros")
+
+
+def _static(**kw):
+    return field(metadata={"static": True}, **kw)
+
+
+@dataclass(frozen=True)
+class MDOCConfig:
+    """MDOC options (paper Alg. 1; SPEC section 3 gives the defaults).
+
+    Static (shape or code path):
+      num_samples: M, candidate control sequences per reverse step.
+      num_steps: K, reverse diffusion steps.
+      horizon: H, number of states per trajectory (H - 1 controls).
+      proposal: ``"paper"`` samples ``N(Y/sqrt(abar), (1/abar - 1) I)`` (paper eq. 6);
+        ``"mbd"`` uses the same mean with std ``sqrt(1 - abar)`` (the MBD code).
+      init: ``"noise"`` starts from ``Y_K ~ N(0, I)`` (paper), ``"zeros"`` from 0.
+      projection_passes: passes of the cyclic half-space projection; each pass
+        projects onto every violated half-space in turn, then clips to the
+        control box.
+      unroll: ``lax.scan`` unroll factor of the rollout over the horizon
+        (0 = choose per backend: 1 on CPU, 8 on GPU).
+
+    Traced (change without recompiling):
+      temperature: lambda of the Boltzmann weights on z-scored costs.
+      cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
+        fraction per step.
+      beta_start, beta_end: linear noise schedule.
+      obstacle_margin: [m] added to the robot radius for static obstacles and
+        walls inside the planner (covers the motion between waypoints; the
+        feasibility check and ``verify`` use no margin).
+      goal_weight, path_weight, effort_weight, collision_weight: weights of the
+        cost terms (see ``mdoc.cost``).
+    """
+
+    num_samples: int = _static(default=64)
+    num_steps: int = _static(default=100)
+    horizon: int = _static(default=64)
+    proposal: str = _static(default="paper")
+    init: str = _static(default="noise")
+    projection_passes: int = _static(default=2)
+    unroll: int = _static(default=0)
+
+    temperature: jax.Array = 0.5
+    cbf_decay: jax.Array = 0.8
+    beta_start: jax.Array = 1e-5
+    beta_end: jax.Array = 1e-2
+    obstacle_margin: jax.Array = 0.02
+    goal_weight: jax.Array = 10.0
+    path_weight: jax.Array = 1.0
+    effort_weight: jax.Array = 0.01
+    collision_weight: jax.Array = 100.0
+
+    @classmethod
+    def create(cls, **options) -> MDOCConfig:
+        """Validated config; unknown option names are an error, never ignored."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(options) - names)
+        if unknown:
+            raise UnknownNameError(
+                f"unknown planner option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
+            )
+        values = {f.name: options.get(f.name, f.default) for f in dataclasses.fields(cls)}
+        for name in ("num_samples", "num_steps", "horizon", "projection_passes"):
+            v = values[name]
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
+                raise InvalidInputError(f"{name} must be a positive integer, got {v!r}")
+            values[name] = int(v)
+        if values["horizon"] < 2:
+            raise InvalidInputError(f"horizon must be at least 2 states, got {values['horizon']}")
+        for name in ("unroll",):
+            v = values[name]
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
+                raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
+            values[name] = int(v)
+        if values["proposal"] not in PROPOSALS:
+            raise UnknownNameError(
+                f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
+            )
+        if values["init"] not in INITS:
+            raise UnknownNameError(f"unknown init {values['init']!r}; known: {', '.join(INITS)}")
+        traced = [f.name for f in dataclasses.fields(cls) if not f.metadata.get("static")]
+        for name in traced:
+            v = values[name]
+            try:
+                x = float(np.asarray(v))
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"{name} must be a number, got {v!r}") from None
+            if not math.isfinite(x):
+                raise InvalidInputError(f"{name} must be finite, got {x}")
+            if x < 0:
+                raise InvalidInputError(f"{name} must be non-negative, got {x}")
+            values[name] = jnp.asarray(x, jnp.float32)
+        if not 0.0 < float(values["cbf_decay"]) <= 1.0:
+            raise InvalidInputError(
+                f"cbf_decay must be in (0, 1], got {float(values['cbf_decay'])}"
+            )
+        if float(values["temperature"]) <= 0.0:
+            raise InvalidInputError("temperature must be positive")
+        if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:
+            raise InvalidInputError("noise schedule needs 0 < beta_start <= beta_end < 1")
+        return cls(**values)
+
+    def replace(self, **options) -> MDOCConfig:
+        """A validated copy with some options changed."""
+        current = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        current.update(options)
+        return MDOCConfig.create(**current)
+
+    def resolved_unroll(self) -> int:
+        """The scan unroll factor for the current default backend."""
+        if self.unroll:
+            return self.unroll
+        return 1 if jax.default_backend() == "cpu" else 8
+
+
+jax.tree_util.register_dataclass(
+    MDOCConfig,
+    data_fields=[f.name for f in dataclasses.fields(MDOCConfig) if not f.metadata.get("static")],
+    meta_fields=[f.name for f in dataclasses.fields(MDOCConfig) if f.metadata.get("static")],
+)

@@ -1,0 +1,111 @@
+"""Time-windowed forbidden spheres (CBS constraints) as fixed-capacity arrays.
+
+A robot's constraint set is a padded buffer of ``capacity`` slots; unused
+slots have ``active = False`` and never bind. Adding a constraint fills a free
+slot, so the planner's input shapes — and its compiled code — stay the same
+until the buffer is full; only then does the capacity double (one recompile
+per doubling, not per constraint).
+
+Step indices are 0-based state indices: a sphere with window ``[first, last]``
+forbids ``states[h]`` for ``first <= h <= last`` and nowhere else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import numpy as np
+
+from mdoc.errors import InvalidInputError
+
+
+@dataclass(frozen=True)
+class Spheres:
+    """A padded set of time-windowed spheres (NumPy or JAX leaves).
+
+    Attributes:
+      centers: ``(..., C, 2)`` sphere centres [m].
+      radii: ``(..., C)`` radii [m] (the robot centre must stay this far away).
+      first: ``(..., C)`` int32, first state index at which the sphere holds.
+      last: ``(..., C)`` int32, last state index at which it holds (inclusive).
+      active: ``(..., C)`` bool, False for padding slots.
+    """
+
+    centers: jax.Array
+    radii: jax.Array
+    first: jax.Array
+    last: jax.Array
+    active: jax.Array
+
+    @property
+    def capacity(self) -> int:
+        return int(self.active.shape[-1])
+
+    @property
+    def count(self) -> int:
+        """Number of active spheres (host-side; unbatched sets only)."""
+        return int(np.sum(np.asarray(self.active)))
+
+    @classmethod
+    def empty(cls, capacity: int = 8) -> Spheres:
+        """An unbatched set with ``capacity`` free slots."""
+        if capacity < 1:
+            raise InvalidInputError(f"sphere capacity must be positive, got {capacity}")
+        return cls(
+            centers=np.zeros((capacity, 2), np.float32),
+            radii=np.zeros((capacity,), np.float32),
+            first=np.zeros((capacity,), np.int32),
+            last=np.full((capacity,), -1, np.int32),
+            active=np.zeros((capacity,), bool),
+        )
+
+    def add(self, center, radius: float, first: int, last: int) -> Spheres:
+        """A copy with one more sphere; doubles the capacity only when full."""
+        center = np.asarray(center, np.float32).reshape(-1)
+        if center.shape != (2,) or not np.all(np.isfinite(center)):
+            raise InvalidInputError(f"sphere centre must be two finite numbers, got {center}")
+        if not (np.isfinite(radius) and radius > 0):
+            raise InvalidInputError(f"sphere radius must be positive, got {radius}")
+        if last < first:
+            raise InvalidInputError(f"sphere window [{first}, {last}] is empty")
+        s = self if self.count < self.capacity else self.with_capacity(2 * self.capacity)
+        slot = int(np.argmin(np.asarray(s.active)))
+        arrays = [np.array(a) for a in (s.centers, s.radii, s.first, s.last, s.active)]
+        for a, v in zip(arrays, (center, radius, first, last, True), strict=True):
+            a[slot] = v
+        return Spheres(*arrays)
+
+    def with_capacity(self, capacity: int) -> Spheres:
+        """A copy padded (never truncated) to ``capacity`` slots."""
+        if capacity < self.count:
+            raise InvalidInputError(f"capacity {capacity} is below the {self.count} spheres held")
+        keep = np.flatnonzero(np.asarray(self.active))
+        out = Spheres.empty(capacity)
+        arrays = [np.array(a) for a in (out.centers, out.radii, out.first, out.last, out.active)]
+        for a, src in zip(
+            arrays, (self.centers, self.radii, self.first, self.last, self.active), strict=True
+        ):
+            a[: len(keep)] = np.asarray(src)[keep]
+        return Spheres(*arrays)
+
+
+def stack(sets: list[Spheres], capacity: int | None = None) -> Spheres:
+    """Batch unbatched sets into ``(B, C, ...)`` arrays with one common capacity.
+
+    The capacity is the next power of two that holds the largest set (at
+    least ``capacity`` if given), so batches of similar sets share a shape.
+    """
+    need = max([s.count for s in sets] + [1])
+    cap = 1 << (need - 1).bit_length()
+    if capacity is not None:
+        cap = max(cap, capacity)
+    padded = [s.with_capacity(cap) for s in sets]
+    return Spheres(
+        *(np.stack([np.asarray(getattr(s, f)) for s in padded]) for f in _FIELDS),
+    )
+
+
+_FIELDS = ("centers", "radii", "first", "last", "active")
+
+jax.tree_util.register_dataclass(Spheres, data_fields=list(_FIELDS), meta_fields=[])

@@ -1,0 +1,219 @@
+"""MDOC: model-based diffusion over control sequences (paper Alg. 1).
+
+Symbols (paper -> code):
+
+==================  =========================================================
+``K``               ``config.num_steps``, reverse diffusion steps
+``M``               ``config.num_samples``, candidates per step
+``H``               ``config.horizon``, states per trajectory (H - 1 controls)
+``Y_k``             ``state.y (H-1, nu)``, the noisy iterate at step k, in
+                    normalised control units: ``u = centre + half_range * y``
+``abar_k``          ``abar[k]``, ``abar[0] = 1`` (see ``mdoc.schedule``)
+``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)``
+``F``               ``mdoc.feasibility.rollout``
+``J``, ``lambda``   ``mdoc.cost.trajectory_cost``, ``config.temperature``
+``Ybar_k``          weighted mean of the *projected* candidate controls
+``S_k``             MCSA score ``-Y_k/(1-abar_k) + sqrt(abar_k)/(1-abar_k) Ybar_k``
+==================  =========================================================
+
+The reverse update ``Y_{k-1} = (Y_k + (1 - abar_k) S_k) / sqrt(alpha_k)``
+(paper eq. 4) is applied as written; it equals ``sqrt(abar_{k-1}) Ybar_k``, so
+``Y_0`` is the weighted mean of the last step's feasible rollouts. The plan is
+``F(Y_0)``: the trajectory the feasibility operator actually produces.
+
+The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
+``lax.scan``; :func:`solve` plans one problem and is what the planner vmaps.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from dynamics import Model
+from mdoc import checks
+from mdoc.config import MDOCConfig
+from mdoc.cost import goal_error, trajectory_cost
+from mdoc.feasibility import control_box, rollout
+from mdoc.geometry import path_clearance
+from mdoc.maps import Map
+from mdoc.problem import Problem
+from mdoc.result import (
+    COLLISION,
+    CONSTRAINT_VIOLATED,
+    GOAL_MISSED,
+    SOLVED,
+    Candidates,
+    PlanResult,
+)
+from mdoc.schedule import alpha_bars
+
+
+class State(NamedTuple):
+    """Carry of the reverse diffusion."""
+
+    y: jax.Array  # (H-1, nu) Y_k, normalised controls
+    key: jax.Array  # PRNG key
+
+
+class Evaluation(NamedTuple):
+    """F applied to M candidates, with their costs."""
+
+    states: jax.Array  # (M, H, nx)
+    controls: jax.Array  # (M, H-1, nu) projected, physical units
+    y: jax.Array  # (M, H-1, nu) projected, normalised units
+    cost: jax.Array  # (M,)
+    clearance: jax.Array  # (M,) [m] discrete clearance at the states
+
+
+def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
+    """``Y_K``: standard normal noise (paper) or zeros."""
+    key, sub = jax.random.split(key)
+    shape = (config.horizon - 1, model.nu)
+    if config.init == "noise":
+        y = jax.random.normal(sub, shape, jnp.float32)
+    else:
+        y = jnp.zeros(shape, jnp.float32)
+    return State(y=y, key=key)
+
+
+def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array):
+    """Apply F to candidates ``y (M, H-1, nu)`` (normalised) and score them."""
+    _, _, centre, half = control_box(model)
+    rho = problem.radius + config.obstacle_margin
+
+    def one(y_m):
+        states, controls = rollout(
+            model,
+            env,
+            rho,
+            problem.spheres,
+            config.cbf_decay,
+            problem.start,
+            centre + half * y_m,
+            passes=config.projection_passes,
+            unroll=config.resolved_unroll(),
+        )
+        positions = jax.vmap(model.position)(states)
+        clearance = checks.discrete_clearance(positions, env, problem.radius, problem.spheres)
+        y_proj = (controls - centre) / half
+        cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config)
+        return states, controls, y_proj, cost, clearance
+
+    return Evaluation(*jax.vmap(one)(y))
+
+
+def boltzmann_weights(cost: jax.Array, feasible: jax.Array, temperature) -> jax.Array:
+    """Softmax of z-scored negative costs over the feasible candidates.
+
+    Infeasible candidates get weight 0 unless none is feasible, in which case
+    all compete (their cost then includes the collision penalty). A spread
+    below 1e-4 is treated as 1 so that identical costs give uniform weights.
+    """
+    mask = jnp.where(jnp.any(feasible), feasible, True)
+    n = jnp.sum(mask)
+    mean = jnp.sum(jnp.where(mask, cost, 0.0)) / n
+    std = jnp.sqrt(jnp.sum(jnp.where(mask, (cost - mean) ** 2, 0.0)) / n)
+    std = jnp.where(std < 1e-4, 1.0, std)
+    logits = jnp.where(mask, -(cost - mean) / std / temperature, -jnp.inf)
+    return jax.nn.softmax(logits)
+
+
+def proposal_std(config: MDOCConfig, abar_k: jax.Array) -> jax.Array:
+    """Standard deviation of Omega_k (see ``MDOCConfig.proposal``)."""
+    if config.proposal == "paper":
+        return jnp.sqrt(1.0 / abar_k - 1.0)
+    return jnp.sqrt(1.0 - abar_k)
+
+
+def step(model, env, problem, config, abar, state: State, k: jax.Array):
+    """One reverse step ``k -> k-1``; returns the new state and the evaluation."""
+    key, sub = jax.random.split(state.key)
+    abar_k, abar_prev = abar[k], abar[k - 1]
+    noise = jax.random.normal(sub, (config.num_samples,) + state.y.shape, state.y.dtype)
+    samples = state.y / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
+    ev = evaluate(model, env, problem, config, samples)
+    w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
+    y_bar = jnp.tensordot(w, ev.y, axes=1)
+    score = -state.y / (1.0 - abar_k) + jnp.sqrt(abar_k) / (1.0 - abar_k) * y_bar
+    alpha_k = abar_k / abar_prev
+    y = (state.y + (1.0 - abar_k) * score) / jnp.sqrt(alpha_k)
+    return State(y=y, key=key), ev
+
+
+def finalize(model, env, problem, config, state: State) -> PlanResult:
+    """Roll ``Y_0`` out through F and check the result exactly."""
+    ev = evaluate(model, env, problem, config, state.y[None])
+    states, controls = ev.states[0], ev.controls[0]
+    positions = jax.vmap(model.position)(states)
+    clearance, _ = path_clearance(positions, env, problem.radius)
+    sphere_clear = checks.sphere_clearance(positions, problem.spheres)
+    err = goal_error(positions, problem.goal)
+    status = jnp.where(
+        clearance < 0,
+        COLLISION,
+        jnp.where(
+            sphere_clear < 0,
+            CONSTRAINT_VIOLATED,
+            jnp.where(err > problem.goal_tolerance, GOAL_MISSED, SOLVED),
+        ),
+    ).astype(jnp.int32)
+    return PlanResult(
+        states=states,
+        controls=controls,
+        cost=ev.cost[0],
+        goal_error=err,
+        clearance=clearance,
+        sphere_clearance=sphere_clear,
+        feasible=status == SOLVED,
+        status=status,
+    )
+
+
+def solve(
+    model: Model,
+    env: Map,
+    problem: Problem,
+    config: MDOCConfig,
+    *,
+    key: jax.Array,
+    return_candidates: bool = False,
+    record: bool = False,
+) -> PlanResult:
+    """Plan one robot with MDOC.
+
+    Args:
+      model, env, problem, config: dynamics, map, the robot's problem, options.
+      key: PRNG key; the same key gives the same plan.
+      return_candidates: also return the M rollouts of the last reverse step.
+      record: also return the candidate positions of every reverse step as
+        ``history (K, M, H, 2)`` (index 0 is step K, the noisiest).
+    """
+    abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
+    state = init(model, config, key=key)
+
+    def body(state, k):
+        state, ev = step(model, env, problem, config, abar, state, k)
+        out = jax.vmap(jax.vmap(model.position))(ev.states) if record else None
+        return state, (out, ev if return_candidates else None)
+
+    ks = jnp.arange(config.num_steps, 0, -1, dtype=jnp.int32)
+    if return_candidates:
+        # Run the last step outside the scan so only its candidates are kept.
+        state, (history, _) = jax.lax.scan(body, state, ks[:-1])
+        state, (last_positions, last) = body(state, ks[-1])
+        if record:
+            history = jnp.concatenate([history, last_positions[None]])
+    else:
+        state, (history, _) = jax.lax.scan(body, state, ks)
+        last = None
+    result = finalize(model, env, problem, config, state)
+    if last is not None:
+        result = result._replace(
+            candidates=Candidates(last.states, last.controls, last.cost, last.clearance)
+        )
+    if record:
+        result = result._replace(history=history)
+    return result

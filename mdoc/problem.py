@@ -1,0 +1,125 @@
+"""Single-robot planning problems, batched as pytrees.
+
+A :class:`Problem` holds what differs between the robots planned in one
+compiled call: start state, goal position, robot radius, goal tolerance and
+the robot's CBS spheres. The map, the dynamics model and the config are
+shared by the whole batch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import jax
+import numpy as np
+
+from dynamics import Model
+from mdoc import constraints
+from mdoc.constraints import Spheres
+from mdoc.errors import InvalidInputError
+from mdoc.maps import Map, check_positions
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One robot's problem (unbatched) or B of them (leading axis B).
+
+    Attributes:
+      start: ``(nx,)`` start state.
+      goal: ``(2,)`` goal position [m].
+      radius: ``()`` robot radius [m].
+      goal_tolerance: ``()`` success radius around the goal [m].
+      spheres: the robot's CBS constraints (capacity C).
+    """
+
+    start: jax.Array
+    goal: jax.Array
+    radius: jax.Array
+    goal_tolerance: jax.Array
+    spheres: Spheres
+
+    @classmethod
+    def create(
+        cls,
+        model: Model,
+        env: Map,
+        start,
+        goal,
+        *,
+        radius: float = 0.05,
+        goal_tolerance: float | None = None,
+        spheres: Spheres | None = None,
+        check: bool = True,
+    ) -> Problem:
+        """A validated problem.
+
+        Args:
+          start: a full state ``(nx,)`` or a position ``(2,)`` (then the robot
+            starts at rest there, ``model.state_from_position``).
+          goal: a position ``(2,)`` or a full state ``(nx,)`` (its position is used).
+          radius: robot radius [m], positive.
+          goal_tolerance: success radius [m]; defaults to ``radius``.
+          spheres: CBS constraints; defaults to an empty set.
+          check: verify that start and goal lie in the free workspace.
+        """
+        start = _vector(start, "start")
+        goal = _vector(goal, "goal")
+        if not (np.isfinite(radius) and radius > 0):
+            raise InvalidInputError(f"robot radius must be positive, got {radius}")
+        if start.shape == (model.nx,):
+            start_pos = np.asarray(model.position(start), np.float64)
+        elif start.shape == (2,):
+            start_pos, start = start, np.asarray(model.state_from_position(start), np.float64)
+        else:
+            raise InvalidInputError(
+                f"start must have {model.nx} state entries or 2 position entries, got {start.size}"
+            )
+        if goal.shape == (model.nx,) and model.nx != 2:
+            goal = np.asarray(model.position(goal), np.float64)
+        elif goal.shape != (2,):
+            raise InvalidInputError(f"goal must be a position (2 entries), got {goal.size}")
+        if check:
+            check_positions(env, start_pos[None], radius, 0.0, what="start")
+            check_positions(env, goal[None], radius, 0.0, what="goal")
+        tol = radius if goal_tolerance is None else goal_tolerance
+        if not (np.isfinite(tol) and tol > 0):
+            raise InvalidInputError(f"goal tolerance must be positive, got {tol}")
+        return cls(
+            start=np.asarray(start, np.float32),
+            goal=np.asarray(goal, np.float32),
+            radius=np.float32(radius),
+            goal_tolerance=np.float32(tol),
+            spheres=Spheres.empty() if spheres is None else spheres,
+        )
+
+    def replace(self, **changes) -> Problem:
+        return dataclasses.replace(self, **changes)
+
+
+def _vector(x, what: str) -> np.ndarray:
+    try:
+        v = np.asarray(x, np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{what} must be a list of numbers, got {x!r}") from None
+    if not np.all(np.isfinite(v)):
+        raise InvalidInputError(f"{what} has non-finite entries: {v.tolist()}")
+    return v
+
+
+def stack_problems(problems: list[Problem], capacity: int | None = None) -> Problem:
+    """Batch problems along a new leading axis; spheres share one padded capacity."""
+    if not problems:
+        raise InvalidInputError("no problems to plan")
+    return Problem(
+        start=np.stack([p.start for p in problems]),
+        goal=np.stack([p.goal for p in problems]),
+        radius=np.stack([p.radius for p in problems]),
+        goal_tolerance=np.stack([p.goal_tolerance for p in problems]),
+        spheres=constraints.stack([p.spheres for p in problems], capacity),
+    )
+
+
+jax.tree_util.register_dataclass(
+    Problem, data_fields=["start", "goal", "radius", "goal_tolerance", "spheres"], meta_fields=[]
+)

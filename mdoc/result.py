@@ -1,0 +1,66 @@
+"""Planner results: pytrees with an int32 status code.
+
+Only the Python boundary turns a status into text (:func:`status_name`).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+
+SOLVED = 0
+COLLISION = 1
+CONSTRAINT_VIOLATED = 2
+GOAL_MISSED = 3
+
+_NAMES = {
+    SOLVED: "solved",
+    COLLISION: "collision with an obstacle or wall",
+    CONSTRAINT_VIOLATED: "inside a CBS sphere",
+    GOAL_MISSED: "goal not reached",
+}
+
+
+def status_name(code: int) -> str:
+    """Human-readable meaning of a status code."""
+    return _NAMES.get(int(code), f"unknown status {int(code)}")
+
+
+class Candidates(NamedTuple):
+    """The M rollouts of the last reverse step (``(M, ...)`` per problem)."""
+
+    states: jax.Array  # (M, H, nx)
+    controls: jax.Array  # (M, H-1, nu), physical units
+    cost: jax.Array  # (M,)
+    clearance: jax.Array  # (M,) [m], min over steps and obstacles, negative = collision
+
+
+class PlanResult(NamedTuple):
+    """One robot's plan (or a batch, with a leading axis).
+
+    Attributes:
+      states: ``(H, nx)`` the rollout of the final iterate through F.
+      controls: ``(H-1, nu)`` the projected controls that produce it.
+      cost: J of that trajectory.
+      goal_error: [m] final distance to the goal position.
+      clearance: [m] exact continuous clearance to obstacles and walls
+        (robot disk moving linearly between states), negative = collision.
+      sphere_clearance: [m] smallest distance outside the active CBS spheres
+        at the states they constrain (``inf`` when there are none).
+      feasible: clearance >= 0, sphere_clearance >= 0 and goal within tolerance.
+      status: int32, ``SOLVED`` or the first failure.
+      candidates: final-step candidate rollouts, if requested.
+      history: ``(S, M, H, 2)`` candidate positions at recorded reverse steps, if requested.
+    """
+
+    states: jax.Array
+    controls: jax.Array
+    cost: jax.Array
+    goal_error: jax.Array
+    clearance: jax.Array
+    sphere_clearance: jax.Array
+    feasible: jax.Array
+    status: jax.Array
+    candidates: Candidates | None = None
+    history: jax.Array | None = None
