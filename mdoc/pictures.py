@@ -1,0 +1,288 @@
+"""Pictures of plans: a PNG of the map and trajectories, an animated GIF, the diffusion figure.
+
+Everything draws on a fresh ``matplotlib.figure.Figure`` with the Agg canvas
+(no pyplot, no global state, no display needed) and every file is written
+atomically (:mod:`mdoc._output`): a failed call leaves no partial picture.
+
+* :func:`plan_figure` / :func:`save_png` — workspace, obstacles, each robot's
+  path, start (open disk) and goal (cross), the robot disks at the end.
+* :func:`save_gif` — the robots moving over time, one frame per state.
+* :func:`diffusion_figure` — the paper's Fig. 4 right panels: the candidate
+  rollouts of one robot at 90 %, 50 % and 10 % of the reverse diffusion
+  process, from ``plan(..., record=True).history``.
+
+Plans are :class:`verify.planfile.Plan` objects (what ``mdoc plan`` writes);
+positions come from the plan's dynamics model (``model.position``), so a plan
+of a plugin model needs that plugin loaded first.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+from mdoc._output import atomic_output
+from mdoc.errors import InvalidInputError
+
+__all__ = [
+    "DIFFUSION_FRACTIONS",
+    "diffusion_figure",
+    "history_index",
+    "plan_figure",
+    "plan_positions",
+    "save_figure",
+    "save_gif",
+    "save_png",
+]
+
+DIFFUSION_FRACTIONS = (0.9, 0.5, 0.1)
+"""Shares of the reverse process still to go in the paper's diffusion figure (early → late)."""
+
+_OBSTACLE = "#6b6b6b"
+_WALL = "#222222"
+
+
+def _colours(n: int) -> np.ndarray:
+    """``(n, 4)`` RGBA colours, distinct for up to 20 robots, then cycling."""
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab20" if n > 10 else "tab10"]
+    return np.array([cmap(i % cmap.N) for i in range(n)])
+
+
+def _new_figure(width: float, height: float) -> Figure:
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _draw_map(ax: Any, bounds: Any, boxes: Any, circles: Any) -> None:
+    """Workspace frame and obstacles on ``ax``, with equal axes fitted to the workspace."""
+    xmin, xmax, ymin, ymax = (float(v) for v in np.asarray(bounds))
+    ax.add_patch(
+        Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, lw=1.5, ec=_WALL, zorder=1)
+    )
+    for cx, cy, sx, sy in np.asarray(boxes, np.float64).reshape(-1, 4):
+        ax.add_patch(Rectangle((cx - sx / 2, cy - sy / 2), sx, sy, fc=_OBSTACLE, ec="none"))
+    for cx, cy, r in np.asarray(circles, np.float64).reshape(-1, 3):
+        ax.add_patch(Circle((cx, cy), r, fc=_OBSTACLE, ec="none"))
+    pad = 0.03 * max(xmax - xmin, ymax - ymin)
+    ax.set_xlim(xmin - pad, xmax + pad)
+    ax.set_ylim(ymin - pad, ymax + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def plan_positions(plan: Any) -> np.ndarray:
+    """``(N, H, 2)`` robot positions [m] of a plan, from its dynamics model's ``position``."""
+    import jax
+
+    import dynamics
+
+    model = dynamics.get(plan.dynamics, **plan.model_params())
+    with jax.enable_x64(True):
+        positions = jax.vmap(jax.vmap(model.position))(np.asarray(plan.states, np.float64))
+    return np.asarray(positions, np.float64)
+
+
+def _goal_positions(plan: Any, positions: np.ndarray) -> np.ndarray:
+    """``(N, 2)`` goal positions: the plan's goals, mapped through ``position`` if states."""
+    goals = np.asarray(plan.goals, np.float64)
+    if goals.shape[1] == 2:
+        return goals
+    import jax
+
+    import dynamics
+
+    model = dynamics.get(plan.dynamics, **plan.model_params())
+    with jax.enable_x64(True):
+        return np.asarray(jax.vmap(model.position)(goals), np.float64)
+
+
+def plan_figure(plan: Any, *, title: str | None = None, size: float = 6.0) -> Figure:
+    """The map, every robot's path, its start, goal and final disk.
+
+    Args:
+      plan: a :class:`verify.planfile.Plan`.
+      title: figure title (default: map name, robots, dynamics).
+      size: figure width and height [inch].
+    """
+    positions = plan_positions(plan)
+    goals = _goal_positions(plan, positions)
+    colours = _colours(plan.num_robots)
+    fig = _new_figure(size, size)
+    ax = fig.add_subplot()
+    _draw_map(ax, plan.bounds, plan.boxes, plan.circles)
+    for i, colour in enumerate(colours):
+        path = positions[i]
+        r = float(plan.radii[i])
+        ax.plot(path[:, 0], path[:, 1], "-", color=colour, lw=1.4, zorder=2)
+        ax.add_patch(Circle(path[0], r, fill=False, ec=colour, lw=1.2, zorder=3))
+        ax.add_patch(Circle(path[-1], r, fc=colour, ec="black", lw=0.5, alpha=0.85, zorder=4))
+        ax.plot(*goals[i], "x", color=colour, ms=6, mew=1.6, zorder=5)
+    if title is None:
+        name = plan.map_name or "map"
+        title = f"{name}: {plan.num_robots} robots, {plan.dynamics}, H = {plan.horizon}"
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: int = 120) -> Path:
+    """Write ``fig`` to ``path`` (format from the suffix, e.g. ``.png``, ``.pdf``), atomically."""
+    out = Path(path)
+    with atomic_output(out) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=out.suffix.lstrip(".").lower() or "png")
+    return out
+
+
+def save_png(plan: Any, path: str | os.PathLike, *, dpi: int = 120) -> Path:
+    """Write :func:`plan_figure` of ``plan`` as a PNG. Returns the path."""
+    return save_figure(plan_figure(plan), path, dpi=dpi)
+
+
+def save_gif(
+    plan: Any,
+    path: str | os.PathLike,
+    *,
+    size: float = 4.0,
+    dpi: int = 80,
+    max_frames: int = 120,
+) -> Path:
+    """An animated GIF of the robots moving, played at real time (frame time = dt · stride).
+
+    Args:
+      plan: a :class:`verify.planfile.Plan`.
+      path: output file (``.gif``).
+      size: figure width and height [inch].
+      dpi: dots per inch (``size * dpi`` pixels a side).
+      max_frames: at most this many frames; longer plans show every k-th state.
+    """
+    from PIL import Image
+
+    if max_frames < 2:
+        raise InvalidInputError(f"a GIF needs max_frames >= 2, got {max_frames}")
+    positions = plan_positions(plan)
+    goals = _goal_positions(plan, positions)
+    colours = _colours(plan.num_robots)
+    n, h, _ = positions.shape
+    stride = max(1, -(-h // max_frames))
+    frames_at = list(range(0, h, stride))
+    if frames_at[-1] != h - 1:
+        frames_at.append(h - 1)
+
+    fig = _new_figure(size, size)
+    ax = fig.add_subplot()
+    _draw_map(ax, plan.bounds, plan.boxes, plan.circles)
+    ax.scatter(goals[:, 0], goals[:, 1], marker="x", c=colours, s=30, zorder=5)
+    trails = [ax.plot([], [], "-", color=c, lw=1.0, zorder=2)[0] for c in colours]
+    disks = [
+        ax.add_patch(Circle(positions[i, 0], float(plan.radii[i]), fc=c, ec="black", lw=0.5))
+        for i, c in enumerate(colours)
+    ]
+    clock = ax.set_title("", fontsize=9)
+    fig.tight_layout()
+
+    images = []
+    for t in frames_at:
+        for i in range(n):
+            trails[i].set_data(positions[i, : t + 1, 0], positions[i, : t + 1, 1])
+            disks[i].center = positions[i, t]
+        clock.set_text(f"t = {t * plan.dt:.2f} s  (step {t} of {h - 1})")
+        fig.canvas.draw()
+        rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+        images.append(Image.fromarray(rgb).quantize(colors=64, method=Image.Quantize.MEDIANCUT))
+    duration = max(20, round(1000 * plan.dt * stride))  # [ms]; GIF players floor tiny delays
+    out = Path(path)
+    with atomic_output(out) as tmp:
+        images[0].save(
+            tmp, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0
+        )
+    return out
+
+
+def history_index(num_recorded: int, fraction: float) -> int:
+    """Index into ``history`` (index 0 = step K, the noisiest) where ``fraction`` of the
+    reverse process is still to go: the recorded step ``k = round(fraction · K)``."""
+    if not 0.0 <= fraction <= 1.0:
+        raise InvalidInputError(f"a denoising fraction must be in [0, 1], got {fraction}")
+    k = round(fraction * num_recorded)
+    return int(min(max(num_recorded - k, 0), num_recorded - 1))
+
+
+def diffusion_figure(
+    history: Any,
+    env: Any,
+    *,
+    fractions: Sequence[float] = DIFFUSION_FRACTIONS,
+    start: Any = None,
+    goal: Any = None,
+    final: Any = None,
+    max_candidates: int = 128,
+    title: str | None = None,
+    panel_size: float = 3.2,
+) -> Figure:
+    """The candidate rollouts of one robot at several stages of the reverse diffusion.
+
+    One panel per fraction, left to right: the map and the ``M`` candidate
+    position paths at the recorded step where ``fraction`` of the reverse
+    process is still to go (0.9 = early and wide, 0.1 = nearly converged; see
+    :func:`history_index`).
+
+    Args:
+      history: ``(K, M, H, 2)`` candidate positions [m] of one problem, e.g.
+        ``plan(model, env, [problem], config, key=key, record=True).history[0]``.
+      env: the :class:`mdoc.maps.Map` the robot planned on.
+      fractions: shares of the reverse process still to go, each in [0, 1].
+      start, goal: optional ``(2,)`` positions [m] to mark.
+      final: optional ``(H, 2)`` positions [m] of the returned plan, drawn in black.
+      max_candidates: draw at most this many candidates per panel (the first ones).
+      title: figure title.
+      panel_size: width and height of each panel [inch].
+
+    Returns:
+      The figure; write it with :func:`save_figure`.
+
+    Raises:
+      InvalidInputError: ``history`` is not a finite ``(K, M, H, 2)`` array, or a
+        fraction is outside [0, 1].
+    """
+    hist = np.asarray(history, np.float64)
+    if hist.ndim != 4 or hist.shape[-1] != 2:
+        raise InvalidInputError(
+            f"history must have shape (K, M, H, 2) (one problem; index a batch with [i]),"
+            f" got {hist.shape}"
+        )
+    if not np.all(np.isfinite(hist)):
+        raise InvalidInputError("history contains non-finite positions")
+    fractions = [float(f) for f in fractions]
+    if not fractions:
+        raise InvalidInputError("diffusion_figure needs at least one fraction")
+    indices = [history_index(hist.shape[0], f) for f in fractions]
+    num_recorded = hist.shape[0]
+    fig = _new_figure(panel_size * len(fractions), panel_size + 0.3)
+    axes = fig.subplots(1, len(fractions), squeeze=False)[0]
+    for ax, f, i in zip(axes, fractions, indices, strict=True):
+        _draw_map(ax, env.bounds, env.boxes, env.circles)
+        for path in hist[i, :max_candidates]:
+            ax.plot(path[:, 0], path[:, 1], "-", color="tab:blue", lw=0.6, alpha=0.25, zorder=2)
+        if final is not None:
+            p = np.asarray(final, np.float64).reshape(-1, 2)
+            ax.plot(p[:, 0], p[:, 1], "--", color="black", lw=1.0, zorder=3)
+        if start is not None:
+            ax.plot(*np.asarray(start, np.float64)[:2], "o", color="tab:green", ms=6, zorder=4)
+        if goal is not None:
+            ax.plot(*np.asarray(goal, np.float64)[:2], "*", color="tab:red", ms=10, zorder=4)
+        ax.set_title(f"{round(100 * f)} % (step {num_recorded - i} of {num_recorded})", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
