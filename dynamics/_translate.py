@@ -81,8 +81,6 @@ _BINARY = {
 _UNARY_IDS = {getattr(ca, k): v for k, v in _UNARY.items()}
 _BINARY_IDS = {getattr(ca, k): v for k, v in _BINARY.items()}
 _OP_NAMES = {getattr(ca, k): k for k in dir(ca) if k.startswith("OP_")}
-_POW_IDS = {ca.OP_POW, ca.OP_CONSTPOW}
-_MAX_INTEGER_POW = 64
 
 
 def _literal(value: float) -> str:
@@ -134,9 +132,7 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
             regs[outs[0]] = _literal(fn.instruction_constant(k))
         else:
             operands = [regs[r] for r in ins]
-            if op in _POW_IDS and _is_small_integer(operands[1]):
-                expr = f"lax.integer_pow({operands[0]}, {int(float(operands[1].strip('()')))})"
-            elif op in _UNARY_IDS:
+            if op in _UNARY_IDS:
                 expr = _UNARY_IDS[op].format(*operands)
             elif op in _BINARY_IDS:
                 expr = _BINARY_IDS[op].format(*operands)
@@ -172,13 +168,6 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
 
 def _is_literal(text: str) -> bool:
     return not (text[0].isalpha() and not text.startswith("jnp."))
-
-
-def _is_small_integer(text: str) -> bool:
-    if not _is_literal(text) or "jnp" in text:
-        return False
-    value = float(text.strip("()"))
-    return value.is_integer() and abs(value) <= _MAX_INTEGER_POW
 
 
 def _stack(entries: list[str], rows: int, cols: int) -> str:
