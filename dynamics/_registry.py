@@ -27,6 +27,7 @@ from dynamics._spec import ModelSpec
 from dynamics.errors import (
     DuplicateModelError,
     DynamicsError,
+    InvalidModelError,
     InvalidParameterError,
     PluginError,
     UnknownModelError,
@@ -63,6 +64,11 @@ class _Entry:
         return self.meta
 
 
+def _one_line(exc: BaseException) -> str:
+    """``Type: message`` with the message's line breaks folded (errors print as one line)."""
+    return " ".join(f"{type(exc).__name__}: {exc}".split())
+
+
 class Registry:
     """Named models; :data:`REGISTRY` is the process-wide instance."""
 
@@ -87,7 +93,15 @@ class Registry:
         """
         if obj is None:
             return self.register
-        spec = obj if isinstance(obj, ModelSpec) else obj()
+        if isinstance(obj, ModelSpec):
+            spec = obj
+        elif callable(obj):
+            spec = obj()
+        else:
+            raise InvalidModelError(
+                "register() takes a dynamics.ModelSpec or a function returning one, "
+                f"got {type(obj).__name__}"
+            )
         from dynamics._declare import declare
 
         with self._lock:
@@ -133,7 +147,7 @@ class Registry:
                 except DynamicsError:
                     raise
                 except Exception as exc:
-                    raise PluginError(f"plugin {path} failed: {type(exc).__name__}: {exc}") from exc
+                    raise PluginError(f"plugin {path} failed: {_one_line(exc)}") from exc
             self._plugins[file] = tuple(added)
             return tuple(added)
 
@@ -152,7 +166,7 @@ class Registry:
                     except Exception as exc:
                         raise PluginError(
                             f"entry point {ep.name!r} ({ep.value}) of group "
-                            f"{ENTRY_POINT_GROUP!r} failed: {type(exc).__name__}: {exc}"
+                            f"{ENTRY_POINT_GROUP!r} failed: {_one_line(exc)}"
                         ) from exc
 
     # --- lookup ---------------------------------------------------------------------------
