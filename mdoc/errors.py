@@ -24,3 +24,7 @@ class UnknownNameError(MdocError, KeyError):
 
 class InfeasibleInstanceError(InvalidInputError):
     """Starts or goals are inside obstacles, outside the map, or overlapping."""
+
+
+class MissingDependencyError(MdocError, ImportError):
+    """An optional extra that a feature needs is not installed."""

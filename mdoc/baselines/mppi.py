@@ -1,0 +1,138 @@
+"""Model predictive path integral control (MPPI) over control sequences: a baseline for MDOC.
+
+Each of K iterations perturbs the current control sequence with Gaussian
+noise of fixed std (normalised units, clipped to the control box), rolls the
+M perturbed sequences out through the *plain* dynamics -- no CBF projection,
+which is MDOC's feasibility operator F -- scores them with MDOC's cost and
+moves the sequence to their path-integral (Boltzmann) weighted mean. The
+weights are :func:`mdoc.diffusion.boltzmann_weights` of the z-scored costs
+over all M samples (MDOC additionally drops infeasible candidates; MPPI only
+sees the collision term of the cost). M, K, H and the cost weights come from
+an :class:`mdoc.config.MDOCConfig` (``base``). The plan is the plain rollout
+of the final sequence.
+
+The solver is ``init`` / ``step`` / ``finalize`` with the K iterations in one
+``lax.scan``; :func:`solve` plans one problem, :func:`plan` a jitted batch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from dynamics import Model
+from mdoc.baselines._sampling import (
+    assess,
+    base_config,
+    evaluate,
+    iterate,
+    plan_batch,
+    traced_option,
+)
+from mdoc.config import MDOCConfig
+from mdoc.diffusion import boltzmann_weights
+from mdoc.maps import Map
+from mdoc.problem import Problem
+from mdoc.result import PlanResult
+
+
+@dataclass(frozen=True)
+class MPPIConfig:
+    """MPPI options. Build with :meth:`create`.
+
+    Attributes:
+      base: MDOC config giving M (``num_samples``), K (``num_steps``, here
+        iterations), H (``horizon``) and the cost weights.
+      noise_std: std of the control perturbations [normalised control units].
+      temperature: lambda of the weights on z-scored costs (as MDOC's).
+    """
+
+    base: MDOCConfig
+    noise_std: jax.Array
+    temperature: jax.Array
+
+    @classmethod
+    def create(
+        cls, base: MDOCConfig | None = None, *, noise_std: float = 0.5, temperature: float = 0.5
+    ) -> MPPIConfig:
+        """Validated options."""
+        return cls(
+            base=base_config(base),
+            noise_std=traced_option("noise_std", noise_std, low=0.0, open_low=True),
+            temperature=traced_option("temperature", temperature, low=0.0, open_low=True),
+        )
+
+
+jax.tree_util.register_dataclass(
+    MPPIConfig, data_fields=["base", "noise_std", "temperature"], meta_fields=[]
+)
+
+
+class MPPIState(NamedTuple):
+    """Carry of the MPPI iterations."""
+
+    mean: jax.Array  # (H-1, nu) normalised controls
+    key: jax.Array
+
+
+def init(model: Model, config: MPPIConfig, *, key: jax.Array) -> MPPIState:
+    """The first sequence: all controls at the centre of the box (0 in normalised units)."""
+    return MPPIState(mean=jnp.zeros((config.base.horizon - 1, model.nu), jnp.float32), key=key)
+
+
+def step(model: Model, env: Map, problem: Problem, config: MPPIConfig, state: MPPIState):
+    """One iteration: perturb M times, score, take the weighted mean of the clipped samples."""
+    key, sub = jax.random.split(state.key)
+    noise = jax.random.normal(sub, (config.base.num_samples,) + state.mean.shape, jnp.float32)
+    ev = evaluate(model, env, problem, config.base, state.mean + config.noise_std * noise)
+    w = boltzmann_weights(ev.cost, jnp.ones_like(ev.cost, bool), config.temperature)
+    return MPPIState(mean=jnp.tensordot(w, ev.y, axes=1), key=key), ev
+
+
+def finalize(model: Model, env: Map, problem: Problem, config: MPPIConfig, state: MPPIState):
+    """The plain rollout of the final sequence, checked exactly."""
+    return assess(model, env, problem, config.base, state.mean)
+
+
+def solve(
+    model: Model,
+    env: Map,
+    problem: Problem,
+    config: MPPIConfig,
+    *,
+    key: jax.Array,
+    return_candidates: bool = False,
+) -> PlanResult:
+    """Plan one robot with MPPI (pure; vmap it, or use :func:`plan`).
+
+    Args:
+      model, env, problem, config: dynamics, map, the robot's problem, options.
+      key: PRNG key; the same key gives the same plan.
+      return_candidates: also return the M rollouts of the last iteration.
+
+    Returns:
+      A ``PlanResult`` (``states (H, nx)``, ``controls (H-1, nu)``, status codes of
+      :mod:`mdoc.result`); ``candidates`` leaves are ``(M, ...)`` if requested.
+    """
+    return iterate(init, step, finalize, model, env, problem, config, key, return_candidates)
+
+
+def plan(
+    model: Model,
+    env: Map,
+    problems: Problem | Sequence[Problem],
+    config: MPPIConfig | None = None,
+    *,
+    key: jax.Array,
+    return_candidates: bool = False,
+) -> PlanResult:
+    """MPPI for a batch of problems in one compiled call (same contract as ``mdoc.planner.plan``).
+
+    Returns a ``PlanResult`` whose leaves have leading axis B.
+    """
+    config = MPPIConfig.create() if config is None else config
+    return plan_batch(solve, MPPIConfig, model, env, problems, config, key, return_candidates)

@@ -1,0 +1,1 @@
+"""Benchmarks: ``python -m mdoc.bench.<name>`` (see README, section Benchmarks)."""
