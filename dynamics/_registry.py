@@ -224,7 +224,7 @@ class Registry:
             return model
 
     def describe(self) -> tuple[dict[str, Any], ...]:
-        """One row per model, for ``mdoc dynamics``: name, sizes, names, bounds, dt, source."""
+        """One display row per model for ``mdoc dynamics``: sizes, names, bounds, dt, source."""
         rows = []
         for name in self.available():
             entry = self._entries[name]
@@ -232,6 +232,13 @@ class Registry:
             bounds = ", ".join(
                 f"[{lo:g}, {hi:g}]"
                 for lo, hi in zip(meta.control_lower, meta.control_upper, strict=True)
+            )
+            state_bounds = ", ".join(
+                f"{n} [{lo:g}, {hi:g}]"
+                for n, lo, hi in zip(
+                    meta.state_names, meta.state_lower, meta.state_upper, strict=True
+                )
+                if math.isfinite(lo) or math.isfinite(hi)
             )
             rows.append(
                 {
@@ -241,7 +248,9 @@ class Registry:
                     "states": ", ".join(meta.state_names),
                     "controls": ", ".join(meta.control_names),
                     "control bounds": bounds,
-                    "dt": meta.default_dt,
+                    "state bounds": state_bounds or "-",
+                    # Text, not a float: a table printer rounding 5/64 would misstate it.
+                    "dt [s]": repr(meta.default_dt),
                     "relative degree": meta.relative_degree,
                     "source": entry.source,
                 }
