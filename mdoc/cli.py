@@ -1,79 +1,564 @@
 """The ``mdoc`` command.
 
-Each subcommand is a pair of functions in :data:`COMMANDS`: one adding its
-arguments to an ``argparse`` sub-parser, one running it and returning the exit
-status. Bad input (any ``MdocError`` or ``DynamicsError``) prints a one-line
-``mdoc: error: ...`` and exits with status 2, as argparse does for bad usage.
+Each subcommand is an entry of :data:`COMMANDS`: a help line, a function adding
+its arguments to an ``argparse`` sub-parser, and one running it and returning
+the exit status. Only the chosen subcommand's arguments are built, so
+``mdoc --help`` and ``mdoc maps`` never import JAX or the benchmark code.
+
+Exit status: 0 success; 1 the command ran but the plan is not solved or not
+verified; 2 bad input — any ``MdocError``, ``DynamicsError`` or ``VerifyError``
+prints one line ``mdoc: error: ...`` (no traceback), as argparse does for bad
+usage. Output files are checked for writability before any planning and are
+written atomically, so a failed run leaves no partial file.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import logging
 import sys
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
 
 from dynamics.errors import DynamicsError
-from mdoc.errors import MdocError
+from mdoc.errors import InvalidInputError, MdocError
+from verify.errors import VerifyError
+
+DEFAULT_OUT = Path("mdoc_out")
+"""Folder of the default plan file and pictures of ``mdoc plan``."""
 
 
-def _add_dynamics(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--plugin",
-        metavar="FILE",
-        action="append",
-        default=[],
-        help="Python file registering extra models (repeatable)",
-    )
+# ------------------------------------------------------------------------------- helpers
 
 
-def _run_dynamics(args: argparse.Namespace) -> int:
-    import dynamics
-
-    for path in args.plugin:
-        dynamics.load_plugin(path)
-    rows = dynamics.describe()
-    columns = list(rows[0]) if rows else []
+def _table(rows: Sequence[dict[str, Any]]) -> str:
+    """Rows of equal keys as aligned plain-text columns."""
+    if not rows:
+        return ""
+    columns = list(rows[0])
     cells = [[_cell(row[c]) for c in columns] for row in rows]
     widths = [max([len(c)] + [len(r[i]) for r in cells]) for i, c in enumerate(columns)]
 
     def line(values: Sequence[str]) -> str:
         return "  ".join(v.ljust(w) for v, w in zip(values, widths, strict=True)).rstrip()
 
-    out = [line(columns), line(["-" * w for w in widths])] + [line(r) for r in cells]
-    sys.stdout.write("\n".join(out) + "\n")
-    return 0
+    return "\n".join([line(columns), line(["-" * w for w in widths])] + [line(r) for r in cells])
 
 
 def _cell(value: object) -> str:
-    return f"{value:g}" if isinstance(value, float) else str(value)
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _load_plugins(paths: Sequence[str]) -> None:
+    import dynamics
+
+    for path in paths:
+        dynamics.load_plugin(path)
+
+
+def _add_plugin(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--plugin",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="Python file registering extra dynamics models (repeatable)",
+    )
+
+
+def _key_value(text: str) -> tuple[str, float | int | str]:
+    """``k=v`` from the command line; v becomes an int, a float or stays a word."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    for kind in (int, float):
+        try:
+            return key, kind(raw)
+        except ValueError:
+            continue
+    return key, raw
+
+
+# ------------------------------------------------------------------------------ dynamics
+
+
+def _add_dynamics(parser: argparse.ArgumentParser) -> None:
+    _add_plugin(parser)
+
+
+def _run_dynamics(args: argparse.Namespace) -> int:
+    import dynamics
+
+    _load_plugins(args.plugin)
+    sys.stdout.write(_table(dynamics.describe()) + "\n")
+    return 0
+
+
+# ---------------------------------------------------------------------------------- maps
+
+
+def _add_maps(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("name", nargs="?", help="draw this map (a built-in name or map file)")
+    parser.add_argument("--png", metavar="PATH", help="with NAME: write a picture of the map")
+
+
+def _run_maps(args: argparse.Namespace) -> int:
+    from mdoc.maps import available_maps, load_map, obstacle_density
+
+    if args.png and not args.name:
+        raise InvalidInputError("--png needs a map NAME")
+    names = [args.name] if args.name else list(available_maps())
+    rows = []
+    for name in names:
+        env = load_map(name)
+        xmin, xmax, ymin, ymax = (float(v) for v in env.bounds)
+        rows.append(
+            {
+                "name": env.name,
+                "workspace [m]": f"[{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]",
+                "boxes": env.num_boxes,
+                "circles": env.num_circles,
+                "obstacles [%]": round(100 * obstacle_density(env, resolution=400), 1),
+                "default start -> goal": (
+                    f"{env.default_start} -> {env.default_goal}" if env.default_start else "-"
+                ),
+            }
+        )
+    sys.stdout.write(_table(rows) + "\n")
+    if args.png:
+        from mdoc.pictures import map_figure, save_figure
+
+        path = save_figure(map_figure(env), args.png)
+        sys.stdout.write(f"wrote {path}\n")
+    return 0
+
+
+# ---------------------------------------------------------------------------------- plan
+
+
+def _add_plan(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "target",
+        nargs="?",
+        default="empty",
+        help="built-in map name, map file, scenario YAML or dynobench instance (default: empty)",
+    )
+    what = parser.add_argument_group("instance (for a map; override a scenario's values)")
+    what.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
+    what.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
+    what.add_argument("--radius", type=float, metavar="R", help="robot radius [m] (default 0.05)")
+    what.add_argument(
+        "--dynamics", metavar="NAME", help="dynamics model (default single_integrator)"
+    )
+    what.add_argument(
+        "--param",
+        type=_key_value,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="dynamics parameter, e.g. dt=0.05 (repeatable)",
+    )
+    what.add_argument("--seed", type=int, help="seed of the random setup and the planner (0)")
+    _add_plugin(what)
+    opts = parser.add_argument_group("planner and search")
+    opts.add_argument("--samples", type=int, metavar="M", help="candidates per step (64)")
+    opts.add_argument("--steps", type=int, metavar="K", help="reverse diffusion steps (100)")
+    opts.add_argument("--horizon", type=int, metavar="H", help="states per trajectory (by map)")
+    opts.add_argument(
+        "--option",
+        type=_key_value,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3",
+    )
+    opts.add_argument("--time-limit", type=float, metavar="S", help="search budget [s] (300)")
+    out = parser.add_argument_group("output")
+    out.add_argument(
+        "--out", default=str(DEFAULT_OUT / "plan.json"), help="plan file (%(default)s)"
+    )
+    out.add_argument("--png", default=str(DEFAULT_OUT / "plan.png"), help="picture (%(default)s)")
+    out.add_argument("--gif", default=str(DEFAULT_OUT / "plan.gif"), help="animation (%(default)s)")
+    out.add_argument("--no-pictures", action="store_true", help="write neither PNG nor GIF")
+    out.add_argument("--result-yaml", metavar="PATH", help="also write a dynobench result YAML")
+    out.add_argument("--no-verify", action="store_true", help="skip the independent verification")
+    out.add_argument("--quiet", action="store_true", help="no progress and no tables")
+    out.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def _scenario_from_args(args: argparse.Namespace):
+    """The validated scenario that ``mdoc plan`` arguments describe."""
+    from mdoc import dynobench
+    from mdoc.maps import available_maps
+    from mdoc.scenario import read_yaml, scenario_from_dict
+
+    dyn = None
+    if args.dynamics or args.param:
+        dyn = {"name": args.dynamics or "single_integrator", "params": dict(args.param)}
+    planner = dict(args.option)
+    for name, value in (
+        ("num_samples", args.samples),
+        ("num_steps", args.steps),
+        ("horizon", args.horizon),
+    ):
+        if value is not None:
+            planner[name] = value
+    search = {} if args.time_limit is None else {"time_limit": args.time_limit}
+    target = Path(args.target)
+    data = None
+    if args.target not in available_maps() and target.suffix.lower() in (".yaml", ".yml", ".json"):
+        data = read_yaml(target, "input")
+    if dynobench.is_instance(data):
+        if args.setup or args.robots:
+            raise InvalidInputError("--setup / --robots do not apply to a dynobench instance")
+        return dynobench.instance_to_scenario(
+            data,
+            source=f"instance {target.name}",
+            name=target.stem,
+            radius=0.05 if args.radius is None else args.radius,
+            dynamics=dyn,
+            planner=planner,
+            search=search,
+            seed=args.seed or 0,
+        )
+    if data is not None and ("robots" in data or "setup" in data):
+        scenario = dict(data)
+        source, name, base = f"scenario {target.name}", target.stem, target.parent
+        if "robots" in scenario and (args.setup or args.robots):
+            raise InvalidInputError(
+                f"scenario {target.name} lists its robots; --setup / --robots do not apply"
+            )
+    else:  # a map: robots come from a setup
+        scenario = {"map": args.target, "setup": {"type": "circle", "robots": 8}}
+        source, name, base = "input", target.stem, None
+    if "setup" in scenario:
+        setup = dict(scenario["setup"]) if isinstance(scenario["setup"], dict) else {}
+        setup.update({k: v for k, v in (("type", args.setup), ("robots", args.robots)) if v})
+        if args.seed is not None:
+            setup["seed"] = args.seed
+        scenario["setup"] = setup
+    if dyn is not None:
+        scenario["dynamics"] = dyn
+    for key, value in (("radius", args.radius), ("seed", args.seed)):
+        if value is not None:
+            scenario[key] = value
+    for key, extra in (("planner", planner), ("search", search)):
+        if extra:
+            merged = dict(scenario.get(key) or {})
+            merged.update(extra)
+            scenario[key] = merged
+    return scenario_from_dict(scenario, source=source, name=name, base=base)
+
+
+class _Progress:
+    """CBS progress lines on stderr, at most one a second (plus the last)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled, self.shown = enabled, -1.0
+
+    def say(self, text: str) -> None:
+        if self.enabled:
+            sys.stderr.write(text + "\n")
+            sys.stderr.flush()
+
+    def __call__(self, progress: Any) -> None:
+        if progress.elapsed - self.shown >= 1.0:
+            self.shown = progress.elapsed
+            self.say(
+                f"  cbs: {progress.expansions} expansions, {progress.conflicts} conflicts"
+                f" in the node expanded, {progress.elapsed:.1f} s"
+            )
+
+
+def _run_plan(args: argparse.Namespace) -> int:
+    _load_plugins(args.plugin)
+    scenario = _scenario_from_args(args)
+    outputs = _plan_outputs(args)
+    progress = _Progress(not (args.quiet or args.json))
+    progress.say(
+        f"planning {scenario.num_robots} robots on {scenario.map.name} with MDOC-CBS"
+        f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
+        f" M={scenario.config.num_samples}); the first call compiles"
+    )
+    result = _search(scenario, progress)
+    plan = _to_plan(scenario, result)
+    written = _write_outputs(plan, outputs, progress)
+    verdict = None
+    if not args.no_verify:
+        import verify
+
+        progress.say("verifying the plan (model, FCL, MuJoCo) ...")
+        verdict = verify.verify_plan(plan)
+    ok = result.solved and (verdict is None or verdict.passed)
+    _report(args, scenario, plan, result, verdict, written)
+    return 0 if ok else 1
+
+
+def _plan_outputs(args: argparse.Namespace) -> dict[str, Path]:
+    """Output paths by kind, each checked for writability before planning."""
+    from mdoc._output import check_writable
+
+    paths = {"plan": args.out}
+    if not args.no_pictures:
+        paths.update(png=args.png, gif=args.gif)
+    if args.result_yaml:
+        paths["result_yaml"] = args.result_yaml
+    return {kind: check_writable(path) for kind, path in paths.items()}
+
+
+def _search(scenario, progress: _Progress):
+    import jax
+
+    from mdoc import cbs
+
+    if len(set(scenario.radii.tolist())) > 1:
+        raise InvalidInputError(
+            f"robots have different radii {sorted(set(scenario.radii.tolist()))};"
+            " MDOC-CBS plans robots of one radius"
+        )
+    return cbs.solve(
+        scenario.model,
+        scenario.map,
+        scenario.problems(),
+        scenario.config,
+        key=jax.random.key(scenario.seed),
+        options=scenario.search,
+        callback=progress,
+    )
+
+
+def _to_plan(scenario, result):
+    import dataclasses
+
+    import numpy as np
+
+    from verify.planfile import Plan
+
+    config = {
+        f.name: (v if isinstance(v, (int, str)) else float(v))
+        for f in dataclasses.fields(scenario.config)
+        for v in [getattr(scenario.config, f.name)]
+    }
+    stats = {
+        "method": "mdoc-cbs",
+        "scenario": scenario.name,
+        "status": result.status,
+        "conflicts": int(result.conflicts),
+        "expansions": int(result.expansions),
+        "low_level_calls": int(result.low_level_calls),
+        "nodes": int(result.nodes),
+        "wall_time_s": float(result.wall_time),
+        "seed": scenario.seed,
+        "setup": list(scenario.setup) if scenario.setup else None,
+        "robot_status": [int(s) for s in result.robot_status],
+        "config": config,
+    }
+    states = np.asarray(result.states, np.float64)
+    return Plan.create(
+        states=states,
+        controls=np.asarray(result.controls, np.float64),
+        starts=states[:, 0],
+        goals=scenario.goals,
+        dt=scenario.model.dt,
+        dynamics=scenario.model,
+        bounds=np.asarray(scenario.map.bounds),
+        boxes=np.asarray(scenario.map.boxes),
+        circles=np.asarray(scenario.map.circles),
+        robot_radius=scenario.radii,
+        map_name=scenario.map.name,
+        goal_tolerance=scenario.goal_tolerance,
+        planner=stats,
+        created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    )
+
+
+def _write_outputs(plan, outputs: dict[str, Path], progress: _Progress) -> dict[str, str]:
+    from mdoc import dynobench, pictures
+    from mdoc._output import atomic_output
+    from verify.planfile import write_plan
+
+    with atomic_output(outputs["plan"]) as tmp:
+        write_plan(plan, tmp)
+    if "result_yaml" in outputs:
+        dynobench.write_result(plan, outputs["result_yaml"])
+    if "png" in outputs:
+        pictures.save_png(plan, outputs["png"])
+    if "gif" in outputs:
+        progress.say("drawing the animation ...")
+        pictures.save_gif(plan, outputs["gif"])
+    return {kind: str(path) for kind, path in outputs.items()}
+
+
+def _robot_rows(plan) -> list[dict[str, Any]]:
+    import numpy as np
+
+    from mdoc.metrics import path_length
+    from mdoc.pictures import plan_positions
+    from mdoc.result import status_name
+
+    positions = plan_positions(plan)
+    lengths = path_length(positions)
+    status = plan.planner.get("robot_status", [None] * plan.num_robots)
+    rows = []
+    for i in range(plan.num_robots):
+        goal = np.asarray(plan.goals[i][:2])
+        rows.append(
+            {
+                "robot": i,
+                "start": f"({positions[i, 0, 0]:.2f}, {positions[i, 0, 1]:.2f})",
+                "goal": f"({goal[0]:.2f}, {goal[1]:.2f})",
+                "status": "-" if status[i] is None else status_name(status[i]),
+                "goal error [m]": float(np.linalg.norm(positions[i, -1] - goal)),
+                "path length [m]": float(lengths[i]),
+            }
+        )
+    return rows
+
+
+def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> None:
+    rows = _robot_rows(plan)
+    summary = (
+        f"{result.status}: {scenario.num_robots} robots, {result.conflicts} conflicts left,"
+        f" {result.expansions} expansions, {result.low_level_calls} low-level calls,"
+        f" {result.wall_time:.1f} s (compilation included)"
+    )
+    verdict_word = "skipped" if verdict is None else "PASS" if verdict.passed else "FAIL"
+    if args.json:
+        out = {
+            "scenario": scenario.name,
+            "status": result.status,
+            "solved": result.solved,
+            "verified": None if verdict is None else verdict.passed,
+            "conflicts": int(result.conflicts),
+            "expansions": int(result.expansions),
+            "low_level_calls": int(result.low_level_calls),
+            "wall_time_s": float(result.wall_time),
+            "robots": rows,
+            "files": written,
+            "verdict": None if verdict is None else verdict.to_dict(),
+        }
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+        return
+    if args.quiet:
+        sys.stdout.write(f"{summary}; verification {verdict_word}; plan {written['plan']}\n")
+        return
+    lines = [_table(rows), "", f"search: {summary}"]
+    if verdict is not None:
+        lines += ["", verdict.table()]
+    else:
+        lines.append("verification: skipped (--no-verify)")
+    lines.append("wrote " + ", ".join(written.values()))
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
+# ---------------------------------------------------------------------------------- show
+
+
+def _add_show(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("plan", help="plan file written by mdoc plan")
+    parser.add_argument("--png", metavar="PATH", help="picture (default: PLAN with .png)")
+    parser.add_argument("--gif", metavar="PATH", help="animation of the robots over time")
+    parser.add_argument(
+        "--video",
+        metavar="PATH",
+        help="MuJoCo-rendered animation (GIF; needs OpenGL offscreen, e.g. MUJOCO_GL=egl)",
+    )
+    _add_plugin(parser)
+
+
+def _run_show(args: argparse.Namespace) -> int:
+    from mdoc import pictures
+    from mdoc._output import check_writable
+    from verify.planfile import read_plan
+
+    _load_plugins(args.plugin)
+    plan = read_plan(args.plan)
+    png = args.png or (None if args.gif or args.video else str(Path(args.plan).with_suffix(".png")))
+    targets = [p for p in (png, args.gif, args.video) if p]
+    for path in targets:
+        check_writable(path)
+    if png:
+        pictures.save_png(plan, png)
+    if args.gif:
+        pictures.save_gif(plan, args.gif)
+    if args.video:
+        pictures.save_mujoco_video(plan, args.video)
+    sys.stdout.write("wrote " + ", ".join(targets) + "\n")
+    return 0
+
+
+# -------------------------------------------------------------------------- verify, bench
+
+
+def _add_forwarded(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+
+
+def _run_verify(args: argparse.Namespace) -> int:
+    import verify
+
+    return verify.main(args.args)
+
+
+def _add_bench(parser: argparse.ArgumentParser) -> None:
+    from mdoc import bench
+
+    bench.add_arguments(parser)
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    from mdoc import bench
+
+    return bench.run(args)
 
 
 COMMANDS: dict[
     str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 ] = {
+    "plan": ("plan a multi-robot scenario with MDOC-CBS and verify it", _add_plan, _run_plan),
+    "verify": ("check a plan file independently (mdoc verify --help)", _add_forwarded, _run_verify),
+    "show": ("draw a plan file as a PNG, a GIF or a MuJoCo video", _add_show, _run_show),
+    "bench": ("run the paper's benchmarks", _add_bench, _run_bench),
+    "maps": ("list the built-in maps, or draw one", _add_maps, _run_maps),
     "dynamics": ("list the registered dynamics models", _add_dynamics, _run_dynamics),
 }
 """name -> (help, add_arguments, run) of every subcommand."""
 
+_FORWARDED = {"verify"}  # parse their own arguments, --help included
 
-def build_parser() -> argparse.ArgumentParser:
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``mdoc`` parser, with the arguments of ``command`` only (none if None).
+
+    Building one subcommand's arguments may import heavy modules (``mdoc
+    bench``), so ``mdoc --help`` and every other subcommand skip them.
+    """
     parser = argparse.ArgumentParser(
         prog="mdoc", description="Model-Based Diffusion Optimal Control for multi-robot planning."
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (help_text, add_arguments, run) in COMMANDS.items():
-        command = sub.add_parser(name, help=help_text, description=help_text)
-        add_arguments(command)
-        command.set_defaults(run=run)
+        sub_parser = sub.add_parser(
+            name, help=help_text, description=help_text, add_help=name not in _FORWARDED
+        )
+        if command == name:
+            add_arguments(sub_parser)
+        sub_parser.set_defaults(run=run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mdoc`` console script; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
+    command = argv[0] if argv and argv[0] in COMMANDS else None
     try:
+        args = build_parser(command).parse_args(argv)
         return args.run(args)
-    except (MdocError, DynamicsError) as exc:
+    except (MdocError, DynamicsError, VerifyError) as exc:
         sys.stderr.write(f"mdoc: error: {exc}\n")
         return 2
 

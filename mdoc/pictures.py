@@ -29,16 +29,18 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
 from mdoc._output import atomic_output
-from mdoc.errors import InvalidInputError
+from mdoc.errors import InvalidInputError, MdocError
 
 __all__ = [
     "DIFFUSION_FRACTIONS",
     "diffusion_figure",
     "history_index",
+    "map_figure",
     "plan_figure",
     "plan_positions",
     "save_figure",
     "save_gif",
+    "save_mujoco_video",
     "save_png",
 ]
 
@@ -107,6 +109,19 @@ def _goal_positions(plan: Any, positions: np.ndarray) -> np.ndarray:
         return np.asarray(jax.vmap(model.position)(goals), np.float64)
 
 
+def map_figure(env: Any, *, size: float = 5.0) -> Figure:
+    """A picture of a :class:`mdoc.maps.Map`: workspace, obstacles, default start and goal."""
+    fig = _new_figure(size, size)
+    ax = fig.add_subplot()
+    _draw_map(ax, env.bounds, env.boxes, env.circles)
+    if env.default_start is not None:
+        ax.plot(*env.default_start, "o", color="tab:green", ms=7)
+        ax.plot(*env.default_goal, "*", color="tab:red", ms=11)
+    ax.set_title(env.name, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def plan_figure(plan: Any, *, title: str | None = None, size: float = 6.0) -> Figure:
     """The map, every robot's path, its start, goal and final disk.
 
@@ -168,16 +183,11 @@ def save_gif(
     """
     from PIL import Image
 
-    if max_frames < 2:
-        raise InvalidInputError(f"a GIF needs max_frames >= 2, got {max_frames}")
     positions = plan_positions(plan)
     goals = _goal_positions(plan, positions)
     colours = _colours(plan.num_robots)
     n, h, _ = positions.shape
-    stride = max(1, -(-h // max_frames))
-    frames_at = list(range(0, h, stride))
-    if frames_at[-1] != h - 1:
-        frames_at.append(h - 1)
+    frames_at, stride = _frame_times(h, max_frames)
 
     fig = _new_figure(size, size)
     ax = fig.add_subplot()
@@ -200,7 +210,23 @@ def save_gif(
         fig.canvas.draw()
         rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3]
         images.append(Image.fromarray(rgb).quantize(colors=64, method=Image.Quantize.MEDIANCUT))
-    duration = max(20, round(1000 * plan.dt * stride))  # [ms]; GIF players floor tiny delays
+    return _write_gif(images, plan.dt * stride, path)
+
+
+def _frame_times(horizon: int, max_frames: int) -> tuple[list[int], int]:
+    """State indices shown (every ``stride``-th, the last always) and the stride."""
+    if max_frames < 2:
+        raise InvalidInputError(f"an animation needs max_frames >= 2, got {max_frames}")
+    stride = max(1, -(-horizon // max_frames))
+    frames_at = list(range(0, horizon, stride))
+    if frames_at[-1] != horizon - 1:
+        frames_at.append(horizon - 1)
+    return frames_at, stride
+
+
+def _write_gif(images: list, frame_time: float, path: str | os.PathLike) -> Path:
+    """Write PIL images as a looping GIF, ``frame_time`` [s] per frame, atomically."""
+    duration = max(20, round(1000 * frame_time))  # [ms]; GIF players floor tiny delays
     out = Path(path)
     with atomic_output(out) as tmp:
         images[0].save(
@@ -286,3 +312,82 @@ def diffusion_figure(
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def _scene_xml(plan: Any, positions: np.ndarray, colours: np.ndarray, pixels: int) -> str:
+    """MJCF of the plan's map (boxes, cylinders, walls) and one mocap sphere per robot."""
+    xmin, xmax, ymin, ymax = (float(v) for v in np.asarray(plan.bounds))
+    cx, cy, hx, hy = (xmin + xmax) / 2, (ymin + ymax) / 2, (xmax - xmin) / 2, (ymax - ymin) / 2
+    height = 1.1 * max(hx, hy) / np.tan(np.radians(22.5))  # fits the workspace in fovy = 45°
+    t, h = 0.01, 0.05  # wall half thickness, obstacle half height [m]
+    grey = 'rgba=".45 .45 .45 1"'
+    geoms = [
+        f'<geom type="plane" pos="{cx} {cy} 0" size="{hx} {hy} 0.1" rgba="0.92 0.92 0.9 1"/>',
+        *(
+            f'<geom type="box" pos="{x} {y} {h}" size="{sx} {sy} {h}" rgba="0.15 0.15 0.15 1"/>'
+            for x, y, sx, sy in (
+                (cx, ymin - t, hx + 2 * t, t),
+                (cx, ymax + t, hx + 2 * t, t),
+                (xmin - t, cy, t, hy),
+                (xmax + t, cy, t, hy),
+            )
+        ),
+        *(
+            f'<geom type="box" pos="{x} {y} {h}" size="{sx / 2} {sy / 2} {h}" {grey}/>'
+            for x, y, sx, sy in np.asarray(plan.boxes, np.float64)
+        ),
+        *(
+            f'<geom type="cylinder" pos="{x} {y} {h}" size="{r} {h}" {grey}/>'
+            for x, y, r in np.asarray(plan.circles, np.float64)
+        ),
+    ]
+    robots = [
+        f'<body mocap="true" pos="{p[0]} {p[1]} {r}"><geom type="sphere" size="{r}"'
+        f' rgba="{c[0]:.3f} {c[1]:.3f} {c[2]:.3f} 1" contype="0" conaffinity="0"/></body>'
+        for p, r, c in zip(positions[:, 0], np.asarray(plan.radii), colours, strict=True)
+    ]
+    return (
+        f'<mujoco><visual><global offwidth="{pixels}" offheight="{pixels}"/></visual><worldbody>'
+        '<light pos="0 0 4" dir="0 0 -1" directional="true"/>'
+        f'<camera name="top" pos="{cx} {cy} {height}" xyaxes="1 0 0 0 1 0" fovy="45"/>'
+        + "".join(geoms + robots)
+        + "</worldbody></mujoco>"
+    )
+
+
+def save_mujoco_video(
+    plan: Any, path: str | os.PathLike, *, pixels: int = 360, max_frames: int = 120
+) -> Path:
+    """A MuJoCo-rendered top-down animation of the plan (GIF), via offscreen OpenGL.
+
+    Robots are mocap spheres placed at the plan's positions; nothing is
+    simulated. Needs a working offscreen OpenGL (``MUJOCO_GL=egl`` or
+    ``osmesa``; EGL is chosen when ``MUJOCO_GL`` is unset).
+
+    Raises:
+      MdocError: one line, when MuJoCo cannot render here.
+    """
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import mujoco
+    from PIL import Image
+
+    positions = plan_positions(plan)
+    colours = _colours(plan.num_robots)
+    frames_at, stride = _frame_times(positions.shape[1], max_frames)
+    model = mujoco.MjModel.from_xml_string(_scene_xml(plan, positions, colours, pixels))
+    data = mujoco.MjData(model)
+    try:
+        renderer = mujoco.Renderer(model, pixels, pixels)
+    except Exception as err:  # GL errors come as several types, all meaning "no OpenGL here"
+        raise MdocError(
+            f"MuJoCo offscreen rendering is not available ({type(err).__name__}: {err});"
+            " it needs OpenGL through MUJOCO_GL=egl or MUJOCO_GL=osmesa"
+        ) from None
+    images = []
+    with renderer:
+        for t in frames_at:
+            data.mocap_pos[:, :2] = positions[:, t]
+            mujoco.mj_forward(model, data)
+            renderer.update_scene(data, camera="top")
+            images.append(Image.fromarray(renderer.render()).quantize(colors=64))
+    return _write_gif(images, plan.dt * stride, path)
