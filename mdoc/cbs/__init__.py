@@ -1,0 +1,25 @@
+"""Multi-robot high levels over batched MDOC.
+
+* :func:`solve` -- MDOC-CBS (paper Alg. 2), see ``mdoc.cbs._search``.
+* :func:`mdoc.cbs.prioritized.solve` -- prioritized planning, an alternative.
+* :func:`check_solution` -- success as SPEC section 7 defines it.
+
+Both take per-robot problems (:func:`make_problems`), share
+:class:`SearchOptions` and return a :class:`SearchResult`.
+"""
+
+from mdoc.cbs import prioritized
+from mdoc.cbs._check import check_solution
+from mdoc.cbs._search import make_problems, solve
+from mdoc.cbs._types import STATUSES, Progress, SearchOptions, SearchResult
+
+__all__ = [
+    "STATUSES",
+    "Progress",
+    "SearchOptions",
+    "SearchResult",
+    "check_solution",
+    "make_problems",
+    "prioritized",
+    "solve",
+]

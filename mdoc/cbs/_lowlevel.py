@@ -1,0 +1,202 @@
+"""The low level of the multi-robot searches: batched MDOC replans of single robots.
+
+Every call of :meth:`LowLevel.replan` is one call of :func:`mdoc.planner.plan`
+on a batch padded to a power of two (at least two), with every robot's spheres
+padded to one capacity, so a whole search compiles the planner once per batch
+size and never again (until a robot holds more spheres than the capacity, when
+the capacity doubles).
+
+Candidate selection (``SearchOptions.select_candidates``): the planner's plan
+and its M final candidate rollouts are scored in one jitted, vmapped function
+-- exact continuous clearance to obstacles and walls, clearance outside the
+robot's own spheres, goal error, and the number of other robots whose current
+paths each candidate conflicts with -- and the feasible candidate with the
+fewest conflicts (ties: lowest cost) replaces the plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from dynamics import Model
+from mdoc import checks
+from mdoc.cbs._types import SearchOptions
+from mdoc.config import MDOCConfig
+from mdoc.conflicts import cross_conflicts
+from mdoc.constraints import Spheres
+from mdoc.geometry import path_clearance
+from mdoc.maps import Map
+from mdoc.planner import plan
+from mdoc.problem import Problem, stack_problems
+from mdoc.result import SOLVED
+
+
+@dataclass(frozen=True)
+class Plans:
+    """Host-side results of one replan batch (B = number of requests)."""
+
+    states: np.ndarray  # (B, H, nx)
+    controls: np.ndarray  # (B, H-1, nu)
+    positions: np.ndarray  # (B, H, 2) [m]
+    costs: np.ndarray  # (B,)
+    status: np.ndarray  # (B,) int32 low-level status
+    feasible: np.ndarray  # (B,) bool
+
+
+def batch_size(count: int) -> int:
+    """Padded batch size: the next power of two, at least 2."""
+    return max(2, 1 << (count - 1).bit_length())
+
+
+@partial(jax.jit, static_argnames=("model",))
+def _positions(model: Model, states: jax.Array) -> jax.Array:
+    """``(..., H, nx) -> (..., H, 2)``."""
+    flat = states.reshape((-1, states.shape[-1]))
+    return jax.vmap(model.position)(flat).reshape(states.shape[:-1] + (2,))
+
+
+@partial(jax.jit, static_argnames=("model",))
+def _score(model, env, problems, states, others, other_mask, limit):
+    """Feasibility and conflict count of every candidate.
+
+    Args:
+      states: ``(B, C, H, nx)`` candidate rollouts per request.
+      others: ``(B, N, H, 2)`` the other robots' current paths [m].
+      other_mask: ``(B, N)`` bool, which of them count.
+      limit: conflict distance [m].
+
+    Returns:
+      ``(feasible (B, C) bool, conflicts (B, C) int32)``.
+    """
+
+    def one(problem, cand, other, mask):
+        pos = jax.vmap(jax.vmap(model.position))(cand)  # (C, H, 2)
+
+        def feasible(p):
+            clearance, _ = path_clearance(p, env, problem.radius)
+            sphere = checks.sphere_clearance(p, problem.spheres)
+            goal = jnp.sqrt(jnp.sum((p[-1] - problem.goal) ** 2))
+            return (clearance >= 0) & (sphere >= 0) & (goal <= problem.goal_tolerance)
+
+        hits = (cross_conflicts(pos, other, limit) >= 0) & mask[None]
+        return jax.vmap(feasible)(pos), jnp.sum(hits, axis=1, dtype=jnp.int32)
+
+    return jax.vmap(one)(problems, states, others, other_mask)
+
+
+class LowLevel:
+    """Batched single-robot replanning for one multi-robot instance.
+
+    Args:
+      model, env, config: shared by all robots.
+      problems: one unbatched :class:`Problem` per robot (their spheres are ignored;
+        each request brings its own).
+      options: the search options (capacity, margin, candidate selection).
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        env: Map,
+        problems: list[Problem],
+        config: MDOCConfig,
+        options: SearchOptions,
+    ) -> None:
+        self.model, self.env, self.config, self.options = model, env, config, options
+        self.problems = problems
+        self.limit = float(2 * float(problems[0].radius) + options.margin)
+        self.capacity = options.sphere_capacity
+        self.calls = 0
+
+    def replan(
+        self,
+        robots: list[int],
+        spheres: list[Spheres],
+        keys: list[jax.Array],
+        others: np.ndarray,
+    ) -> Plans:
+        """Replan ``robots[b]`` under ``spheres[b]`` with ``keys[b]``, all in one call.
+
+        Args:
+          robots: robot indices (repeats allowed).
+          spheres: each request's full constraint set.
+          keys: each request's PRNG key (the result of a request depends on its
+            key and problem only, not on the rest of the batch's contents).
+          others: ``(N, H, 2)`` current paths [m] of all robots, used by
+            candidate selection (a robot's own row is masked out); rows of
+            robots without a path yet may hold anything if masked by NaN: a
+            row containing NaN is ignored.
+        """
+        count = len(robots)
+        size = batch_size(count)
+        pad = size - count
+        batch = [self.problems[r].replace(spheres=s) for r, s in zip(robots, spheres, strict=True)]
+        need = max(s.count for s in spheres)
+        while self.capacity < need:
+            self.capacity *= 2
+        stacked = stack_problems(batch + [batch[-1]] * pad, capacity=self.capacity)
+        key_batch = jnp.stack(list(keys) + [keys[-1]] * pad)
+        select = self.options.select_candidates
+        result = plan(
+            self.model,
+            self.env,
+            stacked,
+            self.config,
+            key=key_batch,
+            return_candidates=select,
+        )
+        self.calls += 1
+        states = np.asarray(result.states)[:count]
+        controls = np.asarray(result.controls)[:count]
+        costs = np.asarray(result.cost)[:count]
+        status = np.asarray(result.status)[:count]
+        feasible = np.asarray(result.feasible)[:count]
+        if select:
+            states, controls, costs, status, feasible = self._select(
+                stacked, result, robots, others, size, (states, controls, costs, status, feasible)
+            )
+        positions = np.asarray(_positions(self.model, jnp.asarray(states)))
+        return Plans(states, controls, positions, costs, status, feasible)
+
+    def _select(self, stacked, result, robots, others, size, plain):
+        states, controls, costs, status, feasible = (np.array(a) for a in plain)
+        count = len(robots)
+        cand = result.candidates
+        # candidate 0 is the plan itself, so selection can only match or improve on it
+        all_states = jnp.concatenate([result.states[:, None], cand.states], axis=1)
+        all_controls = np.concatenate(
+            [np.asarray(result.controls)[:, None], np.asarray(cand.controls)], axis=1
+        )
+        all_costs = np.concatenate([np.asarray(result.cost)[:, None], np.asarray(cand.cost)], 1)
+        others = np.asarray(others, np.float32)
+        valid = np.all(np.isfinite(others), axis=(1, 2))
+        mask = np.zeros((size, others.shape[0]), bool)
+        for b, r in enumerate(robots):
+            mask[b] = valid
+            mask[b, r] = False
+        safe_others = np.where(np.isfinite(others), others, 0.0)
+        ok, hits = _score(
+            self.model,
+            self.env,
+            stacked,
+            all_states,
+            jnp.broadcast_to(safe_others, (size,) + others.shape),
+            jnp.asarray(mask),
+            jnp.float32(self.limit),
+        )
+        ok, hits = np.asarray(ok), np.asarray(hits)
+        all_states = np.asarray(all_states)
+        for b in range(count):
+            if not np.any(ok[b]):
+                continue  # keep the plan and its failure status
+            order = np.lexsort((all_costs[b], hits[b], ~ok[b]))  # feasible, fewest hits, cost
+            best = int(order[0])
+            states[b], controls[b] = all_states[b, best], all_controls[b, best]
+            costs[b] = all_costs[b, best]
+            status[b], feasible[b] = SOLVED, True
+        return states, controls, costs, status, feasible

@@ -1,0 +1,250 @@
+"""MDOC-CBS: conflict-based search over batched MDOC (paper Alg. 2, SPEC section 6).
+
+Plain Python over a ``heapq`` of node records ordered by (conflicting pairs,
+sum of costs, node id). The root plans every robot in one batched call; each
+expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
+children -- robot i forbidden from a sphere of radius ``2R + margin`` around
+j's position at h over states ``h - window .. h + window``, and the
+symmetric child for j -- and replans the two robots in one batched call.
+Children whose replanned robot has no feasible plan are discarded.
+
+PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
+child with node id n replans with ``fold_in(key, n)``; node ids are given in
+generation order, which the search fixes, so a result depends only on the
+instance, the options and the key.
+"""
+
+from __future__ import annotations
+
+import heapq
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import jax
+import numpy as np
+
+from dynamics import Model
+from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._types import (
+    EXPANSION_LIMIT,
+    NO_SOLUTION,
+    SOLVED,
+    TIME_LIMIT,
+    Progress,
+    SearchOptions,
+    SearchResult,
+)
+from mdoc.config import MDOCConfig
+from mdoc.conflicts import find_conflicts, first_conflict
+from mdoc.constraints import Spheres
+from mdoc.errors import InvalidInputError
+from mdoc.maps import Map
+from mdoc.problem import Problem
+
+logger = logging.getLogger(__name__)
+
+Callback = Callable[[Progress], None]
+
+
+@dataclass(frozen=True)
+class _Node:
+    """A CBS node: every robot's constraints and current plan (host arrays)."""
+
+    id: int
+    spheres: tuple[Spheres, ...]
+    states: np.ndarray  # (N, H, nx)
+    controls: np.ndarray  # (N, H-1, nu)
+    positions: np.ndarray  # (N, H, 2)
+    costs: np.ndarray  # (N,)
+    status: np.ndarray  # (N,) int32
+    conflicts: int  # conflicting pairs
+    conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
+
+
+def make_problems(
+    model: Model, env: Map, starts, goals, *, radius: float = 0.05, goal_tolerance=None
+) -> list[Problem]:
+    """One validated :class:`Problem` per robot from ``starts`` and ``goals`` ``(N, 2)`` [m]
+    (starts may also be full states ``(N, nx)``)."""
+    starts, goals = np.asarray(starts, np.float64), np.asarray(goals, np.float64)
+    if starts.ndim != 2 or goals.ndim != 2 or len(starts) != len(goals) or len(starts) < 1:
+        raise InvalidInputError(
+            f"starts and goals must be (N, 2) arrays of one N >= 1, got {starts.shape} and"
+            f" {goals.shape}"
+        )
+    return [
+        Problem.create(model, env, s, g, radius=radius, goal_tolerance=goal_tolerance)
+        for s, g in zip(starts, goals, strict=True)
+    ]
+
+
+class _Clock:
+    def __init__(self, limit: float) -> None:
+        self.start, self.limit = time.perf_counter(), limit
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def out(self) -> bool:
+        return self.elapsed() >= self.limit
+
+
+def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray, ...] | None:
+    """Plan every robot alone in one batched call, retrying failed robots with fresh keys.
+
+    Returns ``(states, controls, positions, costs, status)`` or None if the time ran out.
+    """
+    n = len(low.problems)
+    root_key = jax.random.fold_in(key, 0)
+    empty = Spheres.empty(low.options.sphere_capacity)
+    unplanned = np.full((n,) + (low.config.horizon, 2), np.nan)
+    robots = list(range(n))
+    keys = [jax.random.fold_in(root_key, r) for r in robots]
+    plans = low.replan(robots, [empty] * n, keys, unplanned)
+    states, controls = plans.states.copy(), plans.controls.copy()
+    positions, costs, status = plans.positions.copy(), plans.costs.copy(), plans.status.copy()
+    for attempt in range(1, low.options.root_retries + 1):
+        failed = [int(r) for r in np.flatnonzero(~np.asarray(status == 0))]
+        if not failed:
+            break
+        if clock.out():
+            return None
+        retry_key = jax.random.fold_in(root_key, n + attempt)
+        keys = [jax.random.fold_in(retry_key, r) for r in failed]
+        current = np.where((status == 0)[:, None, None], positions, np.nan)
+        again = low.replan(failed, [empty] * len(failed), keys, current)
+        for b, r in enumerate(failed):
+            states[r], controls[r] = again.states[b], again.controls[b]
+            positions[r], costs[r], status[r] = again.positions[b], again.costs[b], again.status[b]
+    return states, controls, positions, costs, status
+
+
+def solve(
+    model: Model,
+    env: Map,
+    problems: Sequence[Problem],
+    config: MDOCConfig | None = None,
+    *,
+    key: jax.Array,
+    options: SearchOptions | None = None,
+    callback: Callback | None = None,
+) -> SearchResult:
+    """MDOC-CBS for the robots of ``problems`` (one unbatched problem each).
+
+    Args:
+      model, env: the dynamics model and map shared by all robots.
+      problems: per-robot problems (``make_problems``); all of one radius.
+      config: planner options (default ``MDOCConfig.create()``).
+      key: PRNG key; the result depends only on (problems, options, config, key).
+      options: search options (default ``SearchOptions.create()``).
+      callback: called with a :class:`Progress` after every expansion.
+
+    Returns:
+      A :class:`SearchResult`; when not solved, the plan of the best node
+      examined (fewest conflicts) is reported.
+    """
+    config = MDOCConfig.create() if config is None else config
+    options = SearchOptions.create() if options is None else options
+    problems = list(problems)
+    if not problems:
+        raise InvalidInputError("no robots to plan")
+    clock = _Clock(options.time_limit)
+    low = LowLevel(model, env, problems, config, options)
+    n, horizon = len(problems), config.horizon
+    radius = float(problems[0].radius)
+    sphere_radius = 2 * radius + options.margin
+    expansions = 0
+    next_id = 1
+
+    def result(status: str, node: _Node | None) -> SearchResult:
+        if node is None:
+            nx, nu = model.nx, model.nu
+            arrays = (np.zeros((n, horizon, nx)), np.zeros((n, horizon - 1, nu)), np.zeros(n))
+            node_status, conflicts = np.full(n, -1, np.int32), -1
+        else:
+            arrays = (node.states, node.controls, node.costs)
+            node_status, conflicts = node.status, node.conflicts
+        logger.info("cbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
+        return SearchResult(
+            status=status,
+            states=arrays[0],
+            controls=arrays[1],
+            costs=arrays[2],
+            robot_status=node_status,
+            conflicts=conflicts,
+            expansions=expansions,
+            low_level_calls=low.calls,
+            nodes=next_id,
+            wall_time=clock.elapsed(),
+            planner="cbs",
+        )
+
+    def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
+        found = find_conflicts(positions, radius, options.margin)
+        return _Node(
+            node_id,
+            tuple(spheres),
+            states,
+            controls,
+            positions,
+            costs,
+            status,
+            int(found.num_pairs),
+            first_conflict(found),
+        )
+
+    root_plans = plan_root(low, key, clock)
+    if root_plans is None:
+        return result(TIME_LIMIT, None)
+    empty = Spheres.empty(options.sphere_capacity)
+    root = make_node(0, [empty] * n, *root_plans)
+    if np.any(root.status != 0):
+        return result(NO_SOLUTION, root)
+    best = root
+    heap = [(root.conflicts, float(np.sum(root.costs)), 0, root)]
+    while heap:
+        _, _, _, node = heapq.heappop(heap)
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:
+            return result(SOLVED, node)
+        if clock.out():
+            return result(TIME_LIMIT, best)
+        if options.max_expansions is not None and expansions >= options.max_expansions:
+            return result(EXPANSION_LIMIT, best)
+        expansions += 1
+        i, j, h = node.conflict
+        window = (max(0, h - options.window), min(horizon - 1, h + options.window))
+        robots = [i, j]
+        spheres = [
+            node.spheres[z].add(node.positions[o, h], sphere_radius, *window)
+            for z, o in ((i, j), (j, i))
+        ]
+        ids = [next_id, next_id + 1]
+        next_id += 2
+        keys = [jax.random.fold_in(key, c) for c in ids]
+        plans = low.replan(robots, spheres, keys, node.positions)
+        for b, (z, child_id) in enumerate(zip(robots, ids, strict=True)):
+            if not plans.feasible[b]:
+                continue
+            child_spheres = list(node.spheres)
+            child_spheres[z] = spheres[b]
+            arrays = []
+            for full, new in (
+                (node.states, plans.states),
+                (node.controls, plans.controls),
+                (node.positions, plans.positions),
+                (node.costs, plans.costs),
+                (node.status, plans.status),
+            ):
+                a = full.copy()
+                a[z] = new[b]
+                arrays.append(a)
+            child = make_node(child_id, child_spheres, *arrays)
+            heapq.heappush(heap, (child.conflicts, float(np.sum(child.costs)), child_id, child))
+        if callback is not None:
+            callback(Progress(expansions, node.conflicts, clock.elapsed()))
+        logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
+    return result(NO_SOLUTION, best)

@@ -1,0 +1,126 @@
+"""Options, progress reports and results of the multi-robot high levels."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from mdoc.errors import InvalidInputError, UnknownNameError
+
+SOLVED = "solved"
+TIME_LIMIT = "time_limit"
+EXPANSION_LIMIT = "expansion_limit"
+NO_SOLUTION = "no_solution"
+STATUSES = (SOLVED, TIME_LIMIT, EXPANSION_LIMIT, NO_SOLUTION)
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """Options of MDOC-CBS and of prioritized planning (plain Python, never traced).
+
+    Attributes:
+      time_limit: [s] wall-clock budget, checked between expansions and before
+        every low-level call (a running batched call is not interrupted).
+      max_expansions: stop after this many expansions (CBS) or replanning
+        rounds (prioritized); None for no limit.
+      margin: [m] robots conflict closer than ``2R + margin``; it is also the
+        extra radius of a CBS sphere (radius ``2R + margin``).
+      window: a sphere for a conflict at waypoint h holds over states
+        ``h - window .. h + window``.
+      sphere_capacity: initial padded number of sphere slots per robot; the
+        buffer doubles only when a robot holds more (one recompile each time).
+      select_candidates: beyond the paper: among the M final candidate rollouts
+        (and the plan itself) take the feasible one with the fewest conflicts
+        with the other robots' current paths, ties by cost. False takes the
+        planner's plan as in the paper.
+      root_retries: beyond the paper: replan root robots whose plan failed up
+        to this many times with fresh keys (0 = give up at once, as the paper).
+      max_rounds: prioritized planning: replanning rounds per robot.
+    """
+
+    time_limit: float = 300.0
+    max_expansions: int | None = None
+    margin: float = 0.005
+    window: int = 2
+    sphere_capacity: int = 16
+    select_candidates: bool = True
+    root_retries: int = 2
+    max_rounds: int = 12
+
+    @classmethod
+    def create(cls, **options) -> SearchOptions:
+        """Validated options; unknown names are an error, never ignored."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(options) - names)
+        if unknown:
+            raise UnknownNameError(
+                f"unknown search option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
+            )
+        out = cls(**options)
+        if not (isinstance(out.time_limit, (int, float)) and out.time_limit > 0):
+            raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
+        if not (math.isfinite(out.margin) and out.margin >= 0):
+            raise InvalidInputError(f"margin must be >= 0, got {out.margin!r}")
+        for name, low in (("window", 0), ("sphere_capacity", 1), ("root_retries", 0)):
+            _check_int(name, getattr(out, name), low)
+        _check_int("max_rounds", out.max_rounds, 1)
+        if out.max_expansions is not None:
+            _check_int("max_expansions", out.max_expansions, 0)
+        if not isinstance(out.select_candidates, bool):
+            raise InvalidInputError(
+                f"select_candidates must be True or False, got {out.select_candidates!r}"
+            )
+        return out
+
+
+def _check_int(name: str, value, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise InvalidInputError(f"{name} must be an integer >= {low}, got {value!r}")
+
+
+class Progress(NamedTuple):
+    """What a progress callback receives after every expansion (or round)."""
+
+    expansions: int
+    conflicts: int  # conflicting pairs of the node just expanded (CBS) / robots left (PP)
+    elapsed: float  # [s] since the search started
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Outcome of a multi-robot search (NumPy arrays; N robots, H states).
+
+    Attributes:
+      status: one of ``solved``, ``time_limit``, ``expansion_limit``, ``no_solution``.
+      states: ``(N, H, nx)`` the joint plan of the last node examined (the
+        solution when solved).
+      controls: ``(N, H-1, nu)`` its controls.
+      costs: ``(N,)`` per-robot J.
+      robot_status: ``(N,)`` int32 low-level status codes (``mdoc.result``).
+      conflicts: conflicting robot pairs left in ``states``.
+      expansions: CBS nodes expanded (prioritized: replanning rounds).
+      low_level_calls: batched planner calls.
+      nodes: nodes generated (CBS) / robot plans made (prioritized).
+      wall_time: [s] of the whole search, compilation included.
+      planner: ``"cbs"`` or ``"prioritized"``.
+    """
+
+    status: str
+    states: np.ndarray
+    controls: np.ndarray
+    costs: np.ndarray
+    robot_status: np.ndarray
+    conflicts: int
+    expansions: int
+    low_level_calls: int
+    nodes: int
+    wall_time: float
+    planner: str
+
+    @property
+    def solved(self) -> bool:
+        return self.status == SOLVED

@@ -1,0 +1,176 @@
+"""Prioritized planning over batched MDOC: an alternative high level to CBS.
+
+Robots are planned one after another in index order; robot k must avoid the
+robots planned before it. It is replanned in rounds: each round plans it twice
+in one batched call (two keys, the same compiled call CBS uses for its two
+children), keeps the feasible plan with the fewest conflicts with the robots
+already planned (ties: cost), and, while conflicts remain, adds for each
+conflicting robot o a sphere of radius ``2R + margin`` around o's position at
+the conflict time h over states ``h - window .. h + window`` -- lazily, the
+way CBS adds constraints, so the sphere buffers stay small. A robot left in
+conflict after ``max_rounds`` rounds ends the search with ``no_solution``
+(prioritized planning is incomplete).
+
+PRNG: round t of robot k uses ``fold_in(fold_in(key, 1 + k), t)`` split into
+two; the root plans use the same keys as CBS's root, so with the same key both
+high levels start from the same root plans.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from dynamics import Model
+from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._search import Callback, _Clock, plan_root
+from mdoc.cbs._types import (
+    EXPANSION_LIMIT,
+    NO_SOLUTION,
+    SOLVED,
+    TIME_LIMIT,
+    Progress,
+    SearchOptions,
+    SearchResult,
+)
+from mdoc.config import MDOCConfig
+from mdoc.conflicts import cross_conflicts, find_conflicts
+from mdoc.constraints import Spheres
+from mdoc.errors import InvalidInputError
+from mdoc.maps import Map
+from mdoc.problem import Problem
+
+__all__ = ["solve"]
+
+logger = logging.getLogger(__name__)
+
+_cross = jax.jit(cross_conflicts)
+
+
+def solve(
+    model: Model,
+    env: Map,
+    problems: Sequence[Problem],
+    config: MDOCConfig | None = None,
+    *,
+    key: jax.Array,
+    options: SearchOptions | None = None,
+    callback: Callback | None = None,
+) -> SearchResult:
+    """Prioritized planning; arguments and result as :func:`mdoc.cbs.solve`.
+
+    ``expansions`` counts replanning rounds and the callback is called after
+    each, with the number of robots not yet accepted as ``conflicts``.
+    """
+    config = MDOCConfig.create() if config is None else config
+    options = SearchOptions.create() if options is None else options
+    problems = list(problems)
+    if not problems:
+        raise InvalidInputError("no robots to plan")
+    clock = _Clock(options.time_limit)
+    low = LowLevel(model, env, problems, config, options)
+    n = len(problems)
+    radius = float(problems[0].radius)
+    limit = 2 * radius + options.margin
+    rounds = plans_made = 0
+
+    def result(status: str, arrays) -> SearchResult:
+        states, controls, positions, costs, robot_status = arrays
+        found = find_conflicts(positions, radius, options.margin)
+        logger.info("prioritized: %s after %d rounds, %.1f s", status, rounds, clock.elapsed())
+        return SearchResult(
+            status=status,
+            states=states,
+            controls=controls,
+            costs=costs,
+            robot_status=robot_status,
+            conflicts=int(found.num_pairs),
+            expansions=rounds,
+            low_level_calls=low.calls,
+            nodes=plans_made,
+            wall_time=clock.elapsed(),
+            planner="prioritized",
+        )
+
+    root = plan_root(low, key, clock)
+    if root is None:
+        return result(TIME_LIMIT, _placeholder(model, n, config.horizon))
+    states, controls, positions, costs, status = root
+    plans_made = n
+    # Robot 0 keeps its root plan; each later robot is checked against those before it.
+    for k in range(n):
+        accepted = status[k] == 0 and not _conflicting(positions, k, limit).any()
+        spheres = Spheres.empty(options.sphere_capacity)
+        robot_key = jax.random.fold_in(key, 1 + k)
+        t = 0
+        while not accepted:
+            if t == options.max_rounds:
+                return result(NO_SOLUTION, (states, controls, positions, costs, status))
+            if clock.out():
+                return result(TIME_LIMIT, (states, controls, positions, costs, status))
+            if options.max_expansions is not None and rounds >= options.max_expansions:
+                return result(EXPANSION_LIMIT, (states, controls, positions, costs, status))
+            pair = jax.random.split(jax.random.fold_in(robot_key, t))
+            others = np.where((np.arange(n) < k)[:, None, None], positions, np.nan)
+            plans = low.replan([k, k], [spheres, spheres], [pair[0], pair[1]], others)
+            rounds, t, plans_made = rounds + 1, t + 1, plans_made + 2
+            hits = [
+                _conflicting(_with_row(positions, k, plans.positions[b]), k, limit)
+                for b in range(2)
+            ]
+            scores = [
+                (not plans.feasible[b], int(np.sum(hits[b] >= 0)), float(plans.costs[b]))
+                for b in range(2)
+            ]
+            b = min(range(2), key=lambda c: scores[c])
+            if plans.feasible[b]:
+                states[k], controls[k], positions[k] = (
+                    plans.states[b],
+                    plans.controls[b],
+                    plans.positions[b],
+                )
+                costs[k], status[k] = plans.costs[b], plans.status[b]
+                accepted = not np.any(hits[b] >= 0)
+                window = options.window
+                horizon = config.horizon
+                for o in np.flatnonzero(hits[b] >= 0):
+                    h = int(hits[b][o])
+                    spheres = spheres.add(
+                        positions[o, h],
+                        limit,
+                        max(0, h - window),
+                        min(horizon - 1, h + window),
+                    )
+            if callback is not None:
+                callback(Progress(rounds, n - k - int(accepted), clock.elapsed()))
+    return result(SOLVED, (states, controls, positions, costs, status))
+
+
+def _conflicting(positions: np.ndarray, k: int, limit: float) -> np.ndarray:
+    """``(k,)`` conflict times of robot k with robots ``0 .. k-1`` (-1 where none)."""
+    if k == 0:
+        return np.zeros(0, np.int32)
+    # a fixed (1, N) shape keeps one compile per instance size; later robots are dropped
+    times = np.asarray(_cross(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limit))
+    return times[0, :k]
+
+
+def _with_row(positions: np.ndarray, k: int, row: np.ndarray) -> np.ndarray:
+    out = positions.copy()
+    out[k] = row
+    return out
+
+
+def _placeholder(model: Model, n: int, horizon: int):
+    zeros = np.zeros((n, horizon, 2))
+    return (
+        np.zeros((n, horizon, model.nx)),
+        np.zeros((n, horizon - 1, model.nu)),
+        zeros,
+        np.zeros(n),
+        np.full(n, -1, np.int32),
+    )
