@@ -2,10 +2,11 @@
 
 A point in the workspace shrunk by the robot radius R is valid when the robot
 disk there clears every obstacle (:func:`mdoc.maps.point_clearance` >= R);
-OMPL checks motions by sampling states ``check_step`` metres apart and
-minimises path length. RRT* knows no dynamics: its result is a polyline, not a
-control sequence, and it is checked afterwards like every other candidate
-(exactly, :func:`mdoc.geometry.path_clearance`).
+a straight motion is valid when points ``check_step`` metres apart along it
+clear the obstacles by ``R + check_step / 2``, which proves the whole motion
+clear. RRT* minimises path length. It knows no dynamics: its result is a
+polyline, not a control sequence, and it is checked afterwards like every
+other candidate (exactly, :func:`mdoc.geometry.path_clearance`).
 
 For PF-yield, RRT*'s M "candidates" are M independent runs (seeds), each
 with the same budget (``time_limit`` seconds and, optionally,
@@ -22,6 +23,7 @@ run is reproducible, with a time limit it depends on the machine's speed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -44,6 +46,24 @@ def _ompl():
     return base, geometric, util
 
 
+def _motion_validator(base, info, host: Map, radius: float, step: float):
+    """A validator that accepts a straight motion only if it is certainly collision-free.
+
+    Points ``<= step`` apart along the segment are checked in one NumPy call;
+    clearance is 1-Lipschitz along the segment, so a sampled clearance of at
+    least ``radius + step / 2`` proves the whole motion clear.
+    """
+
+    class SegmentValidator(base.MotionValidator):
+        def checkMotion(self, a, b, *last_valid) -> bool:
+            p0, p1 = np.array([a[0], a[1]]), np.array([b[0], b[1]])
+            n = max(2, int(math.ceil(np.linalg.norm(p1 - p0) / step)) + 1)
+            points = p0 + np.linspace(0.0, 1.0, n)[:, None] * (p1 - p0)
+            return bool(np.min(point_clearance(host, points)) >= radius + 0.5 * step)
+
+    return SegmentValidator(info)
+
+
 @dataclass(frozen=True)
 class RRTStarConfig:
     """RRT* options (plain Python: RRT* runs outside JAX). Build with :meth:`create`.
@@ -52,7 +72,7 @@ class RRTStarConfig:
       time_limit: [s] planning time per run.
       max_iterations: stop a run after this many iterations too (0 = no limit).
       max_edge: [m] OMPL's range, the longest edge added to the tree.
-      check_step: [m] spacing of the states OMPL checks along a motion.
+      check_step: [m] spacing of the points checked along a motion.
       goal_bias: probability of sampling the goal.
     """
 
@@ -150,11 +170,14 @@ def solve(
         space.setBounds(box)
         info = base.SpaceInformation(space)
 
-        def valid(state) -> bool:
-            return bool(point_clearance(env, [[state[0], state[1]]])[0] >= radius)
-
-        info.setStateValidityChecker(valid)
-        info.setStateValidityCheckingResolution(config.check_step / space.getMaximumExtent())
+        # NumPy copies: converting the map's JAX arrays on every call would dominate.
+        host = dataclasses.replace(
+            env, boxes=np.asarray(env.boxes), circles=np.asarray(env.circles)
+        )
+        info.setStateValidityChecker(
+            lambda state: bool(point_clearance(host, [[state[0], state[1]]])[0] >= radius)
+        )
+        info.setMotionValidator(_motion_validator(base, info, host, radius, config.check_step))
         info.setup()
         problem = base.ProblemDefinition(info)
         s, g = space.allocState(), space.allocState()
