@@ -138,7 +138,9 @@ def count_conflicts(positions: jax.Array, radius: float, margin: float = 0.005) 
 
 
 def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
-    """Which motions of set A conflict with which of set B (pure; callers jit and vmap).
+    """Conflict times between every motion of set A and every motion of set B.
+
+    Pure (callers jit and vmap); the same rules as :func:`find_conflicts`.
 
     Args:
       a: ``(A, H, 2)`` waypoints [m], H >= 2.
@@ -146,11 +148,14 @@ def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
       limit: conflict distance [m] (``2R + margin``).
 
     Returns:
-      ``(A, B)`` bool, True where the pair comes closer than ``limit`` on some step.
+      ``(A, B)`` int32 conflict time h of each pair (the waypoint nearer to the
+      closest approach on the first conflicting step), -1 where there is none.
     """
 
     def pair(p, q):
-        dist, _ = jax.vmap(closest_approach)(p[:-1], p[1:], q[:-1], q[1:])
-        return jnp.any(dist < limit)
+        dist, t = jax.vmap(closest_approach)(p[:-1], p[1:], q[:-1], q[1:])
+        hit = dist < limit
+        k = jnp.argmax(hit)
+        return jnp.where(jnp.any(hit), k + (t[k] >= 0.5), -1).astype(jnp.int32)
 
     return jax.vmap(lambda p: jax.vmap(lambda q: pair(p, q))(b))(a)

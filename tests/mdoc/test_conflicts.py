@@ -90,7 +90,7 @@ def test_cross_conflicts_agree_with_pairs(positions):
     c = find_conflicts(positions, RADIUS, MARGIN)
     cross = np.asarray(_cross(jnp.asarray(positions), jnp.asarray(positions), LIMIT))
     for p, (i, j) in enumerate(np.asarray(c.pairs)):
-        assert cross[i, j] == cross[j, i] == (c.first_step[p] >= 0)
+        assert cross[i, j] == cross[j, i] == c.first_step[p]
 
 
 def test_crossing_between_waypoints_is_found():
