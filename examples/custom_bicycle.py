@@ -1,14 +1,28 @@
-"""Declare a kinematic bicycle in CasADi, register it, and step it with JAX.
+"""Declare a kinematic bicycle in CasADi, register it, plan with MDOC and check the plan.
 
-Run: ``python examples/custom_bicycle.py`` (a few seconds). Other scripts can
-``from examples.custom_bicycle import register_bicycle`` or pass this file to
-``mdoc dynamics --plugin examples/custom_bicycle.py``.
+Run: ``python examples/custom_bicycle.py`` (under a minute on 2 CPU cores, most of it
+compiling). The file is also a plugin: ``mdoc dynamics --plugin examples/custom_bicycle.py``
+lists the model, and other scripts may ``import`` it and call :func:`plan_bicycle`.
 """
 
+from __future__ import annotations
+
+import argparse
+
 import casadi as ca
-import jax.numpy as jnp
+import jax
+import numpy as np
 
 import dynamics
+from mdoc.config import MDOCConfig
+from mdoc.maps import load_map
+from mdoc.planner import plan
+from mdoc.problem import Problem
+from mdoc.result import status_name
+
+START = (-0.6, -0.5, 0.0, 0.0)  # x [m], y [m], heading [rad], speed [m/s]
+GOAL = (0.6, 0.5)  # [m]
+GOAL_TOLERANCE = 0.05  # [m]
 
 
 def bicycle() -> dynamics.ModelSpec:
@@ -42,20 +56,64 @@ def register_bicycle() -> dynamics.Model:
     return dynamics.get("bicycle")
 
 
-if __name__ == "__main__":
+def plan_bicycle(
+    *, num_samples: int = 64, num_steps: int = 100, horizon: int = 64, seed: int = 0
+) -> dict[str, float | str]:
+    """Plan START -> GOAL on the ``empty`` map and check the plan independently.
+
+    The controls are re-integrated with ``model.step`` (not the planner's rollout)
+    to get the goal error and the largest state mismatch; control bounds are checked
+    on the returned controls. Returns those numbers and the planner's status.
+    """
     model = register_bicycle()
-    x = jnp.array([0.0, 0.0, 0.0, 0.5])
-    u = jnp.array([0.2, 0.3])
-    x_next, A, B = model.step_with_jacobians(x, u)
-    print(f"{model.name}: nx={model.nx}, nu={model.nu}, dt={model.dt} s")
-    print(
-        "relative degree", model.relative_degree, "bounds", model.control_lower, model.control_upper
+    env = load_map("empty")
+    problem = Problem.create(model, env, START, GOAL, goal_tolerance=GOAL_TOLERANCE)
+    config = MDOCConfig.create(num_samples=num_samples, num_steps=num_steps, horizon=horizon)
+    result = plan(model, env, [problem], config, key=jax.random.key(seed))
+    states, controls = np.asarray(result.states[0]), np.asarray(result.controls[0])
+
+    def step(x, u):
+        x_next = model.step(x, u)
+        return x_next, x_next
+
+    _, rolled = jax.lax.scan(step, states[0], controls)
+    rolled = np.concatenate([states[:1], np.asarray(rolled)])
+    lower, upper = np.asarray(model.control_lower), np.asarray(model.control_upper)
+    return {
+        "status": status_name(int(result.status[0])),
+        "goal_error": float(np.linalg.norm(np.asarray(model.position(rolled[-1])) - GOAL)),
+        "state_mismatch": float(np.max(np.abs(rolled - states))),
+        "bound_violation": float(np.max(np.maximum(controls - upper, lower - controls))),
+        "clearance": float(result.clearance[0]),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=64, help="M, candidates per step")
+    parser.add_argument("--steps", type=int, default=100, help="K, reverse diffusion steps")
+    parser.add_argument("--horizon", type=int, default=64, help="H, states per trajectory")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    model = register_bicycle()
+    print(f"{model.name}: nx={model.nx}, nu={model.nu}, dt={model.dt} s, params={model.params}")
+    report = plan_bicycle(
+        num_samples=args.samples, num_steps=args.steps, horizon=args.horizon, seed=args.seed
     )
-    print("x_next =", x_next)
-    print("A =\n", A)
-    print("B =\n", B)
-    longer = dynamics.get("bicycle", wheelbase=0.5, dt=0.05)
-    print("wheelbase 0.5, dt 0.05: x_next =", longer.step(x, u))
+    for key, value in report.items():
+        print(f"{key:>16}: {value}")
+    ok = (
+        report["goal_error"] <= GOAL_TOLERANCE
+        and report["state_mismatch"] <= 1e-4
+        and report["bound_violation"] <= 1e-6
+        and report["clearance"] >= 0
+    )
+    print("goal reached, plan consistent with the model" if ok else "CHECK FAILED")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
 else:
     # Loaded as a plugin file (mdoc dynamics --plugin ...): register on import.
     register_bicycle()

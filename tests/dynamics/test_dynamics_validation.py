@@ -199,7 +199,8 @@ def test_bad_lookups_name_the_problem():
     with pytest.raises(UnknownModelError) as info:
         dynamics.get("bicycle_that_does_not_exist")
     assert str(info.value).startswith("unknown dynamics model 'bicycle_that_does_not_exist'")
-    assert "double_integrator, single_integrator, unicycle" in str(info.value)
+    known = str(info.value).split("; known: ")[1].split(", ")
+    assert {"double_integrator", "single_integrator", "unicycle"} <= set(known)
     assert isinstance(info.value, KeyError)
     with pytest.raises(UnknownParameterError, match="model 'unicycle' has no parameter 'mass'"):
         dynamics.get("unicycle", mass=2.0)
