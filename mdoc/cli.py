@@ -49,7 +49,7 @@ def _table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def _cell(value: object) -> str:
-    return f"{value:.4g}" if isinstance(value, float) else str(value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _load_plugins(paths: Sequence[str]) -> None:
@@ -212,7 +212,7 @@ def _scenario_from_args(args: argparse.Namespace):
     if args.target not in available_maps() and target.suffix.lower() in (".yaml", ".yml", ".json"):
         data = read_yaml(target, "input")
     if dynobench.is_instance(data):
-        if args.setup or args.robots:
+        if args.setup is not None or args.robots is not None:
             raise InvalidInputError("--setup / --robots do not apply to a dynobench instance")
         return dynobench.instance_to_scenario(
             data,
@@ -227,7 +227,7 @@ def _scenario_from_args(args: argparse.Namespace):
     if data is not None and ("robots" in data or "setup" in data):
         scenario = dict(data)
         source, name, base = f"scenario {target.name}", target.stem, target.parent
-        if "robots" in scenario and (args.setup or args.robots):
+        if "robots" in scenario and (args.setup is not None or args.robots is not None):
             raise InvalidInputError(
                 f"scenario {target.name} lists its robots; --setup / --robots do not apply"
             )
@@ -236,7 +236,9 @@ def _scenario_from_args(args: argparse.Namespace):
         source, name, base = "input", target.stem, None
     if "setup" in scenario:
         setup = dict(scenario["setup"]) if isinstance(scenario["setup"], dict) else {}
-        setup.update({k: v for k, v in (("type", args.setup), ("robots", args.robots)) if v})
+        for key, value in (("type", args.setup), ("robots", args.robots)):
+            if value is not None:
+                setup[key] = value
         if args.seed is not None:
             setup["seed"] = args.seed
         scenario["setup"] = setup

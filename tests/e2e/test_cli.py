@@ -1,0 +1,364 @@
+"""End-to-end tests of the ``mdoc`` command: every subcommand, and bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+
+import verify
+from mdoc import cli
+from verify.planfile import read_plan
+
+SUBCOMMANDS = ("plan", "verify", "show", "bench", "maps", "dynamics")
+
+
+def test_every_subcommand_is_listed_and_has_help(run_cli):
+    code, out, _ = run_cli(["--help"])
+    assert code == 0
+    for name in SUBCOMMANDS:
+        assert name in out
+    assert set(cli.COMMANDS) == set(SUBCOMMANDS)
+
+
+@pytest.mark.parametrize("name", ["plan", "show", "maps", "dynamics"])
+def test_subcommand_help(name, run_cli):
+    code, out, _ = run_cli([name, "--help"])
+    assert code == 0
+    assert out.startswith(f"usage: mdoc {name}")
+
+
+@pytest.mark.skipif(not hasattr(verify, "main"), reason="pending: verify.main not landed yet")
+def test_verify_help(run_cli):
+    code, out, _ = run_cli(["verify", "--help"])
+    assert code == 0 and "usage" in out
+
+
+def test_bench_help(run_cli):
+    pytest.importorskip("mdoc.bench")
+    from mdoc import bench
+
+    if not hasattr(bench, "add_arguments"):
+        pytest.skip("pending: mdoc.bench.add_arguments not landed yet")
+    code, out, _ = run_cli(["bench", "--help"])
+    assert code == 0 and out.startswith("usage: mdoc bench")
+
+
+def test_default_plan_arguments():
+    """``mdoc plan`` with no arguments: 8 robots, empty map, circle, single integrator."""
+    args = cli.build_parser("plan").parse_args(["plan"])
+    scenario = cli._scenario_from_args(args)
+    assert scenario.num_robots == 8
+    assert scenario.map.name == "empty"
+    assert scenario.setup == ("circle", 0)
+    assert scenario.model.name == "single_integrator"
+    assert scenario.config.horizon == 64 and scenario.config.num_samples == 64
+    assert np.allclose(scenario.goals, -scenario.starts)
+    assert not args.no_verify and not args.no_pictures
+    assert args.out.endswith("plan.json") and args.png.endswith(".png")
+    assert args.gif.endswith(".gif")
+
+
+def test_plan_writes_plan_pictures_and_result(tiny_plan):
+    folder = tiny_plan["folder"]
+    plan = read_plan(folder / "plan.json")
+    assert plan.num_robots == 2 and plan.horizon == 16
+    assert plan.dynamics == "single_integrator" and plan.map_name == "empty"
+    assert plan.planner["method"] == "mdoc-cbs"
+    assert tiny_plan["exit"] == (0 if tiny_plan["status"] == "solved" else 1)
+    assert len(tiny_plan["robots"]) == 2
+    assert tiny_plan["files"]["plan"] == str(folder / "plan.json")
+    with Image.open(folder / "plan.png") as png:
+        assert png.format == "PNG" and png.size[0] > 300
+    with Image.open(folder / "plan.gif") as gif:
+        assert gif.format == "GIF" and gif.n_frames == plan.horizon
+    result = yaml.safe_load((folder / "result.yaml").read_text())["result"]
+    assert len(result) == 2
+    for i, robot in enumerate(result):
+        assert len(robot["states"]) == len(robot["actions"]) + 1
+        np.testing.assert_allclose(robot["states"], plan.states[i], rtol=0, atol=0)
+
+
+def test_plan_report_matches_plan_file(tiny_plan):
+    plan = read_plan(tiny_plan["folder"] / "plan.json")
+    for i, row in enumerate(tiny_plan["robots"]):
+        goal_error = np.linalg.norm(plan.states[i, -1, :2] - plan.goals[i])
+        assert row["goal error [m]"] == pytest.approx(goal_error, abs=1e-9)
+    assert tiny_plan["conflicts"] == plan.planner["conflicts"]
+
+
+def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
+    argv = ["plan", *tiny, "--no-verify", "--no-pictures", "--out", str(tmp_path / "p.json")]
+    code, out, err = run_cli(argv)
+    assert code in (0, 1)
+    assert "planning 2 robots on empty" in err
+    assert "goal error [m]" in out and "search:" in out
+    code, out, err = run_cli(argv + ["--quiet"])
+    assert code in (0, 1) and err == ""
+    assert len(out.strip().splitlines()) == 1 and "plan" in out
+
+
+@pytest.mark.skipif(not hasattr(verify, "verify_plan"), reason="pending: verify.verify_plan")
+def test_plan_verifies_by_default(tmp_path, run_cli, tiny):
+    argv = ["plan", *tiny, "--json", "--no-pictures", "--out", str(tmp_path / "p.json")]
+    code, out, _ = run_cli(argv)
+    report = json.loads(out)
+    assert report["verdict"] is not None
+    assert report["verified"] == report["verdict"]["passed"]
+    assert code == (0 if report["solved"] and report["verified"] else 1)
+
+
+@pytest.mark.skipif(not hasattr(verify, "main"), reason="pending: verify.main not landed yet")
+def test_verify_subcommand(tiny_plan, run_cli):
+    code, out, _ = run_cli(["verify", str(tiny_plan["folder"] / "plan.json")])
+    assert code in (0, 1)
+    assert "verdict" in out
+
+
+def test_show_png_and_gif(tiny_plan, tmp_path, run_cli):
+    plan_file = tiny_plan["folder"] / "plan.json"
+    png, gif = tmp_path / "a.png", tmp_path / "a.gif"
+    code, out, _ = run_cli(["show", str(plan_file), "--png", str(png), "--gif", str(gif)])
+    assert code == 0 and str(png) in out
+    with Image.open(png) as image:
+        assert image.format == "PNG"
+    with Image.open(gif) as image:
+        assert image.n_frames == 16
+
+
+def test_show_defaults_to_png_next_to_plan(tiny_plan, tmp_path, run_cli):
+    plan_file = tmp_path / "copy.json"
+    plan_file.write_text((tiny_plan["folder"] / "plan.json").read_text())
+    assert run_cli(["show", str(plan_file)])[0] == 0
+    assert (tmp_path / "copy.png").is_file()
+
+
+def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, run_cli):
+    video = tmp_path / "v.gif"
+    code, _, err = run_cli(["show", str(tiny_plan["folder"] / "plan.json"), "--video", str(video)])
+    if code == 0:
+        with Image.open(video) as image:
+            assert image.n_frames == 16
+            frame = np.asarray(image.convert("RGB"))
+        assert frame.std() > 0  # not a blank render
+    else:
+        assert code == 2 and "OpenGL" in err and len(err.strip().splitlines()) == 1
+        assert not video.exists()
+
+
+def test_maps_lists_and_draws(tmp_path, run_cli):
+    from mdoc.maps import available_maps
+
+    code, out, _ = run_cli(["maps"])
+    assert code == 0
+    for name in available_maps():
+        assert name in out
+    png = tmp_path / "narrow.png"
+    code, out, _ = run_cli(["maps", "narrow", "--png", str(png)])
+    assert code == 0 and png.is_file()
+    assert len(out.strip().splitlines()) == 4  # header, rule, one row, "wrote"
+
+
+def test_dynamics_lists_plugin_models(run_cli):
+    code, out, _ = run_cli(["dynamics", "--plugin", "examples/custom_bicycle.py"])
+    assert code == 0
+    assert "single_integrator" in out and "plugin custom_bicycle.py" in out
+
+
+def test_scenario_file_plans(tmp_path, run_cli):
+    scenario = tmp_path / "swap.yaml"
+    scenario.write_text(
+        textwrap.dedent(
+            """
+            map: empty
+            robots:
+              - {start: [-0.6, 0.0], goal: [0.6, 0.0]}
+              - {start: [0.6, 0.0], goal: [-0.6, 0.0]}
+            planner: {num_samples: 8, num_steps: 4, horizon: 16}
+            search: {time_limit: 60}
+            """
+        )
+    )
+    out_file = tmp_path / "swap.json"
+    code, out, _ = run_cli(
+        ["plan", str(scenario), "--json", "--no-verify", "--no-pictures", "--out", str(out_file)]
+    )
+    assert code in (0, 1)
+    assert json.loads(out)["scenario"] == "swap"
+    plan = read_plan(out_file)
+    np.testing.assert_allclose(plan.goals, [[0.6, 0.0], [-0.6, 0.0]])
+    np.testing.assert_allclose(plan.states[:, 0], [[-0.6, 0.0], [0.6, 0.0]], atol=1e-6)
+
+
+def test_dynobench_instance_plans(tmp_path, run_cli):
+    instance = tmp_path / "db.yaml"
+    instance.write_text(
+        textwrap.dedent(
+            """
+            environment:
+              min: [-1, -1]
+              max: [1, 1]
+              obstacles: []
+            robots:
+              - {type: single_integrator_0, start: [-0.6, 0.3], goal: [0.6, 0.3]}
+              - {type: integrator1_2d_v0, start: [0.6, -0.3], goal: [-0.6, -0.3]}
+            """
+        )
+    )
+    out = tmp_path / "db.json"
+    result = tmp_path / "db_result.yaml"
+    argv = ["plan", str(instance), "--samples", "8", "--steps", "4", "--horizon", "16"]
+    argv += ["--no-verify", "--no-pictures", "--quiet", "--out", str(out)]
+    code, _, err = run_cli(argv + ["--result-yaml", str(result)])
+    assert code in (0, 1), err
+    assert read_plan(out).map_name == "db"
+    assert len(yaml.safe_load(result.read_text())["result"]) == 2
+
+
+# ------------------------------------------------------------------------------ bad input
+
+
+def _write(tmp_path, text: str):
+    path = tmp_path / "bad.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+ONE_ROBOT = "robots: [{start: [-0.5, 0], goal: [0.5, 0]}]\n"
+
+BAD_SCENARIOS = {
+    "typo": ("map: empty\nrobots: [{start: [-0.5, 0], goal: [0.5, 0], radus: 0.1}]\n", "radius"),
+    "negative radius": (
+        "map: empty\nrobots: [{start: [-0.5, 0], goal: [0.5, 0], radius: -0.1}]\n",
+        "robots[0].radius must be positive",
+    ),
+    "goal outside map": (
+        "map: empty\nrobots: [{start: [-0.5, 0], goal: [1.5, 0]}]\n",
+        "robots[0].goal (1.5, 0) is outside the map",
+    ),
+    "overlapping starts": (
+        "map: empty\nrobots:\n- {start: [0, 0], goal: [0.5, 0]}\n"
+        "- {start: [0.01, 0], goal: [-0.5, 0]}\n",
+        "robots[0].start and robots[1].start overlap",
+    ),
+    "unknown dynamics": (f"map: empty\n{ONE_ROBOT}dynamics: unicycel\n", "did you mean 'unicycle'"),
+    "non-finite": ("map: empty\nrobots: [{start: [-0.5, .nan], goal: [0.5, 0]}]\n", "finite"),
+    "unknown map": (f"map: emtpy\n{ONE_ROBOT}", "did you mean 'empty'"),
+    "planner typo": (f"map: empty\n{ONE_ROBOT}planner: {{num_sample: 8}}\n", "num_samples"),
+    "inside obstacle": (
+        f"map: drop_region\n{ONE_ROBOT.replace('-0.5, 0', '0.4, 0.4')}",
+        "obstacle",
+    ),
+    "not yaml": ("map: [empty\n", "cannot be parsed"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_SCENARIOS))
+def test_bad_scenario_is_one_line_exit_2_and_no_file(case, tmp_path, run_cli):
+    text, expected = BAD_SCENARIOS[case]
+    out = tmp_path / "never.json"
+    code, stdout, err = run_cli(["plan", str(_write(tmp_path, text)), "--out", str(out)])
+    assert code == 2
+    assert err.startswith("mdoc: error: ") and len(err.strip().splitlines()) == 1
+    assert expected in err
+    assert "Traceback" not in err and stdout == ""
+    assert not out.exists() and list(tmp_path.iterdir()) == [tmp_path / "bad.yaml"]
+
+
+BAD_ARGS = {
+    "unknown dynamics": (["--dynamics", "nope"], "unknown dynamics model 'nope'"),
+    "unknown setup": (["--setup", "spiral"], "unknown setup 'spiral'"),
+    "zero robots": (["--robots", "0"], "setup.robots must be >= 1"),
+    "too many robots": (["--robots", "60"], "circle setup"),
+    "bad option": (["--option", "temprature=1"], "did you mean 'temperature'"),
+    "bad param": (["--param", "dtt=0.1"], "dynamics.params"),
+    "negative horizon": (["--horizon", "-4"], "horizon"),
+    "missing plugin": (["--plugin", "no_such_plugin.py"], "plugin file not found"),
+    "unknown map": (["nowhere"], "unknown map 'nowhere'"),
+    "missing scenario": (["missing.yaml"], "does not exist"),
+    "negative time limit": (["--time-limit", "-1"], "time_limit"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_ARGS))
+def test_bad_plan_arguments(case, tmp_path, run_cli):
+    extra, expected = BAD_ARGS[case]
+    out = tmp_path / "never.json"
+    code, _, err = run_cli(["plan", *extra, "--out", str(out)])
+    assert code == 2
+    assert err.startswith("mdoc: error: ") and len(err.strip().splitlines()) == 1
+    assert expected in err, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("where", ["under a file", "a directory", "in /proc"])
+def test_unwritable_output_is_refused_before_planning(where, tmp_path, monkeypatch, run_cli, tiny):
+    from mdoc import cbs
+
+    monkeypatch.setattr(cbs, "solve", lambda *a, **k: pytest.fail("planned"))
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    target = {
+        "under a file": blocker / "plan.json",
+        "a directory": tmp_path,
+        "in /proc": "/proc/mdoc-no-such-folder/plan.json",  # not creatable, even by root
+    }[where]
+    code, _, err = run_cli(["plan", *tiny, "--no-pictures", "--out", str(target)])
+    assert code == 2 and err.startswith("mdoc: error: ")
+    assert len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_unwritable_picture_path_is_refused_before_planning(tmp_path, monkeypatch, run_cli, tiny):
+    from mdoc import cbs
+
+    monkeypatch.setattr(cbs, "solve", lambda *a, **k: pytest.fail("planned"))
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    out = tmp_path / "plan.json"
+    code, _, err = run_cli(["plan", *tiny, "--out", str(out), "--gif", str(blocker / "x.gif")])
+    assert code == 2 and "x.gif" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "content, expected",
+    [
+        (None, "no such file"),
+        ("{not json", "not valid JSON"),
+        ('{"format": "x"}', "not an mdoc plan"),
+    ],
+)
+def test_show_bad_plan_file(content, expected, tmp_path, run_cli):
+    plan_file = tmp_path / "p.json"
+    if content is not None:
+        plan_file.write_text(content)
+    code, _, err = run_cli(["show", str(plan_file)])
+    assert code == 2 and expected in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "p.png").exists()
+
+
+def test_maps_unknown_name(run_cli):
+    code, _, err = run_cli(["maps", "nope"])
+    assert code == 2 and "unknown map 'nope'" in err
+
+
+def test_console_script_prints_no_traceback(tmp_path):
+    """The real process: exit status 2 and one line on stderr."""
+    bad = _write(tmp_path, "map: empty\nrobots: [{start: [0, 0], goal: [0.5, 0], radius: -1}]\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mdoc.cli", "plan", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "mdoc: error: scenario bad.yaml: robots[0].radius must be positive, got -1"
+    ]
