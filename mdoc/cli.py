@@ -276,6 +276,8 @@ class _Progress:
 
 
 def _run_plan(args: argparse.Namespace) -> int:
+    from mdoc.scenario import solve_scenario, to_plan
+
     _load_plugins(args.plugin)
     scenario = _scenario_from_args(args)
     outputs = _plan_outputs(args)
@@ -285,8 +287,8 @@ def _run_plan(args: argparse.Namespace) -> int:
         f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
         f" M={scenario.config.num_samples}); the first call compiles"
     )
-    result = _search(scenario, progress)
-    plan = _to_plan(scenario, result)
+    result = solve_scenario(scenario, callback=progress)
+    plan = to_plan(scenario, result, created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
     written = _write_outputs(plan, outputs, progress)
     verdict = None
     if not args.no_verify:
@@ -309,72 +311,6 @@ def _plan_outputs(args: argparse.Namespace) -> dict[str, Path]:
     if args.result_yaml:
         paths["result_yaml"] = args.result_yaml
     return {kind: check_writable(path) for kind, path in paths.items()}
-
-
-def _search(scenario, progress: _Progress):
-    import jax
-
-    from mdoc import cbs
-
-    if len(set(scenario.radii.tolist())) > 1:
-        raise InvalidInputError(
-            f"robots have different radii {sorted(set(scenario.radii.tolist()))};"
-            " MDOC-CBS plans robots of one radius"
-        )
-    return cbs.solve(
-        scenario.model,
-        scenario.map,
-        scenario.problems(),
-        scenario.config,
-        key=jax.random.key(scenario.seed),
-        options=scenario.search,
-        callback=progress,
-    )
-
-
-def _to_plan(scenario, result):
-    import dataclasses
-
-    import numpy as np
-
-    from verify.planfile import Plan
-
-    config = {
-        f.name: (v if isinstance(v, (int, str)) else float(v))
-        for f in dataclasses.fields(scenario.config)
-        for v in [getattr(scenario.config, f.name)]
-    }
-    stats = {
-        "method": "mdoc-cbs",
-        "scenario": scenario.name,
-        "status": result.status,
-        "conflicts": int(result.conflicts),
-        "expansions": int(result.expansions),
-        "low_level_calls": int(result.low_level_calls),
-        "nodes": int(result.nodes),
-        "wall_time_s": float(result.wall_time),
-        "seed": scenario.seed,
-        "setup": list(scenario.setup) if scenario.setup else None,
-        "robot_status": [int(s) for s in result.robot_status],
-        "config": config,
-    }
-    states = np.asarray(result.states, np.float64)
-    return Plan.create(
-        states=states,
-        controls=np.asarray(result.controls, np.float64),
-        starts=states[:, 0],
-        goals=scenario.goals,
-        dt=scenario.model.dt,
-        dynamics=scenario.model,
-        bounds=np.asarray(scenario.map.bounds),
-        boxes=np.asarray(scenario.map.boxes),
-        circles=np.asarray(scenario.map.circles),
-        robot_radius=scenario.radii,
-        map_name=scenario.map.name,
-        goal_tolerance=scenario.goal_tolerance,
-        planner=stats,
-        created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-    )
 
 
 def _write_outputs(plan, outputs: dict[str, Path], progress: _Progress) -> dict[str, str]:

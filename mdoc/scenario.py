@@ -59,6 +59,8 @@ __all__ = [
     "load_scenario",
     "read_yaml",
     "scenario_from_dict",
+    "solve_scenario",
+    "to_plan",
 ]
 
 DEFAULT_RADIUS = 0.05  # [m] robot radius R (SPEC section 3)
@@ -424,3 +426,84 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read and validate a scenario file (YAML or JSON). Map paths are relative to it."""
     p = Path(path)
     return scenario_from_dict(read_yaml(p), source=f"scenario {p.name}", name=p.stem, base=p.parent)
+
+
+# ------------------------------------------------------------------------------ planning
+
+
+def solve_scenario(scenario: Scenario, *, callback: Any = None) -> Any:
+    """Plan a scenario with MDOC-CBS (:func:`mdoc.cbs.solve`); returns its ``SearchResult``.
+
+    Args:
+      scenario: the validated scenario.
+      callback: optional progress callback, called with an ``mdoc.cbs.Progress``
+        (expansions, conflicts, elapsed [s]) after every expansion.
+
+    Raises:
+      InvalidInputError: the robots have different radii (MDOC-CBS plans robots
+        of one radius).
+    """
+    import jax
+
+    from mdoc import cbs
+
+    radii = sorted(set(scenario.radii.tolist()))
+    if len(radii) > 1:
+        raise InvalidInputError(
+            f"robots have different radii {radii}; MDOC-CBS plans robots of one radius"
+        )
+    return cbs.solve(
+        scenario.model,
+        scenario.map,
+        scenario.problems(),
+        scenario.config,
+        key=jax.random.key(scenario.seed),
+        options=scenario.search,
+        callback=callback,
+    )
+
+
+def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> Any:
+    """The :class:`verify.planfile.Plan` of a search result, with its statistics.
+
+    The plan carries the map geometry, radii, model, goals and, under
+    ``planner``, the search status, conflicts left, expansions, low-level
+    calls, wall time, seeds, per-robot status codes and the planner options.
+    """
+    from verify.planfile import Plan
+
+    config = {}
+    for f in dataclasses.fields(scenario.config):
+        value = getattr(scenario.config, f.name)
+        config[f.name] = value if isinstance(value, (int, str)) else float(value)
+    stats = {
+        "method": "mdoc-cbs",
+        "scenario": scenario.name,
+        "status": result.status,
+        "conflicts": int(result.conflicts),
+        "expansions": int(result.expansions),
+        "low_level_calls": int(result.low_level_calls),
+        "nodes": int(result.nodes),
+        "wall_time_s": float(result.wall_time),
+        "seed": scenario.seed,
+        "setup": list(scenario.setup) if scenario.setup else None,
+        "robot_status": [int(s) for s in np.asarray(result.robot_status)],
+        "config": config,
+    }
+    states = np.asarray(result.states, np.float64)
+    return Plan.create(
+        states=states,
+        controls=np.asarray(result.controls, np.float64),
+        starts=states[:, 0],
+        goals=scenario.goals,
+        dt=scenario.model.dt,
+        dynamics=scenario.model,
+        bounds=np.asarray(scenario.map.bounds),
+        boxes=np.asarray(scenario.map.boxes),
+        circles=np.asarray(scenario.map.circles),
+        robot_radius=scenario.radii,
+        map_name=scenario.map.name,
+        goal_tolerance=scenario.goal_tolerance,
+        planner=stats,
+        created=created,
+    )

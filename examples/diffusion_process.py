@@ -1,0 +1,55 @@
+"""Draw the diffusion process on the Narrow maps (the paper's Fig. 4, right panels).
+
+Run: ``python examples/diffusion_process.py`` (under a minute on 2 CPU cores).
+One robot plans from the map's default start to its goal with
+``plan(..., record=True)``; :func:`mdoc.pictures.diffusion_figure` shows the
+candidate rollouts at 90 %, 50 % and 10 % of the reverse process, early and
+wide to late and converged.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import jax
+
+import dynamics
+from mdoc.config import MDOCConfig
+from mdoc.maps import load_map
+from mdoc.pictures import diffusion_figure, save_figure
+from mdoc.planner import plan
+from mdoc.problem import Problem
+from mdoc.result import status_name
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", nargs="+", default=["narrow", "narrow_tight"])
+    parser.add_argument("--samples", type=int, default=128)
+    parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--horizon", type=int, default=64)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=Path("mdoc_out"))
+    args = parser.parse_args(argv)
+    model = dynamics.get("single_integrator")
+    config = MDOCConfig.create(num_samples=args.samples, num_steps=args.steps, horizon=args.horizon)
+    for name in args.maps:
+        env = load_map(name)
+        problem = Problem.create(model, env, env.default_start, env.default_goal)
+        result = plan(model, env, [problem], config, key=jax.random.key(args.seed), record=True)
+        figure = diffusion_figure(
+            result.history[0],
+            env,
+            start=env.default_start,
+            goal=env.default_goal,
+            final=jax.vmap(model.position)(result.states[0]),
+            title=f"MDOC on {name}: {status_name(int(result.status[0]))}",
+        )
+        path = save_figure(figure, args.out / f"diffusion_{name}.png")
+        print(f"{name}: {status_name(int(result.status[0]))}, figure {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,68 @@
+"""Plan and verify a small team on every built-in map.
+
+Run: ``python examples/plan_each_map.py`` (about a minute per map on 2 CPU
+cores, most of it compiling the planner for that map). Each map gets the setup
+the paper uses on it; the single-robot maps (narrow, narrow_tight) plan their
+own start and goal. Every plan is written to ``--out`` and checked by
+``verify.verify_plan``, independently of the planner.
+
+Options shrink the run, e.g. ``--robots 2 --samples 8 --steps 4 --horizon 16``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import verify
+from mdoc.maps import available_maps, load_map
+from mdoc.scenario import scenario_from_dict, solve_scenario, to_plan
+
+SETUPS = {"drop_region": "weave", "random": "random", "empty_large": "random"}
+SETUPS["empty_xlarge"] = "random"  # the paper's larger maps use random starts and goals
+
+
+def scenario_for(name: str, args: argparse.Namespace) -> dict:
+    """Scenario data for map ``name``: its default task, or a setup of ``args.robots``."""
+    env = load_map(name)
+    planner = {"num_samples": args.samples, "num_steps": args.steps}
+    if args.horizon:
+        planner["horizon"] = args.horizon
+    data = {"map": name, "planner": planner, "search": {"time_limit": args.time_limit}}
+    if env.default_start is not None:
+        data["robots"] = [{"start": list(env.default_start), "goal": list(env.default_goal)}]
+    else:
+        data["setup"] = {"type": SETUPS.get(name, "circle"), "robots": args.robots}
+    return data
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", nargs="+", default=list(available_maps()))
+    parser.add_argument("--robots", type=int, default=4)
+    parser.add_argument("--samples", type=int, default=64)
+    parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--horizon", type=int, help="default: by map size (64/128/196)")
+    parser.add_argument("--time-limit", type=float, default=60.0)
+    parser.add_argument("--out", type=Path, default=Path("mdoc_out/maps"))
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    print(f"{'map':<14}{'robots':>7}  {'search':<14}{'conflicts':>10}{'time [s]':>10}  verdict")
+    for name in args.maps:
+        scenario = scenario_from_dict(scenario_for(name, args), name=name)
+        result = solve_scenario(scenario)
+        plan = to_plan(scenario, result)
+        verify.write_plan(plan, args.out / f"{name}.json")
+        verdict = verify.verify_plan(plan)
+        word = "PASS" if verdict.passed else "FAIL: " + ", ".join(c.name for c in verdict.failures)
+        print(
+            f"{name:<14}{scenario.num_robots:>7}  {result.status:<14}{result.conflicts:>10}"
+            f"{result.wall_time:>10.1f}  {word}"
+        )
+    print(f"plans written to {args.out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

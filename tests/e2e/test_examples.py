@@ -1,0 +1,86 @@
+"""Each example script runs (with tiny settings) and produces what it promises."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import runpy
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+import verify
+from mdoc.maps import available_maps
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+TINY = ["--samples", "8", "--steps", "4", "--horizon", "16"]
+needs_verify = pytest.mark.skipif(
+    not hasattr(verify, "verify_plan"), reason="pending: verify.verify_plan not landed yet"
+)
+
+
+def run_example(name: str, argv: list[str]) -> str:
+    """Run ``examples/<name>.py``'s ``main(argv)`` in this process; return its stdout."""
+    module = runpy.run_path(str(EXAMPLES / f"{name}.py"))
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert module["main"](argv) == 0
+    return out.getvalue()
+
+
+def test_every_example_is_tested():
+    tested = {"plan_each_map", "plan_each_dynamics", "batch_verify", "paper_benchmark_small"}
+    tested |= {"diffusion_process", "custom_bicycle"}  # custom_bicycle: tests/dynamics
+    assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
+
+
+@needs_verify
+def test_plan_each_map(tmp_path):
+    out = run_example("plan_each_map", [*TINY, "--robots", "2", "--out", str(tmp_path)])
+    for name in available_maps():
+        assert name in out
+        assert verify.read_plan(tmp_path / f"{name}.json").map_name == name
+
+
+@needs_verify
+def test_plan_each_dynamics(tmp_path):
+    out = run_example("plan_each_dynamics", [*TINY, "--robots", "2", "--out", str(tmp_path)])
+    for name in ("single_integrator", "double_integrator", "unicycle"):
+        assert name in out
+        assert verify.read_plan(tmp_path / f"{name}.json").dynamics == name
+        assert (tmp_path / f"{name}.png").is_file()
+
+
+@needs_verify
+def test_batch_verify(tmp_path):
+    argv = [*TINY, "--count", "3", "--robots", "2", "--out", str(tmp_path)]
+    out = run_example("batch_verify", argv)
+    assert len(list(tmp_path.glob("random_*.json"))) == 3
+    assert out.strip().splitlines()[-1].endswith("to verify them all)")
+    again = run_example("batch_verify", sorted(str(p) for p in tmp_path.glob("*.json")))
+    summary = out.strip().splitlines()[-1].split(" (")[0]  # "k of 3 plans pass"
+    assert again.strip().splitlines()[-1].startswith(summary)
+
+
+def test_paper_benchmark_small(tmp_path):
+    reference = tmp_path / "ref.csv"
+    reference.write_text(
+        "instance,method,robots,trials,success_rate,median_time_s,mean_time_s,"
+        "median_expansions,mean_path_length,mean_geo_1e4\n"
+        "EmptyCircle,MDOC-CBS,2,10,1.0,1.0,1.1,1.0,1.7,0.6\n"
+    )
+    out = run_example(
+        "paper_benchmark_small",
+        [*TINY, "--robots", "2", "--trials", "1", "--reference", str(reference)],
+    )
+    row = out.strip().splitlines()[1].split()
+    assert row[0] == "2" and 0.0 <= float(row[1]) <= 1.0
+    assert out.strip().endswith("success 1.0, median 1.0 s, P 1.7, G 0.6")
+
+
+def test_diffusion_process(tmp_path):
+    out = run_example("diffusion_process", [*TINY, "--maps", "narrow", "--out", str(tmp_path)])
+    assert "narrow:" in out
+    with Image.open(tmp_path / "diffusion_narrow.png") as image:
+        assert image.format == "PNG" and image.size[0] > 2 * image.size[1]  # three panels
