@@ -144,7 +144,8 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         "target",
         nargs="?",
         default="empty",
-        help="built-in map name, map file, scenario YAML or dynobench instance (default: empty)",
+        help="built-in map or scenario name, map file, scenario YAML or dynobench instance"
+        " (default: empty)",
     )
     what = parser.add_argument_group("instance (for a map; override a scenario's values)")
     what.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
@@ -193,7 +194,7 @@ def _scenario_from_args(args: argparse.Namespace):
     """The validated scenario that ``mdoc plan`` arguments describe."""
     from mdoc import dynobench
     from mdoc.maps import available_maps
-    from mdoc.scenario import read_yaml, scenario_from_dict
+    from mdoc.scenario import available_scenarios, builtin_scenario, read_yaml, scenario_from_dict
 
     dyn = None
     if args.dynamics or args.param:
@@ -208,6 +209,8 @@ def _scenario_from_args(args: argparse.Namespace):
             planner[name] = value
     search = {} if args.time_limit is None else {"time_limit": args.time_limit}
     target = Path(args.target)
+    if args.target not in available_maps() and args.target in available_scenarios():
+        target = builtin_scenario(args.target)
     data = None
     if args.target not in available_maps() and target.suffix.lower() in (".yaml", ".yml", ".json"):
         data = read_yaml(target, "input")

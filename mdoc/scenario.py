@@ -39,6 +39,7 @@ import json
 import math
 import os
 from collections.abc import Mapping
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -55,6 +56,8 @@ from mdoc.setups import available_setups, make_setup
 
 __all__ = [
     "Scenario",
+    "available_scenarios",
+    "builtin_scenario",
     "default_horizon",
     "load_scenario",
     "read_yaml",
@@ -64,6 +67,7 @@ __all__ = [
 ]
 
 DEFAULT_RADIUS = 0.05  # [m] robot radius R (SPEC section 3)
+_SCENARIO_DIR = "data/scenarios"
 
 _TOP_KEYS = (
     "name",
@@ -131,6 +135,19 @@ class Scenario:
             )
             for i in range(self.num_robots)
         ]
+
+
+def available_scenarios() -> tuple[str, ...]:
+    """Names of the example scenarios shipped in ``mdoc/data/scenarios/``, sorted."""
+    folder = resources.files("mdoc").joinpath(_SCENARIO_DIR)
+    return tuple(sorted(f.name[:-5] for f in folder.iterdir() if f.name.endswith(".yaml")))
+
+
+def builtin_scenario(name: str) -> Path:
+    """Path of the shipped scenario ``name`` (a scenario or a dynobench instance file)."""
+    if name not in available_scenarios():
+        raise UnknownNameError(f"unknown scenario {name!r}{_suggest(name, available_scenarios())}")
+    return Path(str(resources.files("mdoc").joinpath(_SCENARIO_DIR, f"{name}.yaml")))
 
 
 def default_horizon(env: Map) -> int:
