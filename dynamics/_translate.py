@@ -5,8 +5,10 @@ has an operation (``instruction_id``), input registers (``instruction_input``),
 output registers (``instruction_output``) and, for ``OP_CONST``, a value
 (``instruction_constant``). CasADi has already removed common subexpressions
 and folded constants; we give every instruction result its own local variable
-(so the text is in SSA form and XLA sees each subexpression once) and build
-outputs with ``jnp.stack``.
+(so the text is in SSA form and XLA sees each subexpression once). Inputs are
+read as 1-wide slices ``x[i:i + 1]`` and outputs joined with ``jnp.concatenate``:
+under ``vmap`` these keep the batch row-major, whereas scalar indexing plus
+``jnp.stack`` made XLA add a transpose and a copy to every batched call.
 
 Dtype rule of the emitted code: ``dtype = jnp.result_type(<inputs>, 0.0)``, the
 inputs are cast to it, and constants stay Python floats (weakly typed), so
@@ -140,7 +142,7 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
                 raise _unsupported(model, fn, op)
             if all(_is_literal(o) for o in operands):
                 # CasADi folds constants, so this is rare; keep the dtype anyway.
-                expr = expr.replace(operands[0], f"jnp.asarray({operands[0]}, dtype)", 1)
+                expr = expr.replace(operands[0], f"jnp.full((1,), {operands[0]}, dtype)", 1)
             var = f"t{k}"
             body.append(f"{var} = {expr}")
             regs[outs[0]] = var
@@ -153,7 +155,7 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
         lines.append(f"    {a} = jnp.asarray({a}, dtype)")
     for var in sorted(used_inputs, key=lambda v: used_inputs[v]):
         i, nz = used_inputs[var]
-        lines.append(f"    {var} = {args[i]}[{nz}]")
+        lines.append(f"    {var} = {args[i]}[{nz}:{nz + 1}]")
     lines.extend(f"    {line}" for line in body)
     results = []
     for i, nzs in enumerate(outputs):
@@ -178,7 +180,8 @@ def _stack(entries: list[str], rows: int, cols: int) -> str:
             "[" + ", ".join(entries[r * cols : (r + 1) * cols]) + "]" for r in range(rows)
         )
         return f"jnp.asarray([{nested}], dtype)"
-    flat = f"jnp.stack([{', '.join(entries)}])"
+    pieces = [f"jnp.full((1,), {e}, dtype)" if _is_literal(e) else e for e in entries]
+    flat = f"jnp.concatenate([{', '.join(pieces)}])"
     return flat if cols == 1 else f"{flat}.reshape({rows}, {cols})"
 
 

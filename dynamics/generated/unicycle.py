@@ -1,6 +1,6 @@
 """Generated JAX code of the dynamics model 'unicycle'.
 
-Do not edit: written by the dynamics translator (version 1) from the model's CasADi
+Do not edit: written by the dynamics translator (version 2) from the model's CasADi
 declaration; regenerate built-ins with ``python -m dynamics.generate``.
 The parameter vector p is ordered as PARAM_NAMES.
 """
@@ -25,7 +25,7 @@ PARAM_NAMES = ('dt',)
 PARAM_DEFAULTS = (0.078125,)
 HEADING_INDEX = 2
 RELATIVE_DEGREE = 1
-HASH = '7831897f76f990a8d8e1798e3122c0465db96ea462e3dcc26e0230314e76220d'
+HASH = 'f93cccddd81b249cdd3ef4cc09c707ad9fad0840e616fce5be91a83fdf31a83b'
 
 
 def step(x, u, p):
@@ -34,12 +34,12 @@ def step(x, u, p):
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0]
-    x_1 = x[1]
-    x_2 = x[2]
-    u_0 = u[0]
-    u_1 = u[1]
-    p_0 = p[0]
+    x_0 = x[0:1]
+    x_1 = x[1:2]
+    x_2 = x[2:3]
+    u_0 = u[0:1]
+    u_1 = u[1:2]
+    p_0 = p[0:1]
     t3 = p_0 / 6.0
     t6 = jnp.cos(x_2)
     t7 = u_0 * t6
@@ -76,7 +76,7 @@ def step(x, u, p):
     t44 = t43 + u_1
     t45 = t3 * t44
     t46 = x_2 + t45
-    return jnp.stack([t24, t38, t46])
+    return jnp.concatenate([t24, t38, t46])
 
 
 def step_with_jacobians(x, u, p):
@@ -85,12 +85,12 @@ def step_with_jacobians(x, u, p):
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0]
-    x_1 = x[1]
-    x_2 = x[2]
-    u_0 = u[0]
-    u_1 = u[1]
-    p_0 = p[0]
+    x_0 = x[0:1]
+    x_1 = x[1:2]
+    x_2 = x[2:3]
+    u_0 = u[0:1]
+    u_1 = u[1:2]
+    p_0 = p[0:1]
     t3 = p_0 / 6.0
     t6 = jnp.cos(x_2)
     t7 = u_0 * t6
@@ -158,31 +158,31 @@ def step_with_jacobians(x, u, p):
     t92 = u_0 * t91
     t93 = t90 + t92
     t94 = t3 * t93
-    return jnp.stack([t24, t38, t46]), jnp.stack([1.0, 0.0, t61, 0.0, 1.0, t23, 0.0, 0.0, 1.0]).reshape(3, 3), jnp.stack([t69, t86, t75, t94, 0.0, p_0]).reshape(3, 2)
+    return jnp.concatenate([t24, t38, t46]), jnp.concatenate([jnp.full((1,), 1.0, dtype), jnp.full((1,), 0.0, dtype), t61, jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype), t23, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype)]).reshape(3, 3), jnp.concatenate([t69, t86, t75, t94, jnp.full((1,), 0.0, dtype), p_0]).reshape(3, 2)
 
 
 def position(x, p):
     """Workspace position [m].  (nx,), (np,) -> (2,)"""
     dtype = jnp.result_type(x, 0.0)
     x = jnp.asarray(x, dtype)
-    x_0 = x[0]
-    x_1 = x[1]
-    return jnp.stack([x_0, x_1])
+    x_0 = x[0:1]
+    x_1 = x[1:2]
+    return jnp.concatenate([x_0, x_1])
 
 
 def position_with_jacobian(x, p):
     """(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)"""
     dtype = jnp.result_type(x, 0.0)
     x = jnp.asarray(x, dtype)
-    x_0 = x[0]
-    x_1 = x[1]
-    return jnp.stack([x_0, x_1]), jnp.asarray([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], dtype)
+    x_0 = x[0:1]
+    x_1 = x[1:2]
+    return jnp.concatenate([x_0, x_1]), jnp.asarray([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], dtype)
 
 
 def state_from_position(q, p):
     """A rest state at position q.  (2,), (np,) -> (nx,)"""
     dtype = jnp.result_type(q, 0.0)
     q = jnp.asarray(q, dtype)
-    q_0 = q[0]
-    q_1 = q[1]
-    return jnp.stack([q_0, q_1, 0.0])
+    q_0 = q[0:1]
+    q_1 = q[1:2]
+    return jnp.concatenate([q_0, q_1, jnp.full((1,), 0.0, dtype)])
