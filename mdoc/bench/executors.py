@@ -1,0 +1,102 @@
+"""Where benchmark trials run: in this process, in local worker processes, or on Ray.
+
+Every executor calls :func:`mdoc.bench.sweep.run_trial` on each trial and hands
+the rows to ``on_row`` in the calling process as they finish (in completion
+order; the CSV is keyed, so order does not matter). Workers are long-lived, so
+each compiles a shape once and reuses it for all its later trials of that
+shape. This module imports neither JAX nor Ray at import time: a local worker
+must set its thread options before JAX loads.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+
+from mdoc.errors import MissingDependencyError
+
+Row = dict[str, object]
+OnRow = Callable[[Row], None]
+
+# one worker per core: XLA's CPU thread pools would otherwise oversubscribe the cores
+_WORKER_ENV = {
+    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
+    "OMP_NUM_THREADS": "1",
+}
+
+
+def run_serial(trials: Sequence, on_row: OnRow) -> None:
+    """Run the trials one after another in this process."""
+    from mdoc.bench.sweep import run_trial
+
+    for trial in trials:
+        on_row(run_trial(trial))
+
+
+def _init_worker() -> None:
+    os.environ.update(_WORKER_ENV)
+
+
+def _run_in_worker(trial) -> Row:
+    from mdoc.bench.sweep import run_trial
+
+    return run_trial(trial)
+
+
+def run_local(trials: Sequence, workers: int, on_row: OnRow) -> None:
+    """Run the trials on ``workers`` spawned processes (1 = in this process)."""
+    if workers <= 1:
+        run_serial(trials, on_row)
+        return
+    context = multiprocessing.get_context("spawn")  # JAX is not fork-safe
+    with concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_init_worker
+    ) as pool:
+        futures = [pool.submit(_run_in_worker, t) for t in trials]
+        try:
+            for future in concurrent.futures.as_completed(futures):
+                on_row(future.result())
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+
+
+def run_ray(trials: Sequence, address: str, on_row: OnRow, workers: int | None = None) -> None:
+    """Run the trials on a Ray cluster through long-lived actors (one per cluster CPU).
+
+    Args:
+      address: a Ray address (``ray://host:10001``, ``auto``) or ``local`` to start
+        a local instance.
+      workers: number of actors (default: the cluster's CPU count).
+    """
+    try:
+        import ray
+        from ray.util import ActorPool
+    except ImportError:
+        raise MissingDependencyError(
+            "--ray needs the optional extra: pip install 'mdoc[ray]'"
+        ) from None
+    started = not ray.is_initialized()
+    if started:
+        ray.init(address=None if address == "local" else address, log_to_driver=False)
+    try:
+        count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        runner = ray.remote(num_cpus=1)(_RayRunner)
+        pool = ActorPool(
+            [runner.options(runtime_env={"env_vars": _WORKER_ENV}).remote() for _ in range(count)]
+        )
+        for row in pool.map_unordered(lambda actor, trial: actor.run.remote(trial), list(trials)):
+            on_row(row)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+class _RayRunner:
+    """A Ray actor that keeps its compiled shapes between trials."""
+
+    def run(self, trial) -> Row:
+        return _run_in_worker(trial)

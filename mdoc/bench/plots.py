@@ -1,0 +1,76 @@
+"""Benchmark plots: success rate, median time and median expansions against N.
+
+One PNG per quantity, one panel per instance; each planner of ours is a solid
+line and the authors' MDOC-CBS (``reference_results.csv``) a dashed grey line.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+_QUANTITIES = (
+    ("success_rate", "success_rate", "success rate", False),
+    ("median_time_s", "median_time_s", "median time of successes [s]", True),
+    ("median_expansions", "median_expansions", "median expansions", True),
+)
+
+
+def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
+    """Write ``success_rate.png``, ``median_time_s.png``, ``median_expansions.png`` to ``out``.
+
+    Args:
+      summary: records of :func:`mdoc.bench.sweep.summarize`.
+      reference: :func:`mdoc.bench.sweep.read_reference` (may be empty).
+
+    Returns:
+      The paths written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    instances = sorted({s["instance"] for s in summary})
+    planners = sorted({s["planner"] for s in summary})
+    paths = []
+    if not instances:
+        return paths
+    cols = min(3, len(instances))
+    rows = math.ceil(len(instances) / cols)
+    for ours, theirs, label, log in _QUANTITIES:
+        fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+        for ax, instance in zip(axes.flat, instances, strict=False):
+            for planner in planners:
+                pts = sorted(
+                    (s["robots"], s[ours])
+                    for s in summary
+                    if s["instance"] == instance and s["planner"] == planner
+                )
+                pts = [(n, y) for n, y in pts if not math.isnan(y)]
+                if pts:
+                    ax.plot(*zip(*pts, strict=True), "o-", label=f"ours: {planner}")
+            ref = sorted(
+                (n, float(r[theirs]))
+                for (name, n), r in reference.items()
+                if name == instance and r[theirs]
+            )
+            if ref:
+                ax.plot(*zip(*ref, strict=True), "s--", color="0.5", label="authors: MDOC-CBS")
+            ax.set_title(instance)
+            ax.set_xlabel("robots N")
+            ax.set_ylabel(label)
+            if log:
+                ax.set_yscale("log")
+            else:
+                ax.set_ylim(-0.05, 1.05)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+        for ax in list(axes.flat)[len(instances) :]:
+            ax.set_visible(False)
+        fig.tight_layout()
+        path = Path(out) / f"{ours}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

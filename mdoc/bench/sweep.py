@@ -1,0 +1,486 @@
+"""The paper's multi-robot benchmark: sweeps, trials, the results CSV and its summary.
+
+A sweep is the product map × setup × N × seed × planner of a named preset
+(:data:`PRESETS`). Each trial is a pure function of its :class:`Trial` record
+(:func:`run_trial`), so it gives the same row -- timing columns aside --
+whichever executor, worker or machine runs it. Rows are appended to one CSV as
+trials finish; a rerun skips the trials already there (keyed by instance,
+planner, N and seed), so an interrupted sweep resumes where it stopped.
+
+Timing: a worker's first trial of each compiled shape is preceded by a warm-up
+run of the same instance with another key and one expansion; its wall time is
+the ``warmup_s`` column, so ``time_s`` is search time without compilation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import logging
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import NamedTuple
+
+from mdoc.errors import InvalidInputError, UnknownNameError
+
+logger = logging.getLogger(__name__)
+
+REFERENCE_CSV = Path("/work/shared/reference/reference_results.csv")
+"""The authors' aggregated results (SPEC section 9); ``--reference`` overrides it."""
+
+DT = 5 / 64  # [s] the paper's step: H = 64 spans 5 s
+HORIZONS = {"empty_large": 128, "empty_xlarge": 196}  # others: 64
+
+# instance name -> (map, setup, the authors' instance name in the reference CSV)
+INSTANCES: dict[str, tuple[str, str, str]] = {
+    "empty-circle": ("empty", "circle", "EmptyCircle"),
+    "empty-weave": ("empty", "weave", "EmptyBoundary"),
+    "empty-random": ("empty", "random", "EmptyRandom"),
+    "conveyor-circle": ("conveyor", "circle", "ConveyorCircle"),
+    "conveyor-weave": ("conveyor", "weave", "ConveyorBoundary"),
+    "conveyor-random": ("conveyor", "random", "ConveyorRandom"),
+    "drop_region-weave": ("drop_region", "weave", "DropRegion"),
+    "random-random": ("random", "random", "RandomBasic"),
+    "empty_large-random": ("empty_large", "random", "EmptyLarge"),
+    "empty_xlarge-random": ("empty_xlarge", "random", "EmptyExtraLarge"),
+}
+
+# planner name -> (high level, search option overrides); the -paper variants switch the
+# improvements beyond the paper off, for ablations
+PLANNERS: dict[str, tuple[str, dict]] = {
+    "cbs": ("cbs", {}),
+    "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0}),
+    "cbs-no-select": ("cbs", {"select_candidates": False}),
+    "cbs-no-retry": ("cbs", {"root_retries": 0}),
+    "prioritized": ("prioritized", {}),
+}
+
+
+class Preset(NamedTuple):
+    """A named sweep: instances with their robot counts, and planner settings."""
+
+    instances: tuple[tuple[str, tuple[int, ...]], ...]
+    seeds: int = 10
+    time_limit: float = 300.0
+    config: tuple[tuple[str, float], ...] = ()  # MDOCConfig overrides (horizon from the map)
+    dt: float = DT
+    description: str = ""
+
+
+_SMALL = tuple(range(3, 21))
+_LARGE = (3, 6, 9, 12, 15, 20, 25, 30, 35, 40)
+_PAPER_2X2 = (
+    "empty-circle",
+    "empty-weave",
+    "conveyor-circle",
+    "conveyor-weave",
+    "drop_region-weave",
+    "random-random",
+)
+PRESETS: dict[str, Preset] = {
+    "paper": Preset(
+        tuple((name, _SMALL) for name in _PAPER_2X2)
+        + (("empty_large-random", _LARGE), ("empty_xlarge-random", _LARGE)),
+        description="every instance set of issue 4 at every N of the authors' results",
+    ),
+    "paper-cpu": Preset(
+        tuple((name, (4, 8, 12, 16, 20)) for name in _PAPER_2X2)
+        + (("empty_large-random", (10, 20, 30, 40)), ("empty_xlarge-random", (10, 20, 30, 40))),
+        description="the paper's instance sets at a few N each (one CPU machine in hours)",
+    ),
+    "quick": Preset(
+        (("empty-circle", (4, 8)),),
+        seeds=3,
+        time_limit=120.0,
+        description="empty circle N = 4, 8: a few minutes",
+    ),
+    "smoke": Preset(
+        (("empty-circle", (2, 3)),),
+        seeds=2,
+        time_limit=120.0,
+        config=(("num_samples", 16), ("num_steps", 20), ("horizon", 16)),
+        dt=0.2,
+        description="tiny planner on empty circle N = 2, 3 (tests)",
+    ),
+}
+
+
+class Trial(NamedTuple):
+    """Everything one trial depends on (picklable, hashable)."""
+
+    instance: str
+    planner: str
+    robots: int
+    seed: int
+    time_limit: float
+    config: tuple[tuple[str, float], ...]
+    dt: float
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        return (self.instance, self.planner, self.robots, self.seed)
+
+
+COLUMNS = (
+    "instance",
+    "map",
+    "setup",
+    "planner",
+    "robots",
+    "seed",
+    "status",
+    "success",
+    "time_s",
+    "warmup_s",
+    "expansions",
+    "low_level_calls",
+    "conflicts",
+    "path_length",
+    "smoothness_1e4",
+    "mean_acceleration",
+    "mean_jerk",
+    "max_goal_error",
+    "min_clearance",
+    "horizon",
+    "num_samples",
+    "num_steps",
+    "time_limit",
+    "machine",
+    "backend",
+)
+TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend")
+"""Columns that may differ between runs of the same trial; all others must not."""
+
+
+def make_trials(
+    preset: Preset, planners: Iterable[str], seeds: int, time_limit: float
+) -> list[Trial]:
+    """The trials of a preset, ordered so that trials of one compiled shape are adjacent."""
+    out = []
+    for name, counts in preset.instances:
+        for n in counts:
+            for planner in planners:
+                for seed in range(seeds):
+                    out.append(Trial(name, planner, n, seed, time_limit, preset.config, preset.dt))
+    return out
+
+
+_WARM: set[tuple] = set()  # shapes this process has compiled (per worker)
+
+
+def run_trial(trial: Trial) -> dict[str, object]:
+    """Run one trial and return its CSV row (a dict over :data:`COLUMNS`)."""
+    import jax
+
+    import dynamics
+    from mdoc import cbs
+    from mdoc.config import MDOCConfig
+    from mdoc.maps import load_map
+    from mdoc.metrics import trajectory_metrics
+    from mdoc.setups import make_setup
+
+    map_name, setup, _ = INSTANCES[trial.instance]
+    high_level, overrides = PLANNERS[trial.planner]
+    solve = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
+    model = dynamics.get("single_integrator", dt=trial.dt)
+    env = load_map(map_name)
+    config = MDOCConfig.create(**{"horizon": HORIZONS.get(map_name, 64), **dict(trial.config)})
+    starts, goals = make_setup(env, setup, trial.robots, seed=trial.seed)
+    problems = cbs.make_problems(model, env, starts, goals)
+    options = cbs.SearchOptions.create(time_limit=trial.time_limit, **overrides)
+
+    shape = (map_name, trial.robots, trial.planner, trial.config, trial.dt)
+    warmup = 0.0
+    if shape not in _WARM:
+        started = time.perf_counter()
+        warm_options = cbs.SearchOptions.create(
+            time_limit=trial.time_limit, max_expansions=1, **overrides
+        )
+        warm = solve(
+            model, env, problems, config, key=jax.random.key(2**31 - 1), options=warm_options
+        )
+        cbs.check_solution(model, env, warm, goals)
+        warmup = time.perf_counter() - started
+        _WARM.add(shape)
+    result = solve(model, env, problems, config, key=jax.random.key(trial.seed), options=options)
+    check = cbs.check_solution(model, env, result, goals)
+    row: dict[str, object] = {
+        "instance": trial.instance,
+        "map": map_name,
+        "setup": setup,
+        "planner": trial.planner,
+        "robots": trial.robots,
+        "seed": trial.seed,
+        "status": result.status,
+        "success": int(check.success),
+        "time_s": round(result.wall_time, 3),
+        "warmup_s": round(warmup, 3),
+        "expansions": result.expansions,
+        "low_level_calls": result.low_level_calls,
+        "conflicts": result.conflicts,
+        "max_goal_error": _fmt(check.goal_error),
+        "min_clearance": _fmt(check.obstacle_clearance),
+        "horizon": config.horizon,
+        "num_samples": config.num_samples,
+        "num_steps": config.num_steps,
+        "time_limit": trial.time_limit,
+        "machine": f"{platform.node()} ({os.cpu_count()} cpu)",
+        "backend": f"{jax.default_backend()} jax {jax.__version__}",
+    }
+    if min(result.robot_status) >= 0:  # a plan exists (not a time-out before the root)
+        positions = jax.vmap(jax.vmap(model.position))(result.states)
+        metrics = trajectory_metrics(positions, trial.dt)
+        row["path_length"] = _fmt(metrics["path_length"])
+        row["smoothness_1e4"] = _fmt(metrics["smoothness"] * 1e4)
+        row["mean_acceleration"] = _fmt(metrics["mean_acceleration"])
+        row["mean_jerk"] = _fmt(metrics["mean_jerk"])
+    return {c: row.get(c, "") for c in COLUMNS}
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """Rows of a results CSV (empty if the file does not exist)."""
+    if not path.exists():
+        return []
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames is None:
+            return []
+        missing = [
+            c for c in ("instance", "planner", "robots", "seed") if c not in reader.fieldnames
+        ]
+        if missing:
+            raise InvalidInputError(f"{path} is not a results CSV (no column {missing[0]!r})")
+        return list(reader)
+
+
+def row_key(row: dict[str, str]) -> tuple[str, str, int, int]:
+    return (row["instance"], row["planner"], int(row["robots"]), int(row["seed"]))
+
+
+class CsvSink:
+    """Appends rows to the results CSV as they arrive, writing the header once."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.exists() or path.stat().st_size == 0:
+            with path.open("w", newline="") as f:
+                csv.DictWriter(f, COLUMNS).writeheader()
+
+    def write(self, row: dict[str, object]) -> None:
+        with self.path.open("a", newline="") as f:
+            csv.DictWriter(f, COLUMNS).writerow(row)
+
+
+def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
+    """One record per (instance, planner, N): success rate, median time and expansions of
+    successes, mean P and G×1e4 of successes."""
+    groups: dict[tuple[str, str, int], list[dict[str, str]]] = {}
+    for row in rows:
+        groups.setdefault((row["instance"], row["planner"], int(row["robots"])), []).append(row)
+    out = []
+    for (instance, planner, n), group in sorted(groups.items()):
+        wins = [r for r in group if r["success"] == "1"]
+
+        def median(col: str, rows=wins) -> float:
+            return statistics.median(float(r[col]) for r in rows) if rows else math.nan
+
+        def mean(col: str, rows=wins) -> float:
+            return statistics.fmean(float(r[col]) for r in rows) if rows else math.nan
+
+        out.append(
+            {
+                "instance": instance,
+                "planner": planner,
+                "robots": n,
+                "trials": len(group),
+                "success_rate": len(wins) / len(group),
+                "median_time_s": median("time_s"),
+                "median_expansions": median("expansions"),
+                "path_length": mean("path_length"),
+                "smoothness_1e4": mean("smoothness_1e4"),
+            }
+        )
+    return out
+
+
+def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
+    """The authors' MDOC-CBS rows keyed by (our instance name, N); {} if the file is absent."""
+    if not path.exists():
+        return {}
+    ours = {ref: name for name, (_, _, ref) in INSTANCES.items()}
+    out = {}
+    with path.open(newline="") as f:
+        for row in csv.DictReader(f):
+            if row["method"] == "MDOC-CBS" and row["instance"] in ours:
+                out[(ours[row["instance"]], int(row["robots"]))] = row
+    return out
+
+
+def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
+    """Markdown table of the summary with the authors' MDOC-CBS numbers beside ours."""
+    head = (
+        "| instance | planner | N | trials | success | median time [s] | median exp. | P |"
+        " G×1e4 | authors: success | time [s] | P | G×1e4 |"
+    )
+    lines = [head, "|" + "---|" * 13]
+    for s in summary:
+        ref = reference.get((s["instance"], s["robots"]), {})
+        cells = [
+            s["instance"],
+            s["planner"],
+            s["robots"],
+            s["trials"],
+            f"{s['success_rate']:.2f}",
+            _cell(s["median_time_s"], ".2f"),
+            _cell(s["median_expansions"], ".1f"),
+            _cell(s["path_length"], ".3f"),
+            _cell(s["smoothness_1e4"], ".2f"),
+            ref.get("success_rate", ""),
+            ref.get("median_time_s", ""),
+            ref.get("mean_path_length", ""),
+            ref.get("mean_geo_1e4", ""),
+        ]
+        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _cell(x: float, spec: str) -> str:
+    return "" if isinstance(x, float) and math.isnan(x) else format(x, spec)
+
+
+def _names(text: str, known: dict, what: str) -> list[str]:
+    names = [t for t in text.split(",") if t]
+    for name in names:
+        if name not in known:
+            raise UnknownNameError(f"unknown {what} {name!r}; known: {', '.join(known)}")
+    if not names:
+        raise InvalidInputError(f"no {what} given")
+    return names
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``mdoc bench`` options."""
+    presets = ", ".join(f"{k} ({v.description})" for k, v in PRESETS.items())
+    parser.add_argument("--preset", default="quick", help=f"instance set: {presets}")
+    parser.add_argument(
+        "--planner",
+        default="cbs",
+        help=f"comma-separated planners: {', '.join(PLANNERS)} (default cbs)",
+    )
+    parser.add_argument("--instances", help="comma-separated subset of the preset's instances")
+    parser.add_argument("--robots", help="comma-separated robot counts (default: the preset's)")
+    parser.add_argument("--seeds", type=int, help="seeds 0 .. S-1 per point (default: preset's)")
+    parser.add_argument("--time-limit", type=float, help="[s] per trial (default: preset's)")
+    parser.add_argument("--out", default="bench_results/cbs", help="output folder")
+    parser.add_argument(
+        "--workers", type=int, default=0, help="worker processes (0 = one per core)"
+    )
+    parser.add_argument(
+        "--ray", metavar="ADDRESS", help="run on a Ray cluster ('local' starts one)"
+    )
+    parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--quiet", action="store_true", help="no progress display")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
+    from mdoc.bench import executors, plots
+
+    if args.preset not in PRESETS:
+        raise UnknownNameError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    preset = PRESETS[args.preset]
+    planners = _names(args.planner, PLANNERS, "planner")
+    seeds = preset.seeds if args.seeds is None else args.seeds
+    time_limit = preset.time_limit if args.time_limit is None else args.time_limit
+    if seeds < 1:
+        raise InvalidInputError(f"--seeds must be at least 1, got {seeds}")
+    if not time_limit > 0:
+        raise InvalidInputError(f"--time-limit must be positive, got {time_limit}")
+    if args.workers < 0:
+        raise InvalidInputError(f"--workers must be >= 0, got {args.workers}")
+    instances = preset.instances
+    if args.instances:
+        wanted = _names(args.instances, dict(instances), "instance of this preset")
+        instances = tuple((k, v) for k, v in instances if k in wanted)
+    if args.robots:
+        try:
+            counts = tuple(int(t) for t in args.robots.split(",") if t)
+        except ValueError:
+            raise InvalidInputError(f"--robots must be integers, got {args.robots!r}") from None
+        instances = tuple((k, counts) for k, _ in instances)
+    trials = make_trials(preset._replace(instances=instances), planners, seeds, time_limit)
+    out = Path(args.out)
+    csv_path = out / "results.csv"
+    done = {row_key(r) for r in read_rows(csv_path)}
+    todo = [t for t in trials if t.key not in done]
+    sink = CsvSink(csv_path)
+    progress = _Progress(len(trials), len(trials) - len(todo), quiet=args.quiet)
+    if todo:
+        if args.ray:
+            executors.run_ray(todo, args.ray, _chain(sink.write, progress.update))
+        else:
+            workers = args.workers or os.cpu_count() or 1
+            executors.run_local(todo, workers, _chain(sink.write, progress.update))
+    progress.close()
+    rows = [r for r in read_rows(csv_path) if row_key(r) in {t.key for t in trials}]
+    summary = summarize(rows)
+    reference = read_reference(Path(args.reference))
+    table = markdown_table(summary, reference)
+    (out / "summary.md").write_text(table)
+    if not args.no_plots:
+        plots.plot_summary(summary, reference, out)
+    if not args.quiet:
+        sys.stdout.write(table)
+        sys.stdout.write(f"results: {csv_path}  summary: {out / 'summary.md'}\n")
+    return 0
+
+
+def _chain(*fns: Callable[[dict], None]) -> Callable[[dict], None]:
+    def call(row: dict) -> None:
+        for fn in fns:
+            fn(row)
+
+    return call
+
+
+class _Progress:
+    """One status line on stderr: trials done, successes, elapsed time."""
+
+    def __init__(self, total: int, done: int, *, quiet: bool) -> None:
+        self.total, self.done, self.quiet = total, done, quiet
+        self.wins = 0
+        self.start = time.perf_counter()
+        self.skipped = done
+        self._show("")
+
+    def update(self, row: dict) -> None:
+        self.done += 1
+        self.wins += int(row["success"])
+        last = f"{row['instance']} {row['planner']} N={row['robots']} seed={row['seed']}:"
+        self._show(f"  last {last} {row['status']} {row['time_s']} s")
+
+    def _show(self, tail: str) -> None:
+        if self.quiet:
+            return
+        run = self.done - self.skipped
+        elapsed = time.perf_counter() - self.start
+        sys.stderr.write(
+            f"\r[{self.done}/{self.total}] {self.wins}/{run} solved, {elapsed:.0f} s{tail}\033[K"
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if not self.quiet:
+            sys.stderr.write("\n")

@@ -1,0 +1,241 @@
+"""MDOC-CBS and prioritized planning on a tiny planner.
+
+Four robots crossing the empty map (circle setup) on a tiny planner config:
+the root is one batch of 4, every later call a batch of 2, so the module
+compiles the planner twice (plus once more for the ablation without
+candidates, on two robots).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import dynamics
+import mdoc.cbs._lowlevel as lowlevel
+from mdoc import cbs
+from mdoc.config import MDOCConfig
+from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
+from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.maps import load_map
+from mdoc.planner import _plan_batch
+from mdoc.problem import stack_problems
+from mdoc.setups import make_setup
+
+RADIUS, MARGIN = 0.05, 0.005
+MODEL = dynamics.get("single_integrator", dt=0.2)
+ENV = load_map("empty")
+CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
+STARTS, GOALS = make_setup(ENV, "circle", 4)
+N = len(STARTS)
+PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
+
+
+def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, **options):
+    opts = cbs.SearchOptions.create(**{"time_limit": 120.0, **options})
+    return solver(MODEL, ENV, problems, CONFIG, key=jax.random.key(seed), options=opts)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    return _solve(0)
+
+
+def test_cbs_solves_a_crossing_and_the_plan_checks_out(solved):
+    assert solved.status == "solved" and solved.planner == "cbs"
+    assert solved.states.shape == (N, CONFIG.horizon, MODEL.nx)
+    assert solved.controls.shape == (N, CONFIG.horizon - 1, MODEL.nu)
+    assert solved.conflicts == 0
+    assert int(find_conflicts(solved.states[..., :2], RADIUS, MARGIN).num_pairs) == 0
+    check = cbs.check_solution(MODEL, ENV, solved, GOALS)
+    assert check.success and check.robot_contacts == 0
+    assert check.obstacle_clearance >= 0 and check.goal_error <= RADIUS
+    # the plan is the controls rolled out through the dynamics from the starts
+    for r in range(N):
+        x = solved.states[r, 0]
+        np.testing.assert_allclose(x, STARTS[r], atol=1e-6)
+        for h in range(CONFIG.horizon - 1):
+            x = np.asarray(MODEL.step(x, solved.controls[r, h]))
+            np.testing.assert_allclose(x, solved.states[r, h + 1], atol=1e-5)
+    assert solved.low_level_calls >= 1 + solved.expansions
+    assert solved.nodes == 1 + 2 * solved.expansions
+
+
+def test_result_depends_only_on_instance_and_seed(solved):
+    again = _solve(0)
+    np.testing.assert_array_equal(again.states, solved.states)
+    assert (again.expansions, again.low_level_calls) == (solved.expansions, solved.low_level_calls)
+    other = _solve(1)
+    assert not np.array_equal(other.states, solved.states)
+
+
+def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypatch):
+    calls = []
+
+    def spy(model, env, problems, config, *, key, return_candidates=False):
+        calls.append((problems, return_candidates))
+        return real(model, env, problems, config, key=key, return_candidates=return_candidates)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    result = _solve(0, max_expansions=3)
+    assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
+    root, children = calls[0][0], [c[0] for c in calls[1:]]
+    assert len(children) == result.expansions  # no root retries needed here
+    assert all(c[1] for c in calls)  # candidate selection asks for candidates
+    sphere_radius = 2 * RADIUS + MARGIN
+    for problems in children:
+        assert problems.start.shape[0] == 2  # both children, one call
+        assert not np.array_equal(problems.start[0], problems.start[1])  # robots i and j
+        for b in range(2):
+            active = np.asarray(problems.spheres.active[b])
+            assert active.any()
+            assert problems.spheres.active.shape[-1] == 16  # fixed capacity, no recompile
+            radii = np.asarray(problems.spheres.radii[b])[active]
+            np.testing.assert_allclose(radii, sphere_radius, rtol=1e-6)
+            first = np.asarray(problems.spheres.first[b])[active]
+            last = np.asarray(problems.spheres.last[b])[active]
+            assert np.all(last - first <= 4) and np.all(first >= 0)
+            assert np.all(last <= CONFIG.horizon - 1)
+    # the first expansion constrains each robot around the other's root position at h
+    first_child = children[0]
+    root_positions = _root_positions()
+    i, j, h = first_conflict(find_conflicts(root_positions, RADIUS, MARGIN))
+    np.testing.assert_allclose(first_child.start, np.asarray(STARTS)[[i, j]], atol=1e-6)
+    centres = np.asarray(first_child.spheres.centers)[:, 0]
+    np.testing.assert_allclose(centres[0], root_positions[j, h], atol=1e-6)
+    np.testing.assert_allclose(centres[1], root_positions[i, h], atol=1e-6)
+    assert int(first_child.spheres.first[0, 0]) == max(0, h - 2)
+    assert int(first_child.spheres.last[0, 0]) == min(CONFIG.horizon - 1, h + 2)
+    assert root.start.shape[0] == N
+
+
+def _root_positions():
+    """The root's positions as the search planned them (same keys, same batch)."""
+    root_key = jax.random.fold_in(jax.random.key(0), 0)
+    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, CONFIG, cbs.SearchOptions.create())
+    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
+    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
+
+
+def test_time_limit_and_expansion_limit_stop_the_search():
+    timed = _solve(0, time_limit=1e-6)
+    assert timed.status == "time_limit" and timed.expansions == 0
+    capped = _solve(0, max_expansions=0)
+    assert capped.status == "expansion_limit" and capped.expansions == 0
+    assert capped.conflicts >= 1  # the root's plan, reported as the best node
+
+
+def test_unreachable_goals_give_no_solution():
+    strict = cbs.make_problems(MODEL, ENV, STARTS, GOALS, goal_tolerance=1e-7)
+    result = _solve(0, problems=strict, root_retries=0)
+    assert result.status == "no_solution"
+    assert np.all(result.robot_status != 0)
+    assert not cbs.check_solution(MODEL, ENV, result, GOALS).success
+
+
+def test_progress_callback_reports_every_expansion():
+    seen = []
+    opts = cbs.SearchOptions.create(time_limit=120.0)
+    result = cbs.solve(
+        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(0), options=opts, callback=seen.append
+    )
+    assert [p.expansions for p in seen] == list(range(1, result.expansions + 1))
+    assert all(p.conflicts >= 1 for p in seen)
+    assert all(a.elapsed <= b.elapsed for a, b in zip(seen, seen[1:], strict=False))
+
+
+def test_prioritized_solves_the_crossing():
+    result = _solve(0, solver=cbs.prioritized.solve)
+    assert result.status == "solved" and result.planner == "prioritized"
+    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
+    assert result.expansions >= 1  # later robots had to be replanned around earlier ones
+
+
+def test_without_candidate_selection_the_plan_is_the_planners(monkeypatch):
+    flags = []
+
+    def spy(*args, return_candidates=False, **kwargs):
+        flags.append(return_candidates)
+        return real(*args, return_candidates=return_candidates, **kwargs)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    result = _solve(0, problems=PROBLEMS[:2], select_candidates=False, max_expansions=2)
+    assert flags and not any(flags)
+    assert result.status in ("solved", "expansion_limit")
+
+
+def test_candidate_scoring_marks_collisions_conflicts_and_goals():
+    # candidates of robot 0 (3 of them) against robot 1 standing still at (0, 0.5)
+    horizon = 4
+    goal = np.array([0.6, 0.0])
+    straight = np.linspace([-0.6, 0.0], goal, horizon)
+    through_robot = np.array([[-0.6, 0.0], [0.0, 0.5], [0.3, 0.3], goal])
+    outside = np.array([[-0.6, 0.0], [-1.2, 0.0], [0.0, 0.0], goal])  # leaves the map
+    short = np.linspace([-0.6, 0.0], [0.3, 0.0], horizon)  # misses the goal
+    cands = np.stack([straight, through_robot, outside, short])[None].astype(np.float32)
+    other = np.array([[[5.0, 5.0]] * horizon, [[0.0, 0.5]] * horizon], np.float32)[None]
+    mask = np.array([[False, True]])  # row 0 is the robot itself
+    problem = cbs.make_problems(MODEL, ENV, [[-0.6, 0.0]], [goal])[0]
+    ok, hits = lowlevel._score(
+        MODEL,
+        ENV,
+        stack_problems([problem]),
+        jnp.asarray(cands),
+        jnp.asarray(other),
+        jnp.asarray(mask),
+        jnp.float32(2 * RADIUS + MARGIN),
+    )
+    np.testing.assert_array_equal(np.asarray(ok), [[True, True, False, False]])
+    np.testing.assert_array_equal(np.asarray(hits), [[0, 1, 0, 0]])
+
+
+def test_no_recompilation_over_twenty_expansions():
+    _solve(100)  # warm-up: root and child calls compiled
+    caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
+    before = [f._cache_size() for f in caches]
+    expansions = 0
+    for seed in range(101, 161):
+        expansions += _solve(seed, max_expansions=25).expansions
+        if expansions >= 20:
+            break
+    assert expansions >= 20
+    assert [f._cache_size() for f in caches] == before
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "match"),
+    [
+        ({"time_limt": 1.0}, UnknownNameError, "time_limt"),
+        ({"time_limit": 0}, InvalidInputError, "time_limit"),
+        ({"margin": -1.0}, InvalidInputError, "margin"),
+        ({"window": -1}, InvalidInputError, "window"),
+        ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
+        ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
+        ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
+    ],
+)
+def test_bad_options_are_one_line_errors(options, error, match):
+    with pytest.raises(error, match=match) as info:
+        cbs.SearchOptions.create(**options)
+    assert "\n" not in str(info.value)
+
+
+def test_bad_instances_are_one_line_errors():
+    with pytest.raises(InvalidInputError, match="starts and goals"):
+        cbs.make_problems(MODEL, ENV, STARTS, GOALS[:1])
+    with pytest.raises(InvalidInputError, match="goal"):
+        cbs.make_problems(MODEL, ENV, STARTS[:2], [[0.0, 0.0], [5.0, 0.0]])
+    with pytest.raises(InvalidInputError, match="no robots"):
+        cbs.solve(MODEL, ENV, [], CONFIG, key=jax.random.key(0))
+
+
+def test_result_is_frozen(solved):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        solved.status = "x"
