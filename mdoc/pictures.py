@@ -217,7 +217,7 @@ def _frame_times(horizon: int, max_frames: int) -> tuple[list[int], int]:
     """State indices shown (every ``stride``-th, the last always) and the stride."""
     if max_frames < 2:
         raise InvalidInputError(f"an animation needs max_frames >= 2, got {max_frames}")
-    stride = max(1, -(-horizon // max_frames))
+    stride = max(1, -(-(horizon - 1) // (max_frames - 1)))  # the last state is always shown
     frames_at = list(range(0, horizon, stride))
     if frames_at[-1] != horizon - 1:
         frames_at.append(horizon - 1)
