@@ -273,7 +273,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.samples < 2 or args.steps < 1:
         parser.error("--seeds and --steps must be >= 1 and --samples >= 2")
-    rrt = RRTStarConfig.create(time_limit=args.rrt_time)
+    try:
+        rrt = RRTStarConfig.create(time_limit=args.rrt_time)
+    except InvalidInputError as err:
+        parser.error(str(err))
     command = "python -m mdoc.bench.pf_yield " + " ".join(
         argv if argv is not None else sys.argv[1:]
     )

@@ -193,3 +193,31 @@ def test_rrt_star_runs_are_clear_and_reach_the_goal():
     assert pf_yield(runs.paths, env) == pytest.approx(100.0)
     again = rrt_star.runs(env, start, goal, config, seed=0, count=3)
     np.testing.assert_array_equal(again.paths, runs.paths)  # iteration budget: reproducible
+
+
+def test_pf_yield_command_writes_table_and_figures(tmp_path):
+    from mdoc.bench import pf_yield as bench
+
+    argv = ["--out", str(tmp_path), "--maps", "narrow", "--seeds", "2", "--samples", "4"]
+    assert bench.main([*argv, "--steps", "2", "--rrt-time", "0.01"]) == 0
+    rows = (tmp_path / "pf_yield.csv").read_text().strip().splitlines()
+    methods = {"MDOC", "CEM", "MPPI"} | ({"RRT*"} if _has_ompl() else set())
+    assert len(rows) == 1 + 2 * len(methods)  # header + one row per method and seed
+    for row in rows[1:]:
+        name, method, seed, m, value = row.split(",")
+        assert name == "narrow" and method in methods and seed in ("0", "1") and m == "4"
+        assert 0.0 <= float(value) <= 100.0
+    table = (tmp_path / "pf_yield.md").read_text()
+    assert "| narrow | MDOC |" in table and "Command: `python -m mdoc.bench.pf_yield" in table
+    for png in ("candidates_narrow.png", "diffusion_narrow.png"):
+        assert (tmp_path / png).stat().st_size > 1000
+    with pytest.raises(SystemExit):
+        bench.main(["--rrt-time", "0"])
+
+
+def _has_ompl() -> bool:
+    try:
+        import ompl  # noqa: F401
+    except ImportError:
+        return False
+    return True
