@@ -68,15 +68,15 @@ def test_paper_benchmark_small(tmp_path):
     reference.write_text(
         "instance,method,robots,trials,success_rate,median_time_s,mean_time_s,"
         "median_expansions,mean_path_length,mean_geo_1e4\n"
-        "EmptyCircle,MDOC-CBS,2,10,1.0,1.0,1.1,1.0,1.7,0.6\n"
+        "EmptyCircle,MDOC-CBS,2,10,1.0,1.5,1.1,1.0,1.7,0.6\n"
     )
-    out = run_example(
-        "paper_benchmark_small",
-        [*TINY, "--robots", "2", "--trials", "1", "--reference", str(reference)],
-    )
-    row = out.strip().splitlines()[1].split()
-    assert row[0] == "2" and 0.0 <= float(row[1]) <= 1.0
-    assert out.strip().endswith("success 1.0, median 1.0 s, P 1.7, G 0.6")
+    argv = [*TINY, "--robots", "2", "--trials", "1", "--reference", str(reference)]
+    out = run_example("paper_benchmark_small", argv).strip().splitlines()
+    assert out[0].startswith("N = 2, seed 0: ")
+    row = [c.strip() for c in out[-1].strip("|").split("|")]
+    assert row[:4] == ["empty-circle", "cbs", "2", "1"]
+    assert row[4] in ("0.00", "1.00")
+    assert row[-4:] == ["1.0", "1.5", "1.7", "0.6"]  # the authors' numbers, from the CSV
 
 
 def test_diffusion_process(tmp_path):
