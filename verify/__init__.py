@@ -1,20 +1,46 @@
 """verify: independent safety checks for multi-robot plans.
 
 ``import verify`` is cheap: it imports NumPy and the plan-file module only.
-MuJoCo, MJX and python-fcl are imported by the submodules that use them, the
-first time a check needs them.
+JAX, MuJoCo, MJX and python-fcl are imported by the submodules that use them,
+the first time a check needs them. ``verify`` never imports ``mdoc``.
+
+Public API::
+
+    verdict = verify.verify_plan(plan_or_path)  # Verdict: .passed, .checks, .table(), .to_json()
+    status = verify.main(["plan.json", "--json"])  # command line: 0 PASS, 1 FAIL, 2 bad input
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 from verify.errors import PlanFormatError, VerifyError
 from verify.planfile import Plan, read_plan, write_dynobench_result, write_plan
+from verify.verdict import Check, Verdict
 
 __all__ = [
+    "Check",
     "Plan",
     "PlanFormatError",
+    "Verdict",
     "VerifyError",
+    "main",
     "read_plan",
+    "verify_plan",
     "write_plan",
     "write_dynobench_result",
 ]
+
+
+def verify_plan(plan: Any, **options: Any) -> Verdict:
+    """Check a plan; see :func:`verify._verify.verify_plan` for the options."""
+    from verify._verify import verify_plan as run
+
+    return run(plan, **options)
+
+
+def main(argv: Any = None, prog: str = "python -m verify") -> int:
+    """The command line (``python -m verify``); see :func:`verify.cli.main`."""
+    from verify.cli import main as run
+
+    return run(argv, prog)

@@ -1,0 +1,83 @@
+"""Batched evaluation of a dynamics model's per-sample functions, in float64.
+
+A model's ``step`` and ``position`` are pure per-sample JAX functions; here they
+are vmapped and jitted once per model (models are hashable) and run under 64-bit
+JAX so residuals are measured to ~1e-15, not to float32's 1e-7.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from verify.errors import VerifyError
+from verify.planfile import Plan
+
+_COMPILED: dict[tuple[Any, str], Any] = {}
+
+
+def resolve_model(plan: Plan) -> Any:
+    """The ``dynamics`` model named by the plan, with its parameters and dt."""
+    import dynamics
+
+    try:
+        return dynamics.get(plan.dynamics, **plan.model_params())
+    except dynamics.DynamicsError as e:
+        raise VerifyError(f"cannot build the plan's dynamics model: {e}") from None
+
+
+def check_dims(plan: Plan, model: Any) -> None:
+    """Raise :class:`VerifyError` if the plan's nx, nu differ from the model's."""
+    if plan.nx != model.nx or plan.nu != model.nu:
+        raise VerifyError(
+            f"plan has nx={plan.nx}, nu={plan.nu} but model {plan.dynamics!r} has "
+            f"nx={model.nx}, nu={model.nu}"
+        )
+
+
+def _compiled(model: Any, fn: str) -> Any:
+    key = (model, fn)
+    if key not in _COMPILED:
+        import jax
+
+        _COMPILED[key] = jax.jit(jax.vmap(getattr(model, fn)))
+    return _COMPILED[key]
+
+
+def _run(model: Any, fn: str, *args: np.ndarray) -> np.ndarray:
+    import jax
+
+    lead = args[0].shape[:-1]
+    flat = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1, a.shape[-1]) for a in args]
+    if flat[0].shape[0] == 0:
+        raise VerifyError(f"model.{fn}: empty input")
+    with jax.enable_x64(True):
+        out = np.asarray(_compiled(model, fn)(*flat), dtype=np.float64)
+    return out.reshape(*lead, out.shape[-1])
+
+
+def step(model: Any, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """``model.step`` over leading dimensions: (..., nx), (..., nu) -> (..., nx)."""
+    return _run(model, "step", x, u)
+
+
+def position(model: Any, x: np.ndarray) -> np.ndarray:
+    """``model.position`` over leading dimensions: (..., nx) -> (..., 2) [m]."""
+    return _run(model, "position", x)
+
+
+def trajectory_positions(plan: Plan, model: Any) -> np.ndarray:
+    """(N, H, 2) robot positions [m] of the plan's states."""
+    p = position(model, plan.states)
+    if p.shape != (plan.num_robots, plan.horizon, 2):
+        raise VerifyError(f"model.position returned shape {p.shape[2:]}, expected (2,)")
+    return p
+
+
+def headings(plan: Plan, model: Any) -> np.ndarray | None:
+    """(N, H) unwrapped yaw angles [rad] where the model has a heading, else None."""
+    k = getattr(model, "heading_index", None)
+    if k is None:
+        return None
+    return np.unwrap(plan.states[:, :, k], axis=1)

@@ -1,0 +1,83 @@
+"""``verify_plan``: run every check on one plan and collect the verdict."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from verify import _model
+from verify.planfile import Plan, read_plan
+from verify.verdict import Verdict
+
+__all__ = ["verify_plan"]
+
+
+def verify_plan(
+    plan: Plan | str | Path,
+    *,
+    fcl: bool = True,
+    mujoco: bool = True,
+    dynamic: bool = True,
+    mjx: bool = False,
+    substeps: int = 8,
+    residual_tol: float = 1e-5,
+    tracking_tol: float | None = None,
+) -> Verdict:
+    """Check a plan (or a plan file) independently of the planner that made it.
+
+    Args:
+        plan: a :class:`~verify.planfile.Plan` or the path of a plan file.
+        fcl: run the python-fcl discrete and continuous collision checks.
+        mujoco: run the MuJoCo kinematic replay (and, with ``dynamic``, the dynamic one).
+        dynamic: run the MuJoCo dynamic replay (actuators following the plan).
+        mjx: also run the kinematic replay with MJX (a batch of one plan).
+        substeps: kinematic replay samples per plan step.
+        residual_tol: re-integration tolerance, relative to ``max(1, max |state|)``.
+        tracking_tol: dynamic replay tracking limit [m] (default: a quarter radius).
+
+    Returns:
+        The :class:`~verify.verdict.Verdict`; ``verdict.passed`` is the PASS/FAIL.
+
+    Raises:
+        VerifyError: bad input (malformed plan, unknown or mismatched dynamics model).
+    """
+    if not isinstance(plan, Plan):
+        plan = read_plan(plan)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    model = _model.resolve_model(plan)
+    from verify.model_check import model_checks
+
+    checks = []
+    _model.check_dims(plan, model)
+    positions = _model.trajectory_positions(plan, model)
+    yaw = _model.headings(plan, model)
+    checks += model_checks(plan, model, positions, residual_tol=residual_tol)
+    timings["model"] = time.perf_counter() - t0
+    if fcl:
+        from verify.fcl_check import fcl_check
+
+        t0 = time.perf_counter()
+        checks += fcl_check(plan, positions)[0]
+        timings["fcl"] = time.perf_counter() - t0
+    if mujoco:
+        from verify.mujoco_replay import mujoco_checks
+
+        t0 = time.perf_counter()
+        checks += mujoco_checks(
+            plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+        )
+        timings["mujoco"] = time.perf_counter() - t0
+    if mjx:
+        from verify.mjx_replay import mjx_check
+
+        t0 = time.perf_counter()
+        checks.append(mjx_check(plan, positions, yaw))
+        timings["mjx"] = time.perf_counter() - t0
+    summary = {
+        "robots": plan.num_robots,
+        "H": plan.horizon,
+        "dynamics": plan.dynamics,
+        "map": plan.map_name or "-",
+    }
+    return Verdict(tuple(checks), summary, timings)

@@ -1,0 +1,51 @@
+"""``python -m verify PLAN``: check a plan file and print the verdict.
+
+Exit status: 0 PASS, 1 FAIL, 2 bad input (a one-line error on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from verify.errors import VerifyError
+
+__all__ = ["build_parser", "main"]
+
+
+def build_parser(prog: str = "python -m verify") -> argparse.ArgumentParser:
+    """The argument parser (``mdoc verify`` may reuse it)."""
+    parser = argparse.ArgumentParser(
+        prog=prog, description="Check a plan file independently of the planner."
+    )
+    parser.add_argument("plan", metavar="PLAN", help="plan file (JSON, docs/plan-format.md)")
+    parser.add_argument("--json", action="store_true", help="print the verdict as JSON")
+    parser.add_argument("--mjx", action="store_true", help="also replay with MJX (GPU fast path)")
+    parser.add_argument("--no-dynamic", action="store_true", help="skip the MuJoCo dynamic replay")
+    parser.add_argument(
+        "--substeps",
+        type=int,
+        default=8,
+        help="kinematic replay samples per plan step (default 8)",
+    )
+    return parser
+
+
+def main(argv: Sequence[str] | None = None, prog: str = "python -m verify") -> int:
+    """Run the command line; returns the exit status (0 PASS, 1 FAIL, 2 bad input)."""
+    args = build_parser(prog).parse_args(argv)
+    if args.substeps < 1:
+        sys.stderr.write(f"{prog}: error: --substeps must be at least 1, got {args.substeps}\n")
+        return 2
+    from verify._verify import verify_plan
+
+    try:
+        verdict = verify_plan(
+            args.plan, dynamic=not args.no_dynamic, mjx=args.mjx, substeps=args.substeps
+        )
+    except VerifyError as e:
+        sys.stderr.write(f"{prog}: error: {e}\n")
+        return 2
+    sys.stdout.write((verdict.to_json() if args.json else verdict.table()) + "\n")
+    return 0 if verdict.passed else 1

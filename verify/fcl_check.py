@@ -1,0 +1,372 @@
+"""Collision checks with python-fcl: discrete signed distances and continuous collision.
+
+Geometry (all in the plane z = 0, the robots' plane):
+
+* robot i: ``fcl.Sphere(R_i)`` centred on its position. Sphere against sphere with
+  both centres in one plane is exactly disk against disk.
+* box obstacle: ``fcl.Box(sx, sy, Z)`` centred at z = 0 with Z much taller than
+  any robot. By the symmetry about z = 0 the nearest points (and, for an overlap,
+  the shallowest way out) of a sphere centred at z = 0 lie in that plane, so the
+  3-D signed distance is the planar disk-rectangle signed distance.
+* circle obstacle: ``fcl.Sphere(r)`` centred at z = 0: its z = 0 cross-section is
+  the circle, and sphere-sphere distance with both centres at z = 0 is the planar
+  distance between the disks.
+* workspace: a robot disk must stay inside the bounds. Its clearance
+  ``min(x - xmin, xmax - x, y - ymin, ymax - y) - R`` is computed in closed form;
+  the workspace is convex, so a straight segment between two states inside it
+  stays inside and the check at the states is exact for the continuous motion.
+
+Discrete check: the signed distance (``enable_signed_distance=True``) of every
+robot-robot and robot-obstacle pair at every state that a broad phase puts
+within ``margin`` of each other; farther pairs are reported as "farther than
+margin". Continuous check: for every step, robots move in a straight line from
+one state to the next and ``fcl.continuousCollide`` with the default
+``ContinuousCollisionRequest()`` (measured to give exact times of contact; the
+other solvers and motion types were wrong or silent) gives the time of contact.
+
+Broad phase: one ``fcl.DynamicAABBTreeCollisionManager`` holds proxies of all
+robots at all steps at once, step h stacked at height ``h * L`` (L larger than any
+proxy), so the tree never pairs different time steps; obstacle proxies are tall
+enough to meet every layer. Proxies are inflated copies used only to find
+candidate pairs; distances are always computed on the true geometry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+
+from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify.planfile import Plan
+from verify.verdict import Check
+
+__all__ = ["FclReport", "fcl_check", "obstacle_labels"]
+
+_DIST_REQUEST = fcl.DistanceRequest(enable_signed_distance=True)
+_WALLS = ("wall x_min", "wall x_max", "wall y_min", "wall y_max")
+_SAMPLES = 32  # points sampled along a continuous contact to report its depth
+# Sphere pairs with centres closer than this fraction of the smaller radius are
+# measured in closed form (see _signed_distance); 0.2 of it was measured safe.
+_COINCIDENT = 0.1
+
+
+def obstacle_labels(plan: Plan) -> tuple[str, ...]:
+    """``("box 0", ..., "circle 0", ...)``: the obstacle order of every report."""
+    return tuple(f"box {k}" for k in range(len(plan.boxes))) + tuple(
+        f"circle {k}" for k in range(len(plan.circles))
+    )
+
+
+@dataclass(frozen=True)
+class FclReport:
+    """What the FCL checks measured. Clearances are signed distances [m]; NaN = > margin.
+
+    Attributes:
+        robot_clearance: (N, N) symmetric, minimum over states of each robot pair.
+        obstacle_clearance: (N, O) minimum over states, obstacles in ``obstacle_labels`` order.
+        workspace_clearance: (N,) minimum over states of the distance to the bounds.
+        discrete_contacts: first contact per pair at the states (walls included).
+        continuous_robot: first contact per robot pair along the straight segments.
+        continuous_obstacle: first contact per robot-obstacle pair along the segments.
+        margin: broad-phase margin [m].
+    """
+
+    robot_clearance: np.ndarray
+    obstacle_clearance: np.ndarray
+    workspace_clearance: np.ndarray
+    discrete_contacts: tuple[Contact, ...]
+    continuous_robot: tuple[Contact, ...]
+    continuous_obstacle: tuple[Contact, ...]
+    margin: float
+
+
+def _tf(p: np.ndarray, z: float = 0.0) -> fcl.Transform:
+    return fcl.Transform(np.array([p[0], p[1], z], dtype=np.float64))
+
+
+def _signed_distance(
+    a: fcl.CollisionObject,
+    b: fcl.CollisionObject,
+    ra: float | None = None,
+    rb: float | None = None,
+) -> float:
+    """FCL's signed distance of two objects [m]; ``ra``, ``rb`` are radii if both are spheres.
+
+    FCL 0.7's penetration solver never returns for two spheres whose centres
+    (nearly) coincide, so for such a pair -- already a deep overlap -- the exact
+    closed form ``|ca - cb| - ra - rb`` is used instead.
+    """
+    if ra is not None and rb is not None:
+        gap = float(np.linalg.norm(a.getTranslation() - b.getTranslation()))
+        if gap < _COINCIDENT * min(ra, rb):
+            return gap - ra - rb
+    return float(fcl.distance(a, b, _DIST_REQUEST, fcl.DistanceResult()))
+
+
+class _Scene:
+    """True FCL geometry of one plan plus broad-phase helpers."""
+
+    def __init__(self, plan: Plan, positions: np.ndarray, margin: float):
+        self.plan, self.p, self.margin = plan, positions, margin
+        n, h = positions.shape[:2]
+        b = plan.bounds
+        extent = max(b[1] - b[0], b[3] - b[2]) + 2 * float(plan.radii.max())
+        self.tall = 4.0 * extent + 1.0
+        # Layer spacing: larger than two inflated robot proxies or segment boxes.
+        self.layer = 4.0 * (extent + margin) + 1.0
+        self.robots = [fcl.CollisionObject(fcl.Sphere(float(r))) for r in plan.radii]
+        self.obstacles = [
+            fcl.CollisionObject(fcl.Box(sx, sy, self.tall), _tf((cx, cy)))
+            for cx, cy, sx, sy in plan.boxes
+        ] + [fcl.CollisionObject(fcl.Sphere(r), _tf((cx, cy))) for cx, cy, r in plan.circles]
+        # Sphere radius of each obstacle (None for boxes), for _signed_distance.
+        self.obstacle_radii = [None] * len(plan.boxes) + [float(r) for r in plan.circles[:, 2]]
+        self.n, self.h = n, h
+
+    def obstacle_manager(self, inflate: float) -> tuple:
+        """Obstacle proxies grown by ``inflate`` on every side, spanning every layer.
+
+        Returns ``(manager, index, keep)``: ``index`` maps ``id(geometry)`` to the
+        obstacle number; ``keep`` holds the proxies, whose ids must stay valid.
+        """
+        z_mid = 0.5 * (self.h - 1) * self.layer
+        z_len = self.h * self.layer + self.layer
+        geoms: list[fcl.CollisionGeometry] = []
+        objs = []
+        for cx, cy, sx, sy in self.plan.boxes:
+            geoms.append(fcl.Box(sx + 2 * inflate, sy + 2 * inflate, z_len))
+            objs.append(fcl.CollisionObject(geoms[-1], _tf((cx, cy), z_mid)))
+        for cx, cy, r in self.plan.circles:
+            geoms.append(fcl.Cylinder(r + inflate, z_len))
+            objs.append(fcl.CollisionObject(geoms[-1], _tf((cx, cy), z_mid)))
+        mgr = fcl.DynamicAABBTreeCollisionManager()
+        mgr.registerObjects(objs)
+        mgr.setup()
+        return mgr, {id(g): k for k, g in enumerate(geoms)}, (geoms, objs)
+
+    @staticmethod
+    def manager(objs: list) -> fcl.DynamicAABBTreeCollisionManager:
+        mgr = fcl.DynamicAABBTreeCollisionManager()
+        mgr.registerObjects(objs)
+        mgr.setup()
+        return mgr
+
+
+def _pairs(contacts, index_a: dict, index_b: dict | None = None) -> set:
+    """Map broad-phase contacts (geometry objects) back to index pairs."""
+    out = set()
+    for c in contacts:
+        if index_b is None:
+            a, b = index_a[id(c.o1)], index_a[id(c.o2)]
+            out.add((a, b) if a < b else (b, a))
+        elif id(c.o1) in index_a:
+            out.add((index_a[id(c.o1)], index_b[id(c.o2)]))
+        else:
+            out.add((index_a[id(c.o2)], index_b[id(c.o1)]))
+    return out
+
+
+def _broad_phase(mgr_a, index_a, mgr_b=None, index_b=None) -> set:
+    # num_max_contacts bounds the candidates the default callback records; the
+    # request is for pairs only (no contact points), so the count is per pair.
+    data = fcl.CollisionData(request=fcl.CollisionRequest(num_max_contacts=10**8))
+    if mgr_b is None:
+        mgr_a.collide(data, fcl.defaultCollisionCallback)
+        return _pairs(data.result.contacts, index_a)
+    mgr_a.collide(mgr_b, data, fcl.defaultCollisionCallback)
+    return _pairs(data.result.contacts, index_a, index_b)
+
+
+def _workspace(plan: Plan, p: np.ndarray) -> tuple[np.ndarray, list[Contact]]:
+    b = plan.bounds
+    r = plan.radii[:, None]
+    gaps = np.stack([p[..., 0] - b[0], b[1] - p[..., 0], p[..., 1] - b[2], b[3] - p[..., 1]], -1)
+    gaps = gaps - r[..., None]  # (N, H, 4)
+    contacts = []
+    for i, h, w in np.argwhere(gaps < -CONTACT_TOL):
+        contacts.append(
+            Contact(int(i), _WALLS[w], h * plan.dt, int(h), False, float(gaps[i, h, w]))
+        )
+    return gaps.min(axis=(1, 2)), contacts
+
+
+def _discrete(scene: _Scene) -> tuple[np.ndarray, np.ndarray, list[Contact]]:
+    plan, p, m = scene.plan, scene.p, scene.margin
+    n, h = scene.n, scene.h
+    labels = obstacle_labels(plan)
+    geoms, objs, index = [], [], {}
+    for i in range(n):
+        for t in range(h):
+            geoms.append(fcl.Sphere(float(plan.radii[i]) + 0.5 * m))
+            objs.append(fcl.CollisionObject(geoms[-1], _tf(p[i, t], t * scene.layer)))
+            index[id(geoms[-1])] = (i, t)
+    robots_mgr = scene.manager(objs)
+    rr = np.full((n, n), np.nan)
+    ro = np.full((n, len(scene.obstacles)), np.nan)
+    contacts = []
+    for (i, t), (j, t2) in _broad_phase(robots_mgr, index):
+        if t != t2:  # cannot happen with the layer spacing; guard anyway
+            continue
+        a, b = scene.robots[i], scene.robots[j]
+        a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
+        b.setTranslation(np.array([p[j, t, 0], p[j, t, 1], 0.0]))
+        d = _signed_distance(a, b, float(plan.radii[i]), float(plan.radii[j]))
+        rr[i, j] = rr[j, i] = np.fmin(rr[i, j], d)
+        if d < -CONTACT_TOL:
+            contacts.append(Contact(i, j, t * plan.dt, t, False, d))
+    if scene.obstacles:
+        obst_mgr, obst_index, _keep = scene.obstacle_manager(0.5 * m)
+        for (i, t), k in _broad_phase(robots_mgr, index, obst_mgr, obst_index):
+            a = scene.robots[i]
+            a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
+            d = _signed_distance(
+                a, scene.obstacles[k], float(plan.radii[i]), scene.obstacle_radii[k]
+            )
+            ro[i, k] = np.fmin(ro[i, k], d)
+            if d < -CONTACT_TOL:
+                contacts.append(Contact(i, labels[k], t * plan.dt, t, False, d))
+    return rr, ro, contacts
+
+
+def _deepest(a, ra, pa0, pa1, b, rb, pb0=None, pb1=None, toc: float = 0.0) -> float:
+    """Smallest signed distance sampled along a straight contact segment (for reporting).
+
+    ``ra``, ``rb``: sphere radii for :func:`_signed_distance` (``rb`` None for a box).
+    """
+    best = np.inf
+    for s in np.unique(np.append(np.linspace(0.0, 1.0, _SAMPLES + 1), toc)):
+        pa = pa0 + s * (pa1 - pa0)
+        a.setTranslation(np.array([pa[0], pa[1], 0.0]))
+        if pb0 is not None:
+            pb = pb0 + s * (pb1 - pb0)
+            b.setTranslation(np.array([pb[0], pb[1], 0.0]))
+        best = min(best, _signed_distance(a, b, ra, rb))
+    return float(best)
+
+
+def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
+    plan, p = scene.plan, scene.p
+    n, h = scene.n, scene.h
+    labels = obstacle_labels(plan)
+    eps = 1e-6  # candidate boxes are padded so touching AABBs are still paired
+    geoms, objs, index = [], [], {}
+    for i in range(n):
+        r = float(plan.radii[i])
+        for t in range(h - 1):
+            lo, hi = np.minimum(p[i, t], p[i, t + 1]), np.maximum(p[i, t], p[i, t + 1])
+            size = hi - lo + 2 * (r + eps)
+            geoms.append(fcl.Box(size[0], size[1], 0.25 * scene.layer))
+            objs.append(fcl.CollisionObject(geoms[-1], _tf(0.5 * (lo + hi), t * scene.layer)))
+            index[id(geoms[-1])] = (i, t)
+    seg_mgr = scene.manager(objs)
+    request = fcl.ContinuousCollisionRequest()
+    robot_contacts, obstacle_contacts = [], []
+    for (i, t), (j, t2) in _broad_phase(seg_mgr, index):
+        if t != t2:
+            continue
+        a, b = scene.robots[i], scene.robots[j]
+        a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
+        b.setTranslation(np.array([p[j, t, 0], p[j, t, 1], 0.0]))
+        result = fcl.ContinuousCollisionResult()
+        fcl.continuousCollide(a, _tf(p[i, t + 1]), b, _tf(p[j, t + 1]), request, result)
+        if result.is_collide:
+            toc = float(result.time_of_contact)
+            ra, rb = float(plan.radii[i]), float(plan.radii[j])
+            depth = _deepest(a, ra, p[i, t], p[i, t + 1], b, rb, p[j, t], p[j, t + 1], toc)
+            if depth < -CONTACT_TOL:
+                robot_contacts.append(Contact(i, j, (t + toc) * plan.dt, t, True, depth))
+    if scene.obstacles:
+        obst_mgr, obst_index, _keep = scene.obstacle_manager(eps)
+        for (i, t), k in _broad_phase(seg_mgr, index, obst_mgr, obst_index):
+            a, ob = scene.robots[i], scene.obstacles[k]
+            a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
+            result = fcl.ContinuousCollisionResult()
+            fcl.continuousCollide(a, _tf(p[i, t + 1]), ob, ob.getTransform(), request, result)
+            if result.is_collide:
+                toc = float(result.time_of_contact)
+                ra, rb = float(plan.radii[i]), scene.obstacle_radii[k]
+                depth = _deepest(a, ra, p[i, t], p[i, t + 1], ob, rb, toc=toc)
+                if depth < -CONTACT_TOL:
+                    obstacle_contacts.append(
+                        Contact(i, labels[k], (t + toc) * plan.dt, t, True, depth)
+                    )
+    return robot_contacts, obstacle_contacts
+
+
+def _min_info(values: np.ndarray, what: str, margin: float) -> tuple[float | None, str]:
+    if values.size == 0 or np.all(np.isnan(values)):
+        return None, f"no {what} within the {margin:g} m broad-phase margin"
+    return float(np.nanmin(values)), ""
+
+
+def fcl_check(
+    plan: Plan, positions: np.ndarray, *, margin: float = 0.25
+) -> tuple[tuple[Check, ...], FclReport]:
+    """Run the FCL checks on (N, H, 2) robot positions [m]. Returns (checks, report)."""
+    scene = _Scene(plan, positions, margin)
+    wall, wall_contacts = _workspace(plan, positions)
+    rr, ro, contacts = _discrete(scene)
+    cont_rr, cont_ro = _continuous(scene)
+    discrete = first_per_pair([*contacts, *wall_contacts])
+    report = FclReport(
+        robot_clearance=rr,
+        obstacle_clearance=ro,
+        workspace_clearance=wall,
+        discrete_contacts=discrete,
+        continuous_robot=first_per_pair(cont_rr),
+        continuous_obstacle=first_per_pair(cont_ro),
+        margin=margin,
+    )
+    labels = obstacle_labels(plan)
+
+    def clearance_check(name: str, values: np.ndarray, robot_pairs: bool) -> Check:
+        value, info = _min_info(values, "pair" if robot_pairs else "obstacle", margin)
+        mine = tuple(
+            c for c in discrete if (isinstance(c.other, int) if robot_pairs else c.other in labels)
+        )
+        if value is not None and not info and not mine:
+            idx = np.unravel_index(int(np.nanargmin(values)), values.shape)
+            if robot_pairs:
+                other = f"robots {idx[0]} and {idx[1]}"
+            else:
+                other = f"robot {idx[0]} and {labels[idx[1]]}"
+            info = f"closest: {other}, {value:.4g} m"
+        return Check(name, not mine, value, 0.0, "m", ">=", summarise(mine), info)
+
+    wall_hits = tuple(c for c in discrete if isinstance(c.other, str) and c.other in _WALLS)
+    i_w = int(np.argmin(wall))
+    checks = (
+        clearance_check("fcl.robot_clearance", rr, True),
+        clearance_check("fcl.obstacle_clearance", ro, False),
+        Check(
+            "fcl.workspace",
+            not wall_hits,
+            float(wall.min()),
+            0.0,
+            "m",
+            ">=",
+            summarise(wall_hits),
+            "" if wall_hits else f"closest: robot {i_w}, {wall[i_w]:.4g} m",
+        ),
+        Check(
+            "fcl.continuous_robot",
+            not report.continuous_robot,
+            float(len(report.continuous_robot)),
+            0.0,
+            "pairs",
+            "<=",
+            summarise(report.continuous_robot),
+        ),
+        Check(
+            "fcl.continuous_obstacle",
+            not report.continuous_obstacle,
+            float(len(report.continuous_obstacle)),
+            0.0,
+            "pairs",
+            "<=",
+            summarise(report.continuous_obstacle),
+        ),
+    )
+    return checks, report

@@ -1,0 +1,148 @@
+"""The kinematic replay of :mod:`verify.mujoco_replay`, batched over plans with MJX.
+
+All plans of a batch share one scene (map, robot count and radii, heading or
+not) and one horizon. For each plan and each sub-step sample the robots' qpos
+is set and ``mjx.kinematics`` + ``mjx.collision`` give the signed distance of
+every robot pair and robot-obstacle/wall pair; everything is one ``jax.jit`` of
+a double ``jax.vmap`` (plans x samples), compiled once per scene and shape.
+
+MJX reports the distance of sphere-box pairs only when they touch (its sphere-box
+collider ignores the margin), so this check detects contacts and their first time;
+the clearance of pairs that do not touch comes from the FCL and MuJoCo checks.
+On a CPU MJX is far slower than MuJoCo C, so it is the GPU fast path, not the
+default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from verify._contacts import CONTACT_TOL, Contact, summarise
+from verify.errors import VerifyError
+from verify.mjcf import Scene, build_scene, mjcf_xml
+from verify.mujoco_replay import substep_path
+from verify.planfile import Plan
+from verify.verdict import Check
+
+__all__ = ["MjxReport", "mjx_check", "mjx_contacts"]
+
+_COMPILED: dict[tuple[str, str], Any] = {}
+
+
+@dataclass(frozen=True)
+class MjxReport:
+    """One plan's MJX kinematic replay.
+
+    Attributes:
+        contacts: first contact of each touching pair, sorted by time.
+        configurations: samples checked for this plan.
+    """
+
+    contacts: tuple[Contact, ...]
+    configurations: int
+
+
+def _contact(data: Any) -> Any:
+    # MJX 3.3+ keeps the JAX implementation's contacts under ``_impl``.
+    impl = getattr(data, "_impl", None)
+    return impl.contact if impl is not None and hasattr(impl, "contact") else data.contact
+
+
+def _compiled(scene: Scene, key: str) -> tuple[Any, np.ndarray]:
+    """Jitted ``(B, T, nq) -> (first (B, P) int32, any (B, P), depth (B, P))`` and geoms (P, 2)."""
+    import jax
+    import jax.numpy as jnp
+    from mujoco import mjx
+
+    device = str(jax.devices()[0])
+    if (key, device) not in _COMPILED:
+        mx = mjx.put_model(scene.model)
+        d0 = mjx.make_data(mx)
+        geoms = np.asarray(_contact(mjx.collision(mx, mjx.kinematics(mx, d0))).geom)
+
+        def dist(q):
+            d = mjx.collision(mx, mjx.kinematics(mx, d0.replace(qpos=q)))
+            return _contact(d).dist  # (P,) [m]
+
+        def plan_summary(qs):  # (T, nq)
+            dd = jax.vmap(dist)(qs)  # (T, P)
+            touching = dd < -CONTACT_TOL
+            return jnp.argmax(touching, axis=0), jnp.any(touching, axis=0), jnp.min(dd, axis=0)
+
+        _COMPILED[(key, device)] = (jax.jit(jax.vmap(plan_summary)), geoms)
+    return _COMPILED[(key, device)]
+
+
+def mjx_contacts(
+    plan: Plan,
+    positions: np.ndarray,
+    yaws: np.ndarray | None,
+    *,
+    substeps: int = 4,
+) -> list[MjxReport]:
+    """Kinematic replay of B plans that share ``plan``'s map, robots and dt.
+
+    Args:
+        plan: gives the scene (map, radii) and dt for every plan of the batch.
+        positions: (B, N, H, 2) robot positions [m].
+        yaws: (B, N, H) unwrapped yaw [rad], or None for models without heading.
+        substeps: samples per step.
+
+    Returns:
+        One :class:`MjxReport` per plan.
+    """
+    import jax
+    import jax.numpy as jnp
+
+    positions = np.asarray(positions, dtype=np.float64)
+    if positions.ndim != 4 or positions.shape[1:] != (plan.num_robots, plan.horizon, 2):
+        raise VerifyError(
+            f"mjx: positions must have shape (B, {plan.num_robots}, {plan.horizon}, 2), "
+            f"got {positions.shape}"
+        )
+    heading = yaws is not None
+    scene = build_scene(plan, heading)
+    qs, s = [], None
+    for b in range(positions.shape[0]):
+        p, y, s = substep_path(positions[b], None if yaws is None else yaws[b], substeps)
+        qs.append(scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T))
+    fn, geoms = _compiled(scene, mjcf_xml(plan, heading))
+    first, hit, depth = (np.asarray(a) for a in fn(jnp.asarray(np.stack(qs), jnp.float32)))
+    jax.block_until_ready(first)
+    reports = []
+    for b in range(positions.shape[0]):
+        events = []
+        for k in np.flatnonzero(hit[b]):
+            robot, other = scene.pair(*geoms[k])
+            t = float(s[first[b, k]])
+            step = min(int(np.floor(t)), plan.horizon - 2)
+            events.append(
+                Contact(robot, other, t * plan.dt, step, t != np.floor(t), float(depth[b, k]))
+            )
+        events.sort(key=lambda c: (c.time_s, c.robot, str(c.other)))
+        reports.append(MjxReport(tuple(events), len(s)))
+    return reports
+
+
+def mjx_check(
+    plan: Plan, positions: np.ndarray, yaw: np.ndarray | None, *, substeps: int = 4
+) -> Check:
+    """``mjx.kinematic_contacts`` for one plan (a batch of one)."""
+    report = mjx_contacts(
+        plan, positions[None], None if yaw is None else yaw[None], substeps=substeps
+    )[0]
+    deepest = min((c.clearance for c in report.contacts), default=None)
+    return Check(
+        "mjx.kinematic_contacts",
+        not report.contacts,
+        float(len(report.contacts)),
+        0.0,
+        "pairs",
+        "<=",
+        summarise(report.contacts),
+        f"{report.configurations} configurations"
+        + ("" if deepest is None else f"; deepest {deepest:.3g} m"),
+    )

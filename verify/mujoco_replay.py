@@ -1,0 +1,238 @@
+"""Replay a plan in MuJoCo (C library, CPU): kinematic and dynamic.
+
+Between two states a robot moves in a straight line at constant speed (the
+motion the FCL check assumes), its yaw interpolated linearly; :func:`substep_path`
+samples that motion ``substeps`` times per step.
+
+* **Kinematic replay** (``mujoco.kinematic_contacts``): for every sample set
+  ``qpos``, run ``mj_kinematics`` and ``mj_collision`` and read ``contact.dist``
+  (signed distance [m]) of every reported pair. Geoms have a margin, so pairs
+  closer than it are reported too and their minimum is the clearance.
+* **Dynamic replay** (``mujoco.dynamic_contacts``, ``mujoco.tracking``): the
+  robots are 1 kg bodies driven by actuators that follow the plan: a velocity
+  servo whose reference is the planned velocity of the current step (position
+  difference / dt: the control itself for the single integrator), the
+  feed-forward term, plus a critically damped position servo of bandwidth
+  ``bandwidth`` [rad/s] that corrects drift. MuJoCo integrates (``implicitfast``)
+  with ``substeps`` physics steps per plan step; contacts act physically (no
+  margin). Reports penetrations deeper than ``contact_tol`` and the largest
+  position tracking error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify.mjcf import build_scene
+from verify.planfile import Plan
+from verify.verdict import Check
+
+__all__ = ["DynamicReport", "KinematicReport", "dynamic_replay", "kinematic_replay", "substep_path"]
+
+
+def substep_path(
+    positions: np.ndarray, yaw: np.ndarray | None, substeps: int
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """Straight-line samples between states.
+
+    Args:
+        positions: (N, H, 2) [m]. yaw: (N, H) unwrapped [rad] or None.
+        substeps: samples per step (>= 1); sample ``k`` is at step ``k / substeps``.
+
+    Returns:
+        ``(p, yaw, s)``: (N, T, 2), (N, T) or None, and (T,) step coordinates, with
+        ``T = (H - 1) * substeps + 1``.
+    """
+    h = positions.shape[1]
+    s = np.arange((h - 1) * substeps + 1) / substeps
+    k = np.minimum(np.floor(s).astype(int), h - 2)
+    w = (s - k)[None, :, None]
+    p = positions[:, k] * (1 - w) + positions[:, k + 1] * w
+    y = None if yaw is None else yaw[:, k] * (1 - w[..., 0]) + yaw[:, k + 1] * w[..., 0]
+    return p, y, s
+
+
+@dataclass(frozen=True)
+class KinematicReport:
+    """Kinematic replay results.
+
+    Attributes:
+        min_clearance: smallest signed distance of any reported pair [m] (None if
+            no pair came within the margin).
+        closest: ``(robot, other)`` of that pair.
+        contacts: first contact of each pair (distance below ``-CONTACT_TOL``).
+        configurations: number of configurations checked.
+    """
+
+    min_clearance: float | None
+    closest: tuple[int, int | str] | None
+    contacts: tuple[Contact, ...]
+    configurations: int
+
+
+def kinematic_replay(
+    plan: Plan,
+    positions: np.ndarray,
+    yaw: np.ndarray | None,
+    *,
+    substeps: int = 8,
+    margin: float = 0.05,
+) -> KinematicReport:
+    """Set qpos at every sample, ``mj_kinematics`` + ``mj_collision``, read contact distances."""
+    import mujoco
+
+    scene = build_scene(plan, yaw is not None, margin=margin)
+    model, data = scene.model, mujoco.MjData(scene.model)
+    p, y, s = substep_path(positions, yaw, substeps)
+    q = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
+    best, closest, events = np.inf, None, []
+    for t in range(q.shape[0]):
+        data.qpos[:] = q[t]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
+        n = data.ncon
+        if n == 0:
+            continue
+        dist = data.contact.dist[:n]
+        geoms = data.contact.geom[:n]
+        k = int(np.argmin(dist))
+        if dist[k] < best:
+            best, closest = float(dist[k]), scene.pair(*geoms[k])
+        for c in np.flatnonzero(dist < -CONTACT_TOL):
+            robot, other = scene.pair(*geoms[c])
+            step = min(int(np.floor(s[t])), plan.horizon - 2)
+            between = s[t] != np.floor(s[t])
+            events.append(
+                Contact(robot, other, float(s[t]) * plan.dt, step, between, float(dist[c]))
+            )
+    return KinematicReport(
+        None if closest is None else best, closest, first_per_pair(events), q.shape[0]
+    )
+
+
+@dataclass(frozen=True)
+class DynamicReport:
+    """Dynamic replay results.
+
+    Attributes:
+        max_tracking_error: largest distance between a robot and its planned
+            position at any physics step [m].
+        worst: ``(robot, time_s)`` where it occurred.
+        contacts: first contact of each pair deeper than the tolerance.
+        steps: physics steps simulated.
+    """
+
+    max_tracking_error: float
+    worst: tuple[int, float]
+    contacts: tuple[Contact, ...]
+    steps: int
+
+
+def dynamic_replay(
+    plan: Plan,
+    positions: np.ndarray,
+    yaw: np.ndarray | None,
+    *,
+    substeps: int = 32,
+    bandwidth: float = 200.0,
+    contact_tol: float = 1e-3,
+) -> DynamicReport:
+    """Simulate actuators that follow the plan (see the module docstring)."""
+    import mujoco
+
+    h_phys = plan.dt / substeps
+    scene = build_scene(plan, yaw is not None, timestep=h_phys, bandwidth=bandwidth)
+    model, data = scene.model, mujoco.MjData(scene.model)
+    p, y, s = substep_path(positions, yaw, substeps)
+    ref = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
+    # Per-step velocity (the feed-forward term), repeated over the step's samples.
+    vel = np.diff(ref[::substeps], axis=0) / plan.dt  # (H-1, nq)
+    data.qpos[:] = ref[0]
+    data.qvel[:] = vel[0]
+    mujoco.mj_forward(model, data)
+    nq, dofs = ref.shape[1], scene.dofs
+    worst_err, worst, events = 0.0, (0, 0.0), []
+    for t in range(1, ref.shape[0]):
+        step = (t - 1) // substeps
+        ctrl = np.empty(2 * nq)
+        ctrl[0::2], ctrl[1::2] = ref[t], vel[step]
+        data.ctrl[:] = ctrl
+        mujoco.mj_step(model, data)
+        err = np.linalg.norm(
+            (data.qpos - ref[t]).reshape(-1, dofs)[:, :2], axis=1
+        )  # (N,) position error [m]
+        i = int(np.argmax(err))
+        if err[i] > worst_err:
+            worst_err, worst = float(err[i]), (i, float(s[t]) * plan.dt)
+        n = data.ncon
+        if n:
+            dist = data.contact.dist[:n]
+            for c in np.flatnonzero(dist < -contact_tol):
+                robot, other = scene.pair(*data.contact.geom[c])
+                t_s = float(s[t - 1]) * plan.dt  # contacts are found before the step
+                events.append(Contact(robot, other, t_s, step, True, float(dist[c])))
+    return DynamicReport(worst_err, worst, first_per_pair(events), ref.shape[0] - 1)
+
+
+def mujoco_checks(
+    plan: Plan,
+    positions: np.ndarray,
+    yaw: np.ndarray | None,
+    *,
+    dynamic: bool = True,
+    substeps: int = 8,
+    tracking_tol: float | None = None,
+) -> tuple[Check, ...]:
+    """The MuJoCo checks. ``tracking_tol`` [m] defaults to a quarter of the smallest radius."""
+    kin = kinematic_replay(plan, positions, yaw, substeps=substeps)
+    info = (
+        f"{kin.configurations} configurations; no pair within the margin"
+        if kin.min_clearance is None
+        else f"{kin.configurations} configurations; closest: robot {kin.closest[0]} and "
+        f"{'robot ' if isinstance(kin.closest[1], int) else ''}{kin.closest[1]}"
+    )
+    checks = [
+        Check(
+            "mujoco.kinematic_contacts",
+            not kin.contacts,
+            kin.min_clearance,
+            0.0,
+            "m",
+            ">=",
+            summarise(kin.contacts),
+            info,
+        )
+    ]
+    if dynamic:
+        dyn = dynamic_replay(plan, positions, yaw)
+        tol = 0.25 * float(plan.radii.min()) if tracking_tol is None else tracking_tol
+        robot, t_s = dyn.worst
+        checks += [
+            Check(
+                "mujoco.dynamic_contacts",
+                not dyn.contacts,
+                float(len(dyn.contacts)),
+                0.0,
+                "pairs",
+                "<=",
+                summarise(dyn.contacts),
+                f"{dyn.steps} physics steps",
+            ),
+            Check(
+                "mujoco.tracking",
+                dyn.max_tracking_error <= tol,
+                dyn.max_tracking_error,
+                tol,
+                "m",
+                "<=",
+                ""
+                if dyn.max_tracking_error <= tol
+                else f"robot {robot} is {dyn.max_tracking_error:.3g} m off its plan at "
+                f"t={t_s:.3f} s: the actuators cannot follow it",
+                f"worst: robot {robot} at t={t_s:.3f} s",
+            ),
+        ]
+    return tuple(checks)
