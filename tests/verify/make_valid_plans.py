@@ -34,7 +34,7 @@ from verify.planfile import Plan, write_plan
 RADIUS = 0.05
 
 
-def _instance(env, name: str, seed: int):
+def _instance(env, seed: int):
     if env.default_start is not None:
         return np.array([env.default_start]), np.array([env.default_goal])
     return make_setup(env, "random", 2, seed=seed, radius=RADIUS)
@@ -50,8 +50,11 @@ def generate(model_name: str, map_name: str, seeds: int) -> tuple[Plan | None, s
     env = load_map(map_name)
     config = MDOCConfig.create(horizon=_horizon(env))
     for seed in range(seeds):
-        starts, goals = _instance(env, map_name, seed)
-        problems = [Problem.create(model, env, s, g, radius=RADIUS) for s, g in zip(starts, goals)]
+        starts, goals = _instance(env, seed)
+        problems = [
+            Problem.create(model, env, s, g, radius=RADIUS)
+            for s, g in zip(starts, goals, strict=True)
+        ]
         t0 = time.perf_counter()
         result = plan(model, env, problems, config, key=jax.random.key(seed))
         states = np.asarray(result.states, np.float64)
