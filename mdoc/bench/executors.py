@@ -35,8 +35,8 @@ def run_serial(trials: Sequence, on_row: OnRow) -> None:
         on_row(run_trial(trial))
 
 
-def _init_worker() -> None:
-    os.environ.update(_WORKER_ENV)
+def _init_worker(env: dict[str, str]) -> None:
+    os.environ.update({**_WORKER_ENV, **env})
 
 
 def _run_in_worker(trial) -> Row:
@@ -45,14 +45,24 @@ def _run_in_worker(trial) -> Row:
     return run_trial(trial)
 
 
-def run_local(trials: Sequence, workers: int, on_row: OnRow) -> None:
-    """Run the trials on ``workers`` spawned processes (1 = in this process)."""
+def run_local(
+    trials: Sequence, workers: int, on_row: OnRow, env: dict[str, str] | None = None
+) -> None:
+    """Run the trials on ``workers`` spawned processes (1 = in this process).
+
+    Args:
+      env: extra environment variables of the workers (e.g. a JAX compilation
+        cache shared by all of them); ignored when running in this process.
+    """
     if workers <= 1:
         run_serial(trials, on_row)
         return
     context = multiprocessing.get_context("spawn")  # JAX is not fork-safe
     with concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=_init_worker
+        max_workers=workers,
+        mp_context=context,
+        initializer=_init_worker,
+        initargs=(dict(env or {}),),
     ) as pool:
         futures = [pool.submit(_run_in_worker, t) for t in trials]
         try:
@@ -64,12 +74,19 @@ def run_local(trials: Sequence, workers: int, on_row: OnRow) -> None:
             raise
 
 
-def run_ray(trials: Sequence, address: str, on_row: OnRow, workers: int | None = None) -> None:
+def run_ray(
+    trials: Sequence,
+    address: str,
+    on_row: OnRow,
+    env: dict[str, str] | None = None,
+    workers: int | None = None,
+) -> None:
     """Run the trials on a Ray cluster through long-lived actors (one per cluster CPU).
 
     Args:
       address: a Ray address (``ray://host:10001``, ``auto``) or ``local`` to start
         a local instance.
+      env: extra environment variables of the actors.
       workers: number of actors (default: the cluster's CPU count).
     """
     try:
@@ -85,8 +102,9 @@ def run_ray(trials: Sequence, address: str, on_row: OnRow, workers: int | None =
     try:
         count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         runner = ray.remote(num_cpus=1)(_RayRunner)
+        env_vars = {**_WORKER_ENV, **(env or {})}
         pool = ActorPool(
-            [runner.options(runtime_env={"env_vars": _WORKER_ENV}).remote() for _ in range(count)]
+            [runner.options(runtime_env={"env_vars": env_vars}).remote() for _ in range(count)]
         )
         for row in pool.map_unordered(lambda actor, trial: actor.run.remote(trial), list(trials)):
             on_row(row)

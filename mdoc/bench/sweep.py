@@ -101,12 +101,12 @@ PRESETS: dict[str, Preset] = {
         description="empty circle N = 4, 8: a few minutes",
     ),
     "smoke": Preset(
-        (("empty-circle", (2, 3)),),
-        seeds=2,
+        (("empty-circle", (2,)),),
+        seeds=3,
         time_limit=120.0,
         config=(("num_samples", 16), ("num_steps", 20), ("horizon", 16)),
         dt=0.2,
-        description="tiny planner on empty circle N = 2, 3 (tests)",
+        description="tiny planner on empty circle N = 2 (tests)",
     ),
 }
 
@@ -389,6 +389,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--ray", metavar="ADDRESS", help="run on a Ray cluster ('local' starts one)"
     )
+    parser.add_argument(
+        "--compile-cache",
+        metavar="DIR",
+        help="JAX compilation cache shared by the workers (default OUT/jax_cache; 'none' = off)",
+    )
     parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     parser.add_argument("--quiet", action="store_true", help="no progress display")
@@ -426,13 +431,16 @@ def run(args: argparse.Namespace) -> int:
     done = {row_key(r) for r in read_rows(csv_path)}
     todo = [t for t in trials if t.key not in done]
     sink = CsvSink(csv_path)
+    cache = args.compile_cache or str(out / "jax_cache")
+    env = {} if cache == "none" else {"JAX_COMPILATION_CACHE_DIR": str(Path(cache).resolve())}
     progress = _Progress(len(trials), len(trials) - len(todo), quiet=args.quiet)
+    on_row = _chain(sink.write, progress.update)
     if todo:
         if args.ray:
-            executors.run_ray(todo, args.ray, _chain(sink.write, progress.update))
+            executors.run_ray(todo, args.ray, on_row, env=env)
         else:
             workers = args.workers or os.cpu_count() or 1
-            executors.run_local(todo, workers, _chain(sink.write, progress.update))
+            executors.run_local(todo, workers, on_row, env=env)
     progress.close()
     rows = [r for r in read_rows(csv_path) if row_key(r) in {t.key for t in trials}]
     summary = summarize(rows)

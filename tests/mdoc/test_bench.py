@@ -1,0 +1,158 @@
+"""``mdoc bench`` on the smoke preset: executors agree, sweeps resume, outputs are written."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import subprocess
+import sys
+
+import pytest
+
+from mdoc.bench import executors, sweep
+from mdoc.errors import InvalidInputError, UnknownNameError
+
+SMOKE = sweep.PRESETS["smoke"]
+
+
+def _args(out, **changes) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    sweep.add_arguments(parser)
+    args = parser.parse_args(["--preset", "smoke", "--out", str(out), "--quiet", "--workers", "1"])
+    for name, value in changes.items():
+        setattr(args, name, value)
+    return args
+
+
+def _comparable(rows):
+    """Rows keyed by trial, without the columns that may differ between runs."""
+    return {
+        sweep.row_key({k: str(v) for k, v in r.items()}): {
+            k: str(v) for k, v in r.items() if k not in sweep.TIMING_COLUMNS
+        }
+        for r in rows
+    }
+
+
+@pytest.fixture(scope="module")
+def serial_rows():
+    trials = sweep.make_trials(SMOKE, ["cbs", "prioritized"], SMOKE.seeds, SMOKE.time_limit)
+    rows = []
+    executors.run_serial(trials, rows.append)
+    return trials, rows
+
+
+def test_rows_have_every_column_and_valid_values(serial_rows):
+    trials, rows = serial_rows
+    assert len(rows) == len(trials) == 2 * SMOKE.seeds
+    for row in rows:
+        assert tuple(row) == sweep.COLUMNS
+        assert row["status"] in ("solved", "time_limit", "expansion_limit", "no_solution")
+        assert row["success"] in (0, 1)
+        assert row["success"] == 0 or row["status"] == "solved"
+        if row["success"]:
+            assert float(row["max_goal_error"]) <= 0.05 and float(row["min_clearance"]) >= 0
+            assert float(row["path_length"]) > 0 and float(row["smoothness_1e4"]) > 0
+        assert row["horizon"] == 16 and row["num_samples"] == 16
+    assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
+
+
+def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
+    trials, rows = serial_rows
+    env = {"JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache")}
+    local = []
+    executors.run_local(trials, 2, local.append, env=env)
+    assert _comparable(local) == _comparable(rows)
+    pytest.importorskip("ray")
+    remote = []
+    executors.run_ray(trials, "local", remote.append, env=env, workers=2)
+    assert _comparable(remote) == _comparable(rows)
+
+
+def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
+    out = tmp_path / "bench"
+    assert sweep.run(_args(out, planner="cbs")) == 0
+    with (out / "results.csv").open() as f:
+        first = list(csv.DictReader(f))
+    assert len(first) == SMOKE.seeds
+    assert (out / "summary.md").read_text().startswith("| instance |")
+    for name in ("success_rate", "median_time_s", "median_expansions"):
+        assert (out / f"{name}.png").stat().st_size > 1000
+    # the same trials as the serial executor's
+    cbs_rows = [r for r in serial_rows[1] if r["planner"] == "cbs"]
+    assert _comparable(first) == _comparable(cbs_rows)
+
+    ran = []
+    monkeypatch.setattr(executors, "run_local", lambda todo, *a, **k: ran.append(list(todo)))
+    assert sweep.run(_args(out, planner="cbs")) == 0
+    assert ran == []  # everything was already in the CSV
+    sweep.run(_args(out, planner="cbs", seeds=SMOKE.seeds + 1))
+    assert [t.seed for t in ran[0]] == [SMOKE.seeds]  # only the new seed
+
+
+def test_summary_and_reference_table(tmp_path):
+    rows = [
+        {"instance": "empty-circle", "planner": "cbs", "robots": "3", "seed": str(s)}
+        | {"success": ok, "time_s": t, "expansions": e, "path_length": "2", "smoothness_1e4": "1"}
+        for s, (ok, t, e) in enumerate([("1", "1.0", "2"), ("1", "3.0", "4"), ("0", "99", "50")])
+    ]
+    (s,) = sweep.summarize(rows)
+    assert s["trials"] == 3 and s["success_rate"] == pytest.approx(2 / 3)
+    assert s["median_time_s"] == 2.0 and s["median_expansions"] == 3.0  # successes only
+    ref = sweep.read_reference(sweep.REFERENCE_CSV)
+    if not ref:
+        pytest.skip("the authors' reference CSV is not on this machine")
+    assert ref[("empty-circle", 3)]["success_rate"] == "1.0"
+    assert set(name for name, _ in ref) >= {
+        "empty-circle",
+        "empty-weave",
+        "conveyor-circle",
+        "drop_region-weave",
+        "random-random",
+        "empty_large-random",
+        "empty_xlarge-random",
+    }
+    table = sweep.markdown_table([s], ref)
+    assert "| empty-circle | cbs | 3 | 3 | 0.67 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 |" in table
+
+
+def test_paper_presets_cover_the_issue_instances():
+    paper = dict(sweep.PRESETS["paper"].instances)
+    for name in ("empty-circle", "empty-weave", "conveyor-circle", "conveyor-weave"):
+        assert paper[name] == tuple(range(3, 21))
+    assert paper["drop_region-weave"] == paper["random-random"] == tuple(range(3, 21))
+    assert max(paper["empty_large-random"]) == max(paper["empty_xlarge-random"]) == 40
+    assert sweep.HORIZONS == {"empty_large": 128, "empty_xlarge": 196}
+    assert set(dict(sweep.PRESETS["paper-cpu"].instances)) == set(paper)
+
+
+@pytest.mark.parametrize(
+    ("changes", "error", "match"),
+    [
+        ({"preset": "nope"}, UnknownNameError, "preset"),
+        ({"planner": "cbs,astar"}, UnknownNameError, "astar"),
+        ({"instances": "empty-weave"}, UnknownNameError, "empty-weave"),
+        ({"seeds": 0}, InvalidInputError, "seeds"),
+        ({"time_limit": -1.0}, InvalidInputError, "time-limit"),
+        ({"robots": "two"}, InvalidInputError, "robots"),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(tmp_path, changes, error, match):
+    with pytest.raises(error, match=match) as info:
+        sweep.run(_args(tmp_path, **changes))
+    assert "\n" not in str(info.value)
+
+
+def test_a_foreign_csv_is_refused(tmp_path):
+    (tmp_path / "results.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(InvalidInputError, match="not a results CSV"):
+        sweep.run(_args(tmp_path))
+
+
+def test_python_m_mdoc_bench_runs():
+    done = subprocess.run(
+        [sys.executable, "-m", "mdoc.bench", "--preset", "nope"], capture_output=True, text=True
+    )
+    assert done.returncode == 2
+    assert done.stderr.startswith("mdoc bench: error: unknown preset 'nope'")
+    assert done.stderr.count("\n") == 1
