@@ -129,6 +129,8 @@ class Registry:
     def load_plugin(self, path: str | Path) -> tuple[str, ...]:
         """Execute a Python file that registers models; returns the names it added.
 
+        The file registers with ``dynamics.register``, i.e. into the process-wide
+        :data:`REGISTRY`, so this is meant to be called as ``dynamics.load_plugin``.
         Loading the same file again is a no-op returning the same names.
         """
         file = Path(path).expanduser().resolve()
