@@ -186,7 +186,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     out.add_argument("--no-pictures", action="store_true", help="write neither PNG nor GIF")
     out.add_argument("--result-yaml", metavar="PATH", help="also write a dynobench result YAML")
     out.add_argument("--no-verify", action="store_true", help="skip the independent verification")
-    out.add_argument("--quiet", action="store_true", help="no progress and no tables")
+    out.add_argument("--quiet", action="store_true", help="no progress; a one-line summary")
     out.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
@@ -196,9 +196,6 @@ def _scenario_from_args(args: argparse.Namespace):
     from mdoc.maps import available_maps
     from mdoc.scenario import available_scenarios, builtin_scenario, read_yaml, scenario_from_dict
 
-    dyn = None
-    if args.dynamics or args.param:
-        dyn = {"name": args.dynamics or "single_integrator", "params": dict(args.param)}
     planner = dict(args.option)
     for name, value in (
         ("num_samples", args.samples),
@@ -222,12 +219,13 @@ def _scenario_from_args(args: argparse.Namespace):
             source=f"instance {target.name}",
             name=target.stem,
             radius=0.05 if args.radius is None else args.radius,
-            dynamics=dyn,
+            dynamics=args.dynamics,
+            params=dict(args.param),
             planner=planner,
             search=search,
             seed=args.seed or 0,
         )
-    if data is not None and ("robots" in data or "setup" in data):
+    if isinstance(data, dict) and {"map", "robots", "setup"} & set(data):
         scenario = dict(data)
         source, name, base = f"scenario {target.name}", target.stem, target.parent
         if "robots" in scenario and (args.setup is not None or args.robots is not None):
@@ -245,8 +243,8 @@ def _scenario_from_args(args: argparse.Namespace):
         if args.seed is not None:
             setup["seed"] = args.seed
         scenario["setup"] = setup
-    if dyn is not None:
-        scenario["dynamics"] = dyn
+    if args.dynamics or args.param:
+        scenario["dynamics"] = _dynamics_override(scenario.get("dynamics"), args)
     for key, value in (("radius", args.radius), ("seed", args.seed)):
         if value is not None:
             scenario[key] = value
@@ -256,6 +254,16 @@ def _scenario_from_args(args: argparse.Namespace):
             merged.update(extra)
             scenario[key] = merged
     return scenario_from_dict(scenario, source=source, name=name, base=base)
+
+
+def _dynamics_override(current: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """``--dynamics`` replaces a scenario's model; ``--param`` alone adjusts its parameters."""
+    if args.dynamics:
+        return {"name": args.dynamics, "params": dict(args.param)}
+    if isinstance(current, dict):
+        params = current.get("params") if isinstance(current.get("params"), dict) else {}
+        return {**current, "params": {**params, **dict(args.param)}}
+    return {"name": current or "single_integrator", "params": dict(args.param)}
 
 
 class _Progress:
@@ -284,7 +292,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     _load_plugins(args.plugin)
     scenario = _scenario_from_args(args)
     outputs = _plan_outputs(args)
-    progress = _Progress(not (args.quiet or args.json))
+    progress = _Progress(not args.quiet)
     progress.say(
         f"planning {scenario.num_robots} robots on {scenario.map.name} with MDOC-CBS"
         f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
@@ -434,10 +442,6 @@ def _run_show(args: argparse.Namespace) -> int:
 # -------------------------------------------------------------------------- verify, bench
 
 
-def _add_forwarded(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-
-
 def _run_verify(args: argparse.Namespace) -> int:
     import verify
 
@@ -457,18 +461,20 @@ def _run_bench(args: argparse.Namespace) -> int:
 
 
 COMMANDS: dict[
-    str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
+    str,
+    tuple[
+        str, Callable[[argparse.ArgumentParser], None] | None, Callable[[argparse.Namespace], int]
+    ],
 ] = {
     "plan": ("plan a multi-robot scenario with MDOC-CBS and verify it", _add_plan, _run_plan),
-    "verify": ("check a plan file independently (mdoc verify --help)", _add_forwarded, _run_verify),
+    "verify": ("check a plan file independently (mdoc verify --help)", None, _run_verify),
     "show": ("draw a plan file as a PNG, a GIF or a MuJoCo video", _add_show, _run_show),
     "bench": ("run the paper's benchmarks", _add_bench, _run_bench),
     "maps": ("list the built-in maps, or draw one", _add_maps, _run_maps),
     "dynamics": ("list the registered dynamics models", _add_dynamics, _run_dynamics),
 }
-"""name -> (help, add_arguments, run) of every subcommand."""
-
-_FORWARDED = {"verify"}  # parse their own arguments, --help included
+"""name -> (help, add_arguments, run) of every subcommand; add_arguments is None for a
+command that parses its own arguments (``run`` gets them as ``args.args``)."""
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -483,9 +489,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (help_text, add_arguments, run) in COMMANDS.items():
         sub_parser = sub.add_parser(
-            name, help=help_text, description=help_text, add_help=name not in _FORWARDED
+            name, help=help_text, description=help_text, add_help=add_arguments is not None
         )
-        if command == name:
+        if command == name and add_arguments is not None:
             add_arguments(sub_parser)
         sub_parser.set_defaults(run=run)
     return parser
@@ -497,6 +503,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
     try:
+        if command is not None and COMMANDS[command][1] is None:  # parses its own arguments
+            return COMMANDS[command][2](argparse.Namespace(args=argv[1:]))
         args = build_parser(command).parse_args(argv)
         return args.run(args)
     except (MdocError, DynamicsError, VerifyError) as exc:

@@ -74,7 +74,8 @@ def instance_to_scenario(
     source: str = "instance",
     name: str = "instance",
     radius: float = DEFAULT_RADIUS,
-    dynamics: str | Mapping[str, Any] | None = None,
+    dynamics: str | None = None,
+    params: Mapping[str, float] | None = None,
     planner: Mapping[str, Any] | None = None,
     search: Mapping[str, Any] | None = None,
     seed: int = 0,
@@ -86,7 +87,8 @@ def instance_to_scenario(
       source: prefix of error messages.
       name: scenario name.
       radius: robot radius R [m] of every robot.
-      dynamics: model name or ``{name, params}``; default: from the robot types.
+      dynamics: model name; default: from the robot types.
+      params: parameters of the model (e.g. ``{"dt": 0.05}``).
       planner: planner options (``MDOCConfig`` names).
       search: multi-robot search options.
       seed: planner seed.
@@ -141,7 +143,10 @@ def instance_to_scenario(
         },
         "robots": entries,
         "radius": radius,
-        "dynamics": dynamics if dynamics is not None else models.pop(),
+        "dynamics": {
+            "name": dynamics if dynamics is not None else models.pop(),
+            "params": dict(params or {}),
+        },
         "planner": dict(planner or {}),
         "search": dict(search or {}),
         "seed": seed,

@@ -65,6 +65,30 @@ def test_default_plan_arguments():
     assert args.gif.endswith(".gif")
 
 
+def _resolve(argv: list[str]):
+    return cli._scenario_from_args(cli.build_parser("plan").parse_args(["plan", *argv]))
+
+
+def test_plan_targets_and_overrides(tmp_path):
+    swap = _resolve(["swap4", "--samples", "16"])
+    assert swap.name == "swap4" and swap.num_robots == 4 and swap.config.num_samples == 16
+    assert swap.config.num_steps == 100  # the file's value where no flag overrides it
+    pillars = _resolve(["unicycle_pillars", "--param", "dt=0.05"])
+    assert pillars.model.name == "unicycle" and pillars.model.dt == 0.05  # --param keeps the model
+    weave = _resolve(["conveyor_weave", "--robots", "4", "--seed", "3", "--time-limit", "9"])
+    assert weave.num_robots == 4 and weave.seed == 3 and weave.search.time_limit == 9
+    random = _resolve(["random", "--setup", "random", "--robots", "5", "--seed", "2"])
+    assert random.setup == ("random", 2) and random.map.name == "random"
+    uni = _resolve(["--dynamics", "unicycle", "--option", "temperature=0.25"])
+    assert uni.model.name == "unicycle" and float(uni.config.temperature) == 0.25
+    window = _resolve(["dynobench_window", "--param", "dt=0.1"])
+    assert window.model.name == "double_integrator" and window.model.dt == 0.1
+    map_file = tmp_path / "m.yaml"
+    map_file.write_text("bounds: [-2, 2, -1, 1]\n")
+    on_file = _resolve([str(map_file), "--robots", "3"])
+    assert on_file.num_robots == 3 and float(on_file.map.bounds[0]) == -2
+
+
 def test_plan_writes_plan_pictures_and_result(tiny_plan):
     folder = tiny_plan["folder"]
     plan = read_plan(folder / "plan.json")
@@ -197,7 +221,7 @@ def test_scenario_file_plans(tmp_path, run_cli):
 
 
 def test_dynobench_instance_plans(tmp_path, run_cli):
-    instance = tmp_path / "db.yaml"
+    instance = tmp_path / "empty.yaml"  # map name "empty": reuses the compiled tiny planner
     instance.write_text(
         textwrap.dedent(
             """
@@ -217,7 +241,7 @@ def test_dynobench_instance_plans(tmp_path, run_cli):
     argv += ["--no-verify", "--no-pictures", "--quiet", "--out", str(out)]
     code, _, err = run_cli(argv + ["--result-yaml", str(result)])
     assert code in (0, 1), err
-    assert read_plan(out).map_name == "db"
+    assert read_plan(out).map_name == "empty" and read_plan(out).planner["scenario"] == "empty"
     assert len(yaml.safe_load(result.read_text())["result"]) == 2
 
 
