@@ -299,6 +299,12 @@ def _run_plan(args: argparse.Namespace) -> int:
         f" M={scenario.config.num_samples}); the first call compiles"
     )
     result = solve_scenario(scenario, callback=progress)
+    if min(result.robot_status) < 0:  # the search stopped before the root plans existed
+        sys.stderr.write(
+            f"mdoc: {result.status} after {result.wall_time:.1f} s, before every robot had a"
+            " first plan; nothing written (raise --time-limit)\n"
+        )
+        return 1
     plan = to_plan(scenario, result, created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
     written = _write_outputs(plan, outputs, progress)
     verdict = None

@@ -486,7 +486,11 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
     The plan carries the map geometry, radii, model, goals and, under
     ``planner``, the search status, conflicts left, expansions, low-level
     calls, wall time, seeds, per-robot status codes and the planner options.
+    A result without plans (``robot_status`` -1: the time ran out before the
+    root) has none to convert.
     """
+    if min(result.robot_status) < 0:
+        raise InvalidInputError(f"the search ended ({result.status}) before any plan existed")
     from verify.planfile import Plan
 
     config = {}

@@ -245,6 +245,15 @@ def test_dynobench_instance_plans(tmp_path, run_cli):
     assert len(yaml.safe_load(result.read_text())["result"]) == 2
 
 
+def test_time_out_before_first_plans_writes_nothing(tmp_path, run_cli, tiny):
+    out = tmp_path / "p.json"
+    tiny = list(tiny)
+    tiny[tiny.index("--time-limit") + 1] = "1e-9"
+    code, stdout, err = run_cli(["plan", *tiny, "--no-pictures", "--no-verify", "--out", str(out)])
+    assert code == 1 and "nothing written" in err and stdout == ""
+    assert not out.exists()
+
+
 # ------------------------------------------------------------------------------ bad input
 
 
