@@ -449,9 +449,14 @@ def _run_show(args: argparse.Namespace) -> int:
 
 
 def _run_verify(args: argparse.Namespace) -> int:
+    """``verify.main`` with every argument but ``--plugin FILE``, which mdoc loads first."""
     import verify
 
-    return verify.main(args.args)
+    plugins = argparse.ArgumentParser(add_help=False)
+    _add_plugin(plugins)
+    known, rest = plugins.parse_known_args(args.args)
+    _load_plugins(known.plugin)
+    return verify.main(rest, prog="mdoc verify")
 
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:
@@ -473,7 +478,11 @@ COMMANDS: dict[
     ],
 ] = {
     "plan": ("plan a multi-robot scenario with MDOC-CBS and verify it", _add_plan, _run_plan),
-    "verify": ("check a plan file independently (mdoc verify --help)", None, _run_verify),
+    "verify": (
+        "check a plan file independently (mdoc verify --help; also --plugin FILE)",
+        None,
+        _run_verify,
+    ),
     "show": ("draw a plan file as a PNG, a GIF or a MuJoCo video", _add_show, _run_show),
     "bench": ("run the paper's benchmarks", _add_bench, _run_bench),
     "maps": ("list the built-in maps, or draw one", _add_maps, _run_maps),
