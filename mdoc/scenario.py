@@ -176,7 +176,7 @@ def _keys(entry: Any, allowed: tuple[str, ...], where: str, required: tuple[str,
     return entry
 
 
-def _number(value: Any, where: str, *, positive: bool = False, minimum: float | None = None):
+def _number(value: Any, where: str, *, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
         raise InvalidInputError(f"{where} must be a number, got {value!r}")
     x = float(value)
@@ -184,8 +184,6 @@ def _number(value: Any, where: str, *, positive: bool = False, minimum: float | 
         raise InvalidInputError(f"{where} must be finite, got {x}")
     if positive and x <= 0:
         raise InvalidInputError(f"{where} must be positive, got {x:g}")
-    if minimum is not None and x < minimum:
-        raise InvalidInputError(f"{where} must be >= {minimum:g}, got {x:g}")
     return x
 
 
@@ -227,10 +225,7 @@ def _parse_map(value: Any, base: Path | None) -> Map:
             return load_map(path)
         raise UnknownNameError(f"map: unknown map {value!r}{_suggest(value, available_maps())}")
     _keys(value, _MAP_KEYS, "map", required=("bounds",))
-    try:
-        return map_from_dict(dict(value), source="map", default_name="inline")
-    except InvalidInputError as err:
-        raise InvalidInputError(str(err)) from None
+    return map_from_dict(dict(value), source="map", default_name="inline")
 
 
 def _parse_dynamics(value: Any) -> dynamics.Model:

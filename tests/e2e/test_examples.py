@@ -37,10 +37,19 @@ def test_every_example_is_tested():
 
 @needs_verify
 def test_plan_each_map(tmp_path):
-    out = run_example("plan_each_map", [*TINY, "--robots", "2", "--out", str(tmp_path)])
-    for name in available_maps():
-        assert name in out
-        assert verify.read_plan(tmp_path / f"{name}.json").map_name == name
+    # one map per code path (circle setup, the map's own task, random setup): every map
+    # compiles its own planner, too slow for CI with all eight
+    maps = ["empty", "narrow", "random"]
+    assert set(maps) <= set(available_maps())
+    argv = [*TINY, "--robots", "2", "--maps", *maps, "--out", str(tmp_path)]
+    out = run_example("plan_each_map", argv).splitlines()
+    assert len(out) == len(maps) + 2  # header, one row per map, the closing line
+    for name, row in zip(maps, out[1:], strict=False):
+        assert row.split()[0] == name
+        assert ("  PASS" in row) != ("  FAIL: " in row)  # a verdict in every row
+        plan = verify.read_plan(tmp_path / f"{name}.json")
+        assert plan.map_name == name
+        assert plan.num_robots == (1 if name == "narrow" else 2)
 
 
 @needs_verify
