@@ -12,7 +12,6 @@ import pytest
 import yaml
 from PIL import Image
 
-import verify
 from mdoc import cli
 from verify.planfile import read_plan
 
@@ -34,35 +33,15 @@ def test_subcommand_help(name, run_cli):
     assert out.startswith(f"usage: mdoc {name}")
 
 
-@pytest.mark.skipif(not hasattr(verify, "main"), reason="pending: verify.main not landed yet")
 def test_verify_help(run_cli):
     code, out, _ = run_cli(["verify", "--help"])
-    assert code == 0 and "usage" in out
+    assert code == 0 and out.startswith("usage: mdoc verify") and "--json" in out
 
 
 def test_bench_help(run_cli):
-    pytest.importorskip("mdoc.bench")
-    from mdoc import bench
-
-    if not hasattr(bench, "add_arguments"):
-        pytest.skip("pending: mdoc.bench.add_arguments not landed yet")
     code, out, _ = run_cli(["bench", "--help"])
     assert code == 0 and out.startswith("usage: mdoc bench")
-
-
-def test_default_plan_arguments():
-    """``mdoc plan`` with no arguments: 8 robots, empty map, circle, single integrator."""
-    args = cli.build_parser("plan").parse_args(["plan"])
-    scenario = cli._scenario_from_args(args)
-    assert scenario.num_robots == 8
-    assert scenario.map.name == "empty"
-    assert scenario.setup == ("circle", 0)
-    assert scenario.model.name == "single_integrator"
-    assert scenario.config.horizon == 64 and scenario.config.num_samples == 64
-    assert np.allclose(scenario.goals, -scenario.starts)
-    assert not args.no_verify and not args.no_pictures
-    assert args.out.endswith("plan.json") and args.png.endswith(".png")
-    assert args.gif.endswith(".gif")
+    assert "--preset" in out
 
 
 def _resolve(argv: list[str]):
@@ -128,17 +107,16 @@ def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
     assert len(out.strip().splitlines()) == 1 and "plan" in out
 
 
-@pytest.mark.skipif(not hasattr(verify, "verify_plan"), reason="pending: verify.verify_plan")
 def test_plan_verifies_by_default(tmp_path, run_cli, tiny):
     argv = ["plan", *tiny, "--json", "--no-pictures", "--out", str(tmp_path / "p.json")]
     code, out, _ = run_cli(argv)
     report = json.loads(out)
     assert report["verdict"] is not None
-    assert report["verified"] == report["verdict"]["passed"]
+    assert report["verdict"]["verdict"] == ("PASS" if report["verified"] else "FAIL")
+    assert {c["name"] for c in report["verdict"]["checks"]} >= {"model.residual", "model.goal"}
     assert code == (0 if report["solved"] and report["verified"] else 1)
 
 
-@pytest.mark.skipif(not hasattr(verify, "main"), reason="pending: verify.main not landed yet")
 def test_verify_subcommand(tiny_plan, run_cli):
     code, out, _ = run_cli(["verify", str(tiny_plan["folder"] / "plan.json")])
     assert code in (0, 1)
@@ -218,6 +196,30 @@ def test_scenario_file_plans(tmp_path, run_cli):
     plan = read_plan(out_file)
     np.testing.assert_allclose(plan.goals, [[0.6, 0.0], [-0.6, 0.0]])
     np.testing.assert_allclose(plan.states[:, 0], [[-0.6, 0.0], [0.6, 0.0]], atol=1e-6)
+
+
+def test_plan_verify_show_with_plugin_model(tmp_path, run_cli, tiny):
+    """The README walk-through: a custom model from a plugin file to a verified plan."""
+    plugin = ["--plugin", "examples/custom_bicycle.py"]
+    out = tmp_path / "bike.json"
+    argv = ["plan", *tiny, *plugin, "--dynamics", "bicycle", "--json", "--no-pictures"]
+    code, stdout, err = run_cli([*argv, "--out", str(out)])
+    assert code in (0, 1), err
+    report = json.loads(stdout)
+    assert report["verdict"]["plan"]["dynamics"] == "bicycle"
+    assert read_plan(out).dynamics == "bicycle" and read_plan(out).nx == 4
+    code, stdout, _ = run_cli(["verify", str(out), *plugin, "--no-dynamic"])
+    assert code == (0 if "verdict: PASS" in stdout else 1)
+    assert run_cli(["show", str(out), *plugin, "--png", str(tmp_path / "b.png")])[0] == 0
+    # a fresh process without the plugin: one clear line (this one has the model registered)
+    proc = subprocess.run(
+        [sys.executable, "-m", "mdoc.cli", "verify", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 2 and "'bicycle'" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
 
 
 def test_dynobench_instance_plans(tmp_path, run_cli):

@@ -7,7 +7,6 @@ import io
 import runpy
 from pathlib import Path
 
-import pytest
 from PIL import Image
 
 import verify
@@ -15,9 +14,6 @@ from mdoc.maps import available_maps
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TINY = ["--samples", "8", "--steps", "4", "--horizon", "16"]
-needs_verify = pytest.mark.skipif(
-    not hasattr(verify, "verify_plan"), reason="pending: verify.verify_plan not landed yet"
-)
 
 
 def run_example(name: str, argv: list[str]) -> str:
@@ -35,7 +31,6 @@ def test_every_example_is_tested():
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
-@needs_verify
 def test_plan_each_map(tmp_path):
     # one map per code path (circle setup, the map's own task, random setup): every map
     # compiles its own planner, too slow for CI with all eight
@@ -52,7 +47,6 @@ def test_plan_each_map(tmp_path):
         assert plan.num_robots == (1 if name == "narrow" else 2)
 
 
-@needs_verify
 def test_plan_each_dynamics(tmp_path):
     out = run_example("plan_each_dynamics", [*TINY, "--robots", "2", "--out", str(tmp_path)])
     for name in ("single_integrator", "double_integrator", "unicycle"):
@@ -61,7 +55,6 @@ def test_plan_each_dynamics(tmp_path):
         assert (tmp_path / f"{name}.png").is_file()
 
 
-@needs_verify
 def test_batch_verify(tmp_path):
     argv = [*TINY, "--count", "3", "--robots", "2", "--out", str(tmp_path)]
     out = run_example("batch_verify", argv)
