@@ -1,7 +1,6 @@
-"""Shared fixtures of the dynamics tests: a private cache directory and a user model."""
+"""Shared fixtures of the dynamics tests: a private cache directory."""
 
 import pytest
-from model_specs import kitchen_sink_spec
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -11,8 +10,3 @@ def _private_cache(tmp_path_factory):
     mp.setenv("MDOC_CACHE_DIR", str(tmp_path_factory.mktemp("dynamics-cache")))
     yield
     mp.undo()
-
-
-@pytest.fixture(scope="session")
-def kitchen_sink():
-    return kitchen_sink_spec
