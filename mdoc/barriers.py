@@ -1,89 +1,128 @@
 """Control barrier functions on the robot's workspace position.
 
 Every barrier ``b(p)`` is non-negative exactly where a robot centred at ``p``
-is safe. One function per obstacle kind, vmapped over the obstacles of that
-kind and concatenated, so the feasibility operator sees one flat list of
-``J`` barriers ``(b (J,), grad_p b (J, 2), active (J,))``:
+is safe. One function per obstacle kind, broadcast over the obstacles of that
+kind and concatenated, so the feasibility operator sees one flat list of J
+barriers:
 
 * circle (centre c, radius r):  ``b = ||p - c||^2 - (r + rho)^2``   (SPEC 2)
 * box: ``b = sd(p) - rho`` with ``sd`` the exact Euclidean signed distance to
   the box (not the per-axis maximum, which under-estimates at corners)
 * workspace walls: four half-planes ``b = p_x - (x_min + rho)``, ...
 * CBS sphere (centre c, radius r, window [first, last]):
-  ``b = ||p - c||^2 - r^2``, active only while the window overlaps the step
+  ``b = ||p - c||^2 - r^2``, active only while the window covers the step
 
 ``rho`` is the robot radius plus the planner's obstacle margin. All of these
 are convex in ``p``, so their linearisation in the projection is a lower
 bound: a control that satisfies the linearised constraint satisfies the true
 one whenever the position map is affine in the control.
+
+Layout. The planner evaluates barriers for a whole batch of M candidates at
+once, "structure of arrays": positions come as ``px, py (M,)`` and every
+output is ``(J, M)`` with the candidates on the minor axis, so each
+operation is one contiguous vector operation (on CPU this is 3-4x faster than
+vmapping a per-point function, whose small obstacle axis ends up minor).
+Besides ``b`` and its gradient, each barrier returns ``dist``: the exact
+signed distance [m] from the centre point to the obstacle's boundary (to the
+sphere for CBS spheres), so clearances come for free with the barriers.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 
 from mdoc.constraints import Spheres
-from mdoc.geometry import box_signed_distance
 from mdoc.maps import Map
 
 
-def circle_barriers(p: jax.Array, circles: jax.Array, rho: jax.Array):
-    """Barriers of circles ``(nc, 3)`` at position ``p (2,)`` -> ``(nc,), (nc, 2)``."""
-    diff = p - circles[:, :2]
-    b = jnp.sum(diff**2, axis=-1) - (circles[:, 2] + rho) ** 2
-    return b, 2.0 * diff
+class Barriers(NamedTuple):
+    """J barriers at M points; every field ``(J, M)`` (``active``: ``(J, 1)`` or ``(J, M)``)."""
+
+    b: jax.Array  # barrier value
+    gx: jax.Array  # d b / d p_x
+    gy: jax.Array  # d b / d p_y
+    dist: jax.Array  # [m] signed distance of the point to the obstacle (negative inside)
+    active: jax.Array  # bool, False for CBS spheres outside their window and padding
 
 
-def box_barriers(p: jax.Array, boxes: jax.Array, rho: jax.Array):
-    """Barriers of boxes ``(nb, 4)`` (centre, full size) -> ``(nb,), (nb, 2)``."""
-    sd, grad = jax.vmap(box_signed_distance, in_axes=(None, 0))(p, boxes)
-    return sd - rho, grad
+def _sqrt_safe(sq: jax.Array) -> jax.Array:
+    positive = sq > 0
+    return jnp.where(positive, jnp.sqrt(jnp.where(positive, sq, 1.0)), 0.0)
 
 
-def wall_barriers(p: jax.Array, bounds: jax.Array, rho: jax.Array):
-    """Workspace walls ``bounds = [xmin, xmax, ymin, ymax]`` -> ``(4,), (4, 2)``."""
-    b = jnp.stack(
-        [
-            p[0] - bounds[0] - rho,
-            bounds[1] - p[0] - rho,
-            p[1] - bounds[2] - rho,
-            bounds[3] - p[1] - rho,
-        ]
-    )
-    one, zero = jnp.ones((), p.dtype), jnp.zeros((), p.dtype)
-    grad = jnp.stack(
-        [
-            jnp.stack([one, zero]),
-            jnp.stack([-one, zero]),
-            jnp.stack([zero, one]),
-            jnp.stack([zero, -one]),
-        ]
-    )
-    return b, grad
+def circle_barriers(px, py, circles: jax.Array, rho) -> Barriers:
+    """Circles ``(nc, 3)`` = ``[cx, cy, r]`` at points ``px, py (M,)``."""
+    dx = px[None] - circles[:, 0:1]
+    dy = py[None] - circles[:, 1:2]
+    r = circles[:, 2:3]
+    sq = dx * dx + dy * dy
+    b = sq - (r + rho) ** 2
+    active = jnp.ones((circles.shape[0], 1), bool)
+    return Barriers(b, 2.0 * dx, 2.0 * dy, _sqrt_safe(sq) - r, active)
 
 
-def sphere_barriers(p: jax.Array, spheres: Spheres, first_step, last_step):
-    """CBS spheres at ``p``; a sphere is active if its window meets ``[first_step, last_step]``.
+def box_barriers(px, py, boxes: jax.Array, rho) -> Barriers:
+    """Boxes ``(nb, 4)`` = ``[cx, cy, sx, sy]`` (full side lengths) at ``px, py (M,)``.
 
-    Returns ``b (C,), grad (C, 2), active (C,)``.
+    The same exact signed distance as ``mdoc.geometry.box_signed_distance``
+    (outside a corner: the distance to the corner; inside: minus the distance
+    to the nearest face, the x face on ties), written for the batched layout.
     """
-    diff = p - spheres.centers
-    b = jnp.sum(diff**2, axis=-1) - spheres.radii**2
+    dx = px[None] - boxes[:, 0:1]
+    dy = py[None] - boxes[:, 1:2]
+    qx = jnp.abs(dx) - 0.5 * boxes[:, 2:3]
+    qy = jnp.abs(dy) - 0.5 * boxes[:, 3:4]
+    ox, oy = jnp.maximum(qx, 0.0), jnp.maximum(qy, 0.0)
+    sq = ox * ox + oy * oy
+    outside = sq > 0
+    norm = jnp.sqrt(jnp.where(outside, sq, 1.0))
+    sd = jnp.where(outside, norm, 0.0) + jnp.minimum(jnp.maximum(qx, qy), 0.0)
+    sx = jnp.where(dx >= 0, 1.0, -1.0)
+    sy = jnp.where(dy >= 0, 1.0, -1.0)
+    x_face = qx >= qy
+    gx = jnp.where(outside, sx * ox / norm, jnp.where(x_face, sx, 0.0))
+    gy = jnp.where(outside, sy * oy / norm, jnp.where(x_face, 0.0, sy))
+    active = jnp.ones((boxes.shape[0], 1), bool)
+    return Barriers(sd - rho, gx, gy, sd, active)
+
+
+def wall_barriers(px, py, bounds: jax.Array, rho) -> Barriers:
+    """Workspace walls ``bounds = [xmin, xmax, ymin, ymax]`` as four half-planes."""
+    dist = jnp.stack([px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py])
+    one = jnp.ones_like(px)
+    zero = jnp.zeros_like(px)
+    gx = jnp.stack([one, -one, zero, zero])
+    gy = jnp.stack([zero, zero, one, -one])
+    return Barriers(dist - rho, gx, gy, dist, jnp.ones((4, 1), bool))
+
+
+def sphere_barriers(px, py, spheres: Spheres, first_step, last_step) -> Barriers:
+    """CBS spheres; a sphere is active if its window meets ``[first_step, last_step]``."""
+    dx = px[None] - spheres.centers[:, 0:1]
+    dy = py[None] - spheres.centers[:, 1:2]
+    r = spheres.radii[:, None]
+    sq = dx * dx + dy * dy
     active = spheres.active & (spheres.first <= last_step) & (spheres.last >= first_step)
-    return b, 2.0 * diff, active
+    return Barriers(sq - r * r, 2.0 * dx, 2.0 * dy, _sqrt_safe(sq) - r, active[:, None])
 
 
-def static_barriers(p: jax.Array, env: Map, rho: jax.Array):
-    """All static barriers (circles, boxes, walls) -> ``(J_s,), (J_s, 2)``."""
-    parts = [circle_barriers(p, env.circles, rho), box_barriers(p, env.boxes, rho)]
-    parts.append(wall_barriers(p, env.bounds, rho))
-    return jnp.concatenate([b for b, _ in parts]), jnp.concatenate([g for _, g in parts])
+def static_barriers(px, py, env: Map, rho) -> Barriers:
+    """Circles, boxes and walls, concatenated in that order."""
+    parts = [
+        circle_barriers(px, py, env.circles, rho),
+        box_barriers(px, py, env.boxes, rho),
+        wall_barriers(px, py, env.bounds, rho),
+    ]
+    return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))
 
 
-def all_barriers(p, env: Map, rho, spheres: Spheres, first_step, last_step):
-    """Static barriers followed by CBS spheres -> ``b (J,), grad (J, 2), active (J,)``."""
-    bs, gs = static_barriers(p, env, rho)
-    bc, gc, ac = sphere_barriers(p, spheres, first_step, last_step)
-    active = jnp.concatenate([jnp.ones(bs.shape, bool), ac])
-    return jnp.concatenate([bs, bc]), jnp.concatenate([gs, gc]), active
+def all_barriers(px, py, env: Map, rho, spheres: Spheres, first_step, last_step) -> Barriers:
+    """Static barriers followed by the CBS spheres active in ``[first_step, last_step]``."""
+    parts = [
+        static_barriers(px, py, env, rho),
+        sphere_barriers(px, py, spheres, first_step, last_step),
+    ]
+    return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))

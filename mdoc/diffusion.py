@@ -82,27 +82,24 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
 def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array):
     """Apply F to candidates ``y (M, H-1, nu)`` (normalised) and score them."""
     _, _, centre, half = control_box(model)
-    rho = problem.radius + config.obstacle_margin
-
-    def one(y_m):
-        states, controls = rollout(
-            model,
-            env,
-            rho,
-            problem.spheres,
-            config.cbf_decay,
-            problem.start,
-            centre + half * y_m,
-            passes=config.projection_passes,
-            unroll=config.resolved_unroll(),
-        )
-        positions = jax.vmap(model.position)(states)
-        clearance = checks.discrete_clearance(positions, env, problem.radius, problem.spheres)
-        y_proj = (controls - centre) / half
-        cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config)
-        return states, controls, y_proj, cost, clearance
-
-    return Evaluation(*jax.vmap(one)(y))
+    states, controls, clearance = rollout(
+        model,
+        env,
+        problem.radius + config.obstacle_margin,
+        problem.radius,
+        problem.spheres,
+        config.cbf_decay,
+        problem.start,
+        centre + half * y,
+        passes=config.projection_passes,
+        unroll=config.resolved_unroll(),
+    )
+    positions = jax.vmap(jax.vmap(model.position))(states)
+    y_proj = (controls - centre) / half
+    cost = jax.vmap(trajectory_cost, in_axes=(0, 0, None, 0, None))(
+        positions, y_proj, problem.goal, clearance, config
+    )
+    return Evaluation(states, controls, y_proj, cost, clearance)
 
 
 def boltzmann_weights(cost: jax.Array, feasible: jax.Array, temperature) -> jax.Array:

@@ -7,8 +7,8 @@ For ``h = 0 .. H-2`` inside one ``lax.scan`` (paper section IV-A, SPEC 2):
 3. every barrier active at the next step gives a half-space ``a_j^T u >= d_j``
    with ``a_j = grad psi_j(s_hat)^T B`` and
    ``d_j = (1 - gamma dt) psi_j(s_h) - psi_j(s_hat) + a_j^T u_bar``;
-4. ``u_bar`` is projected onto the half-spaces (the paper's closed form per
-   half-space, cyclically, most violated first), clipped to the box each pass;
+4. ``u_bar`` is projected onto the half-spaces with the paper's closed form
+   per half-space, most violated first, clipped to the box after each pass;
 5. ``s_{h+1} = f(s_h, u)``.
 
 Relative degree. ``psi`` is the barrier ``b`` of the robot's position when
@@ -19,45 +19,33 @@ position moves with the velocity only) ``grad b^T B`` is 0 and the
 projection could not act, so we use the discrete high-order CBF
 ``psi(s) = b(p(f(s, .))) - (1 - gamma dt) b(p(s))``: ``psi >= 0`` at every step
 makes ``b(p_{h+1}) >= (1 - gamma dt) b(p_h)``, and ``psi(s_{h+1})`` depends on
-the control through the velocity. State bounds (e.g. the double integrator's
-velocity box) are first-order barriers on the state itself.
+the control through the velocity. (A look-ahead barrier on ``p + kappa v``
+would also depend on the control but needs a tuned ``kappa`` and does not
+bound the position barrier itself.) State bounds (e.g. the double
+integrator's velocity box) are first-order barriers on the state itself.
 
 The trajectory returned is exactly the rollout F produced: the last state is
 wherever the dynamics took the robot; nothing is overwritten with the goal.
+
+Layout. F runs on all M candidates of a reverse step at once, with the
+candidates on the minor axis: states ``(nx, M)``, controls ``(nu, M)``,
+half-spaces ``a (nu, J, M)``, ``d (J, M)`` (see ``mdoc.barriers``). The
+per-sample dynamics functions are vmapped into this layout.
 """
 
 from __future__ import annotations
+
+import math
 
 import jax
 import jax.numpy as jnp
 
 from dynamics import Model
-from mdoc.barriers import all_barriers
+from mdoc.barriers import Barriers, all_barriers
 from mdoc.constraints import Spheres
 from mdoc.maps import Map
 
 _EPS = 1e-12
-
-
-def _mv(m: jax.Array, v: jax.Array) -> jax.Array:
-    """``m @ v`` for a tiny last dimension, as a sum of column products.
-
-    The rollout body is overhead-bound on CPU: every reduction starts a new
-    XLA fusion (~1 us each). Summing static slices keeps the small linear
-    algebra elementwise, so a whole step fuses into a few kernels.
-    """
-    out = m[..., 0] * v[0]
-    for i in range(1, v.shape[0]):
-        out = out + m[..., i] * v[i]
-    return out
-
-
-def _mm(a: jax.Array, b: jax.Array) -> jax.Array:
-    """``a @ b`` for tiny matrices ``(J, n) @ (n, m)``, elementwise (see ``_mv``)."""
-    out = a[:, 0:1] * b[0][None, :]
-    for i in range(1, b.shape[0]):
-        out = out + a[:, i : i + 1] * b[i][None, :]
-    return out
 
 
 def control_box(model: Model, dtype=jnp.float32):
@@ -67,91 +55,166 @@ def control_box(model: Model, dtype=jnp.float32):
     return lo, hi, 0.5 * (lo + hi), 0.5 * (hi - lo)
 
 
+def _step(model: Model, s: jax.Array, u: jax.Array):
+    """``(s', A (nx, nx, M), B (nx, nu, M))`` for ``s (nx, M)``, ``u (nu, M)``."""
+    return jax.vmap(model.step_with_jacobians, in_axes=(1, 1), out_axes=(1, 2, 2))(s, u)
+
+
+def _position(model: Model, s: jax.Array):
+    """``(p (2, M), P (2, nx, M))`` for ``s (nx, M)``."""
+    return jax.vmap(model.position_with_jacobian, in_axes=1, out_axes=(1, 2))(s)
+
+
+def _state_gradient(bar: Barriers, P: jax.Array) -> list[jax.Array]:
+    """``d b / d s_k = grad_p b . P[:, k]`` for each state k, each ``(J, M)``."""
+    return [bar.gx * P[0, k][None] + bar.gy * P[1, k][None] for k in range(P.shape[1])]
+
+
+def _state_rows(model: Model) -> tuple[tuple[int, float, float], ...]:
+    """Finite state bounds as ``(index, sign, bound)``: barrier ``sign * (s_i - bound) >= 0``.
+
+    Unbounded coordinates are dropped at trace time, so models without state
+    bounds carry no dummy rows through the projection.
+    """
+    rows = [(i, 1.0, lo) for i, lo in enumerate(model.state_lower) if math.isfinite(lo)]
+    rows += [(i, -1.0, hi) for i, hi in enumerate(model.state_upper) if math.isfinite(hi)]
+    return tuple(rows)
+
+
 def cbf_halfspaces(
     model: Model, env: Map, rho, spheres: Spheres, decay, s: jax.Array, u_bar: jax.Array, h
 ):
-    """Linearised discrete CBF constraints ``a u >= d`` at step ``h``.
+    """Linearised discrete CBF constraints ``a u >= d`` for M candidates at step ``h``.
 
     Args:
-      s: ``(nx,)`` state at step h. ``u_bar``: ``(nu,)`` nominal control.
+      rho: [m] robot radius plus obstacle margin.
+      decay: gamma * dt in (0, 1].
+      s: ``(nx, M)`` states at step h. ``u_bar``: ``(nu, M)`` nominal controls.
       h: step index (int32 scalar); the constraint is for state ``h + 1``.
 
     Returns:
-      ``a (J, nu)``, ``d (J,)``, ``active (J,)`` with J = obstacle, wall and
-      sphere barriers followed by ``2 nx`` state-bound barriers.
+      ``a (nu, J, M)``, ``d (J, M)``, ``active (J, M)`` with J = circle, box,
+      wall and sphere barriers followed by one row per finite state bound, and
+      the barriers at ``s`` itself (their ``dist`` gives the clearance of ``s``).
     """
     keep = 1.0 - decay
-    s_hat, _, B = model.step_with_jacobians(s, u_bar)
-    p0 = model.position(s)
-    p1, P1 = model.position_with_jacobian(s_hat)
+    s_hat, _, B = _step(model, s, u_bar)
+    p0, _ = _position(model, s)
+    p1, P1 = _position(model, s_hat)
     last = h + model.relative_degree
-    b0, _, active = all_barriers(p0, env, rho, spheres, h + 1, last)
-    b1, g1, _ = all_barriers(p1, env, rho, spheres, h + 1, last)
+    now = all_barriers(p0[0], p0[1], env, rho, spheres, h, h)
+    nxt = all_barriers(p1[0], p1[1], env, rho, spheres, h + 1, last)
     if model.relative_degree == 1:
-        psi_now, psi_next, grad_next = b0, b1, _mm(g1, P1)
+        psi_now, psi_next = now.b, nxt.b
+        grad_next = _state_gradient(nxt, P1)
     else:
-        s_two, A2, _ = model.step_with_jacobians(s_hat, u_bar)
-        p2, P2 = model.position_with_jacobian(s_two)
-        b2, g2, _ = all_barriers(p2, env, rho, spheres, h + 1, last)
-        psi_now = b1 - keep * b0  # p(f(s_h, .)) = p1 whatever the control
-        psi_next = b2 - keep * b1
-        grad_next = _mm(_mm(g2, P2), A2) - keep * _mm(g1, P1)
-    a_pos = _mm(grad_next, B)
-    d_pos = keep * psi_now - psi_next + _mv(a_pos, u_bar)
+        # psi(s) = b(p(f(s, .))) - (1 - gamma dt) b(p(s)); p(f(s_h, .)) = p1 whatever u.
+        s_two, A2, _ = _step(model, s_hat, u_bar)
+        p2, P2 = _position(model, s_two)
+        two = all_barriers(p2[0], p2[1], env, rho, spheres, h + 1, last)
+        psi_now = nxt.b - keep * now.b
+        psi_next = two.b - keep * nxt.b
+        g2, g1 = _state_gradient(two, P2), _state_gradient(nxt, P1)
+        nx = s.shape[0]
+        grad_next = [
+            sum(g2[l] * A2[l, k][None] for l in range(nx)) - keep * g1[k] for k in range(nx)
+        ]
+    nu = u_bar.shape[0]
+    a = [sum(grad_next[k] * B[k, i][None] for k in range(s.shape[0])) for i in range(nu)]
+    d = keep * psi_now - psi_next + sum(a[i] * u_bar[i][None] for i in range(nu))
+    active = jnp.broadcast_to(nxt.active, d.shape)
 
-    # State box as first-order barriers s_i - lo_i >= 0 and hi_i - s_i >= 0.
-    lo = jnp.asarray(model.state_lower, s.dtype)
-    hi = jnp.asarray(model.state_upper, s.dtype)
-    b_state_now = jnp.concatenate([s - lo, hi - s])
-    b_state_next = jnp.concatenate([s_hat - lo, hi - s_hat])
-    a_state = jnp.concatenate([B, -B])
-    finite = jnp.concatenate([jnp.isfinite(lo), jnp.isfinite(hi)])
-    b_state_now = jnp.where(finite, b_state_now, 1.0)
-    b_state_next = jnp.where(finite, b_state_next, 1.0)
-    d_state = keep * b_state_now - b_state_next + _mv(a_state, u_bar)
-
-    a = jnp.concatenate([a_pos, a_state])
-    d = jnp.concatenate([d_pos, d_state])
-    return a, d, jnp.concatenate([active, finite])
-
-
-def max_violation(a, d, usable, u):
-    """Largest amount ``max_j (d_j - a_j u)`` by which ``u`` violates ``a u >= d`` (0 if none)."""
-    gap = jnp.where(usable, d - _mv(a, u), 0.0)
-    worst = jnp.zeros((), u.dtype)
-    for j in range(gap.shape[0]):  # elementwise maximum chain; see _mv
-        worst = jnp.maximum(worst, gap[j])
-    return worst
+    rows = _state_rows(model)
+    if rows:
+        # State box as first-order barriers sign * (s_i - bound) >= 0.
+        sign = jnp.asarray([r[1] for r in rows], s.dtype)[:, None]
+        bound = jnp.asarray([r[2] for r in rows], s.dtype)[:, None]
+        index = jnp.asarray([r[0] for r in rows])
+        b_now = sign * (s[index] - bound)
+        b_next = sign * (s_hat[index] - bound)
+        a_state = [sign * B[index, i] for i in range(nu)]
+        d_state = keep * b_now - b_next + sum(a_state[i] * u_bar[i][None] for i in range(nu))
+        a = [jnp.concatenate([a[i], a_state[i]]) for i in range(nu)]
+        d = jnp.concatenate([d, d_state])
+        active = jnp.concatenate([active, jnp.ones(d_state.shape, bool)])
+    return jnp.stack(a), d, active, now
 
 
-def project_control(a, d, active, u_bar, lo, hi, passes: int):
-    """Project ``u_bar`` onto ``{u : a u >= d}`` intersected with the control box.
+def constraint_gaps(a: jax.Array, d: jax.Array, usable: jax.Array, u: jax.Array) -> jax.Array:
+    """Gaps ``d_j - a_j u`` (positive = violated, -inf where unusable), ``(J, M)``.
+
+    ``a (nu, J, M)``, ``d (J, M)``, ``usable (J, M)``, ``u (nu, M)``.
+    """
+    au = sum(a[i] * u[i][None] for i in range(a.shape[0]))
+    return jnp.where(usable, d - au, -jnp.inf)
+
+
+def max_violation(a, d, usable, u) -> jax.Array:
+    """``max(0, max_j (d_j - a_j u))`` per candidate, ``(M,)``."""
+    return jnp.maximum(jnp.max(constraint_gaps(a, d, usable, u), axis=0), 0.0)
+
+
+def project_control(a, d, active, u_bar, lo, hi, passes: int) -> jax.Array:
+    """Project ``u_bar (nu, M)`` onto ``{u : a u >= d}`` intersected with the control box.
 
     Each pass applies the paper's closed-form half-space projection (eq. 11)
-    to every half-space in turn -- a no-op for those already satisfied --
-    then clips to the box (cyclic projection). A result that violates the
-    constraints more than ``u_bar`` (possible when the half-spaces and the box
-    have no common point) is rejected in favour of ``u_bar``, so the operator
-    never makes the violation worse.
+    ``u += max(0, d_j - a_j u) / |a_j|^2 a_j`` to the currently most violated
+    half-space, then clips to the box ``lo, hi (nu,)``: the maximal-violation
+    order of the cyclic projection, one pass per binding constraint instead of
+    one per barrier, which keeps the sequential work of a step small. A result
+    that violates the constraints more than ``u_bar`` (possible when the
+    half-spaces and the box have no common point) is rejected in favour of
+    ``u_bar``, so the operator never makes the violation worse.
     """
-    norm2 = jnp.sum(a**2, axis=-1)
+    nu = a.shape[0]
+    lo, hi = lo[:, None], hi[:, None]
+    norm2 = sum(a[i] * a[i] for i in range(nu))
     usable = active & (norm2 > _EPS)
     inv_norm2 = jnp.where(usable, 1.0 / jnp.where(usable, norm2, 1.0), 0.0)
     u_bar = jnp.clip(u_bar, lo, hi)
-    u = u_bar
+    first = constraint_gaps(a, d, usable, u_bar)
+    u, gap = u_bar, first
     for _ in range(passes):
-        for j in range(a.shape[0]):
-            gap = d[j] - _mv(a[j], u)
-            u = u + (jnp.maximum(gap, 0.0) * inv_norm2[j]) * a[j]
-        u = jnp.clip(u, lo, hi)
-    worse = max_violation(a, d, usable, u) > max_violation(a, d, usable, u_bar)
-    return jnp.where(worse, u_bar, u)
+        worst, a_j, inv_j = _most_violated(gap, a, inv_norm2)
+        u = jnp.clip(u + (jnp.maximum(worst, 0.0) * inv_j)[None] * a_j, lo, hi)
+        gap = constraint_gaps(a, d, usable, u)
+    worse = jnp.max(gap, axis=0) > jnp.maximum(jnp.max(first, axis=0), 0.0)
+    return jnp.where(worse[None], u_bar, u)
+
+
+def _most_violated(gap: jax.Array, a: jax.Array, inv_norm2: jax.Array):
+    """Per candidate, ``(gap_j, a_j (nu, M), 1/|a_j|^2)`` at ``j = argmax_j gap``.
+
+    The row is picked with the mask ``gap == max gap``, which XLA fuses into
+    one reduction kernel (an argmax followed by gathers costs several kernels
+    per pass on CPU, and measured ~40 % slower). Exact ties (identical rows,
+    e.g. a sphere added twice) sum their rows, which over-corrects along
+    ``a_j``; :func:`project_control` still rejects any result that is worse
+    than the nominal control.
+    """
+    worst = jnp.max(gap, axis=0)
+    hot = gap == worst[None]
+    a_j = jnp.sum(jnp.where(hot[None], a, 0.0), axis=1)
+    return worst, a_j, jnp.sum(jnp.where(hot, inv_norm2, 0.0), axis=0)
+
+
+def clearance(now: Barriers, radius, num_static: int) -> jax.Array:
+    """Clearance [m] of a robot of ``radius`` at the points of ``now``: ``(M,)``.
+
+    The first ``num_static`` barriers are obstacles and walls (distance to
+    the centre minus the radius); the rest are CBS spheres, whose radius
+    already includes the robot, counted only where active.
+    """
+    is_static = jnp.arange(now.dist.shape[0])[:, None] < num_static
+    gap = now.dist - jnp.where(is_static, radius, 0.0)
+    return jnp.min(jnp.where(now.active, gap, jnp.inf), axis=0)
 
 
 def rollout(
     model: Model,
     env: Map,
     rho,
+    radius,
     spheres: Spheres,
     decay,
     start: jax.Array,
@@ -160,26 +223,39 @@ def rollout(
     passes: int,
     unroll: int = 1,
 ):
-    """Apply F to one nominal control sequence.
+    """Apply F to M nominal control sequences from one start state.
 
     Args:
+      rho: [m] radius used by the barriers (robot radius plus margin).
+      radius: [m] robot radius, for the reported clearance.
       start: ``(nx,)`` initial state.
-      controls: ``(H-1, nu)`` nominal controls in physical units.
+      controls: ``(M, H-1, nu)`` nominal controls in physical units.
 
     Returns:
-      ``states (H, nx)`` and the projected ``controls (H-1, nu)``; every
-      ``states[h+1] == model.step(states[h], controls[h])``.
+      ``states (M, H, nx)``, the projected ``controls (M, H-1, nu)`` (every
+      ``states[m, h+1] == model.step(states[m, h], controls[m, h])``), and
+      ``clearance (M,)`` [m]: the smallest clearance to obstacles, walls and
+      active CBS spheres over the H states (not between them).
     """
     lo, hi, _, _ = control_box(model, start.dtype)
+    num_candidates, steps = controls.shape[0], controls.shape[1]
+    num_static = env.circles.shape[0] + env.boxes.shape[0] + 4
 
     def body(s, inputs):
         u_bar, h = inputs
-        u_bar = jnp.clip(u_bar, lo, hi)
-        a, d, active = cbf_halfspaces(model, env, rho, spheres, decay, s, u_bar, h)
+        u_bar = jnp.clip(u_bar, lo[:, None], hi[:, None])
+        a, d, active, now = cbf_halfspaces(model, env, rho, spheres, decay, s, u_bar, h)
         u = project_control(a, d, active, u_bar, lo, hi, passes)
-        s_next = model.step(s, u)
-        return s_next, (s_next, u)
+        s_next = jax.vmap(model.step, in_axes=(1, 1), out_axes=1)(s, u)
+        return s_next, (s_next, u, clearance(now, radius, num_static))
 
-    steps = jnp.arange(controls.shape[0], dtype=jnp.int32)
-    _, (states, used) = jax.lax.scan(body, start, (controls, steps), unroll=unroll)
-    return jnp.concatenate([start[None], states]), used
+    s0 = jnp.broadcast_to(start[:, None], (start.shape[0], num_candidates))
+    hs = jnp.arange(steps, dtype=jnp.int32)
+    last, (states, used, clear) = jax.lax.scan(
+        body, s0, (jnp.transpose(controls, (1, 2, 0)), hs), unroll=unroll
+    )
+    p_last, _ = _position(model, last)
+    final = all_barriers(p_last[0], p_last[1], env, rho, spheres, steps, steps)
+    clear = jnp.minimum(jnp.min(clear, axis=0), clearance(final, radius, num_static))
+    states = jnp.concatenate([s0[None], states])  # (H, nx, M)
+    return jnp.transpose(states, (2, 0, 1)), jnp.transpose(used, (2, 0, 1)), clear

@@ -38,7 +38,7 @@ __all__ = [
 
 def _safe_norm(v: jax.Array) -> jax.Array:
     """Euclidean norm of ``v (..., 2)`` whose gradient at 0 is 0, not NaN."""
-    sq = jnp.sum(v * v, axis=-1)
+    sq = v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1]  # not a reduction: fuses on CPU
     positive = sq > 0
     return jnp.where(positive, jnp.sqrt(jnp.where(positive, sq, 1)), 0)
 
@@ -65,7 +65,7 @@ def box_signed_distance(p: jax.Array, box: jax.Array) -> tuple[jax.Array, jax.Ar
     q = jnp.abs(d) - 0.5 * box[2:]  # per-axis excess over the half size
     q_out = jnp.maximum(q, 0)
     out_norm = _safe_norm(q_out)
-    inside_depth = jnp.max(q)  # <= 0 inside: distance to the nearest face, negated
+    inside_depth = jnp.maximum(q[0], q[1])  # <= 0 inside: distance to the nearest face, negated
     sd = out_norm + jnp.minimum(inside_depth, 0)
 
     sign = _unit_sign(d)

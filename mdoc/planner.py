@@ -77,9 +77,8 @@ def plan(
     if batch == 0:
         raise InvalidInputError("plan() needs a batch of problems; pass a list for a single one")
     if np.shape(problems.start)[-1] != model.nx:
-        raise InvalidInputError(
-            f"start states have {np.shape(problems.start)[-1]} entries but {model.name} has {model.nx}"
-        )
+        got = np.shape(problems.start)[-1]
+        raise InvalidInputError(f"start states have {got} entries but {model.name} has {model.nx}")
     keys = jnp.asarray(key)
     if keys.ndim == 1 and keys.shape[0] == 2 and keys.dtype == jnp.uint32:
         keys = problem_keys(keys, batch)
