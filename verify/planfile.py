@@ -415,8 +415,27 @@ def _key(d: Any, key: str, where: str, default: Any = _MISSING) -> Any:
     return d[key]
 
 
+_KEYS = {
+    "": {"format", "version", "map", "robot_radius", "dynamics", "dt", "goal_tolerance"}
+    | {"robots", "planner", "created"},
+    "map": {"name", "bounds", "boxes", "circles"},
+    "dynamics": {"name", "params"},
+    "robots[*]": {"radius", "start", "goal", "states", "controls"},
+}
+
+
+def _known(d: Mapping, where: str, known: set[str]) -> None:
+    """Refuse unknown keys, so a misspelt optional key is never silently ignored."""
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise PlanFormatError(
+            f"{where or 'plan'}: unknown key(s) {', '.join(map(repr, unknown))}; "
+            f"known: {', '.join(sorted(known))}"
+        )
+
+
 def plan_from_dict(data: Any) -> Plan:
-    """Build a :class:`Plan` from the file's JSON content (validated)."""
+    """Build a :class:`Plan` from the file's JSON content (validated; unknown keys refused)."""
     if not isinstance(data, Mapping):
         raise PlanFormatError("not an mdoc plan: the top level must be a JSON object")
     fmt = data.get("format")
@@ -425,8 +444,11 @@ def plan_from_dict(data: Any) -> Plan:
     version = _key(data, "version", "")
     if version != VERSION:
         raise PlanFormatError(f"unsupported plan version {version!r} (this verify reads {VERSION})")
+    _known(data, "", _KEYS[""])
     map_ = _key(data, "map", "")
     dyn = _key(data, "dynamics", "")
+    _known(map_, "map", _KEYS["map"])
+    _known(dyn, "dynamics", _KEYS["dynamics"])
     robots = _key(data, "robots", "")
     if not isinstance(robots, list) or not robots:
         raise PlanFormatError("robots: expected a non-empty list")
@@ -434,6 +456,8 @@ def plan_from_dict(data: Any) -> Plan:
     cols: dict[str, list[Any]] = {k: [] for k in ("start", "goal", "states", "controls", "radius")}
     for i, robot in enumerate(robots):
         where = f"robots[{i}]"
+        if isinstance(robot, Mapping):
+            _known(robot, where, _KEYS["robots[*]"])
         for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
             cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
         cols["radius"].append(_key(robot, "radius", where, default_radius))

@@ -16,6 +16,7 @@ from verify.errors import PlanFormatError
 from verify.planfile import (
     Plan,
     dynobench_result,
+    plan_from_dict,
     plan_to_dict,
     read_plan,
     write_dynobench_result,
@@ -216,3 +217,16 @@ def test_planfile_imports_no_heavy_modules():
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_unknown_keys_are_refused(tmp_path):
+    data = plan_to_dict(_plan())
+    data["goal_tolerence"] = 0.1  # misspelt: must not silently mean "no tolerance"
+    path = tmp_path / "typo.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    with pytest.raises(PlanFormatError, match="unknown key.*'goal_tolerence'"):
+        read_plan(path)
+    data = plan_to_dict(_plan())
+    data["robots"][1]["control"] = data["robots"][1].pop("controls")
+    with pytest.raises(PlanFormatError, match=r"robots\[1\]: unknown key.*'control'"):
+        plan_from_dict(data)
