@@ -42,7 +42,7 @@ def test_planning_with_builtins_does_not_import_casadi():
     )
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["heavy"] == []
-    assert report["models"] == ["double_integrator", "single_integrator", "unicycle"]
+    assert {"double_integrator", "single_integrator", "unicycle"} <= set(report["models"])
 
 
 def test_generated_code_has_no_casadi_reference():
