@@ -27,6 +27,9 @@ def files(tmp_path_factory, base_plan):
     data = json.loads(paths["good"].read_text(encoding="utf-8"))
     data["dynamics"]["name"] = "hovercraft"
     paths["unknown"].write_text(json.dumps(data), encoding="utf-8")
+    data["dynamics"]["name"] = "unicycle"  # 2-D states, but the unicycle has nx = 3
+    paths["mismatch"] = d / "mismatch.json"
+    paths["mismatch"].write_text(json.dumps(data), encoding="utf-8")
     return paths
 
 
@@ -54,6 +57,7 @@ def test_fail_json(files, capsys):
     [
         ("broken", "not valid JSON"),
         ("unknown", "hovercraft"),
+        ("mismatch", "nx=2, nu=2 but model 'unicycle' has nx=3"),
         ("missing", "no such file"),
     ],
 )
