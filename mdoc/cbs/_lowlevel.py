@@ -127,10 +127,10 @@ class LowLevel:
           spheres: each request's full constraint set.
           keys: each request's PRNG key (the result of a request depends on its
             key and problem only, not on the rest of the batch's contents).
-          others: ``(N, H, 2)`` current paths [m] of all robots, used by
-            candidate selection (a robot's own row is masked out); rows of
-            robots without a path yet may hold anything if masked by NaN: a
-            row containing NaN is ignored.
+          others: ``(N, H, 2)`` current paths [m] of all robots, or
+            ``(len(robots), N, H, 2)`` one set per request, used by candidate
+            selection; a request's own robot is masked out, and so is any
+            row containing NaN (a robot without a path yet).
         """
         count = len(robots)
         size = batch_size(count)
@@ -174,18 +174,18 @@ class LowLevel:
         )
         all_costs = np.concatenate([np.asarray(result.cost)[:, None], np.asarray(cand.cost)], 1)
         others = np.asarray(others, np.float32)
-        valid = np.all(np.isfinite(others), axis=(1, 2))
-        mask = np.zeros((size, others.shape[0]), bool)
-        for b, r in enumerate(robots):
-            mask[b] = valid
-            mask[b, r] = False
+        if others.ndim == 3:
+            others = np.broadcast_to(others, (count,) + others.shape)
+        others = np.concatenate([others, np.repeat(others[-1:], size - count, axis=0)])
+        mask = np.all(np.isfinite(others), axis=(2, 3))  # (size, N)
+        mask[np.arange(count), robots] = False
         safe_others = np.where(np.isfinite(others), others, 0.0)
         ok, hits = _score(
             self.model,
             self.env,
             stacked,
             all_states,
-            jnp.broadcast_to(safe_others, (size,) + others.shape),
+            jnp.asarray(safe_others),
             jnp.asarray(mask),
             jnp.float32(self.limit),
         )

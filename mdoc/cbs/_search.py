@@ -6,7 +6,10 @@ expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
 children -- robot i forbidden from a sphere of radius ``2R + margin`` around
 j's position at h over states ``h - window .. h + window``, and the
 symmetric child for j -- and replans the two robots in one batched call.
-Children whose replanned robot has no feasible plan are discarded.
+Children whose replanned robot has no feasible plan are discarded. Beyond the
+paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
+once, replanning their 2k children in one call (more work per call, which a
+GPU does at almost no extra cost).
 
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
@@ -205,28 +208,37 @@ def solve(
     best = root
     heap = [(root.conflicts, float(np.sum(root.costs)), 0, root)]
     while heap:
-        _, _, _, node = heapq.heappop(heap)
-        if node.conflicts < best.conflicts:
-            best = node
-        if node.conflict is None:
-            return result(SOLVED, node)
-        if clock.out():
-            return result(TIME_LIMIT, best)
-        if options.max_expansions is not None and expansions >= options.max_expansions:
-            return result(EXPANSION_LIMIT, best)
-        expansions += 1
-        i, j, h = node.conflict
-        window = (max(0, h - options.window), min(horizon - 1, h + options.window))
-        robots = [i, j]
-        spheres = [
-            node.spheres[z].add(node.positions[o, h], sphere_radius, *window)
-            for z, o in ((i, j), (j, i))
-        ]
-        ids = [next_id, next_id + 1]
-        next_id += 2
+        # Pop up to expand_nodes nodes. A conflict-free node has the smallest possible
+        # priority, so it can only be the first one popped.
+        batch: list[_Node] = []
+        while heap and len(batch) < options.expand_nodes:
+            if clock.out():
+                return result(TIME_LIMIT, best)
+            limit = options.max_expansions
+            if limit is not None and expansions + len(batch) >= limit:
+                if not batch:
+                    return result(EXPANSION_LIMIT, best)
+                break
+            _, _, _, node = heapq.heappop(heap)
+            if node.conflicts < best.conflicts:
+                best = node
+            if node.conflict is None:
+                return result(SOLVED, node)
+            batch.append(node)
+        robots, spheres, ids, parents = [], [], [], []
+        for node in batch:
+            i, j, h = node.conflict
+            window = (max(0, h - options.window), min(horizon - 1, h + options.window))
+            for z, o in ((i, j), (j, i)):
+                robots.append(z)
+                spheres.append(node.spheres[z].add(node.positions[o, h], sphere_radius, *window))
+                ids.append(next_id)
+                parents.append(node)
+                next_id += 1
         keys = [jax.random.fold_in(key, c) for c in ids]
-        plans = low.replan(robots, spheres, keys, node.positions)
-        for b, (z, child_id) in enumerate(zip(robots, ids, strict=True)):
+        others = np.stack([node.positions for node in parents])
+        plans = low.replan(robots, spheres, keys, others)
+        for b, (z, child_id, node) in enumerate(zip(robots, ids, parents, strict=True)):
             if not plans.feasible[b]:
                 continue
             child_spheres = list(node.spheres)
@@ -244,7 +256,9 @@ def solve(
                 arrays.append(a)
             child = make_node(child_id, child_spheres, *arrays)
             heapq.heappush(heap, (child.conflicts, float(np.sum(child.costs)), child_id, child))
-        if callback is not None:
-            callback(Progress(expansions, node.conflicts, clock.elapsed()))
-        logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
+        for node in batch:
+            expansions += 1
+            if callback is not None:
+                callback(Progress(expansions, node.conflicts, clock.elapsed()))
+            logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
     return result(NO_SOLUTION, best)

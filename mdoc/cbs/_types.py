@@ -40,6 +40,8 @@ class SearchOptions:
       root_retries: beyond the paper: replan root robots whose plan failed up
         to this many times with fresh keys (0 = give up at once, as the paper).
       max_rounds: prioritized planning: replanning rounds per robot.
+      expand_nodes: beyond the paper: CBS expands this many of the best open
+        nodes per low-level call (1 = the paper's one node at a time).
     """
 
     time_limit: float = 300.0
@@ -50,6 +52,7 @@ class SearchOptions:
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
+    expand_nodes: int = 1
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -68,6 +71,7 @@ class SearchOptions:
         for name, low in (("window", 0), ("sphere_capacity", 1), ("root_retries", 0)):
             _check_int(name, getattr(out, name), low)
         _check_int("max_rounds", out.max_rounds, 1)
+        _check_int("expand_nodes", out.expand_nodes, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
         if not isinstance(out.select_candidates, bool):

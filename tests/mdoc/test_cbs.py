@@ -239,3 +239,24 @@ def test_bad_instances_are_one_line_errors():
 def test_result_is_frozen(solved):
     with pytest.raises(dataclasses.FrozenInstanceError):
         solved.status = "x"
+
+
+def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
+    sizes = []
+
+    def spy(model, env, problems, config, **kwargs):
+        sizes.append(problems.start.shape[0])
+        return real(model, env, problems, config, **kwargs)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    seen = []
+    opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2)
+    result = cbs.solve(
+        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(0), options=opts, callback=seen.append
+    )
+    assert result.status == "solved"
+    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
+    assert len(seen) == result.expansions and result.expansions >= 2
+    assert set(sizes[1:]) <= {2, 4} and 4 in sizes[1:]  # the root's batch of 4 is reused
+    assert result.low_level_calls < 1 + result.expansions  # fewer calls than expansions
