@@ -58,6 +58,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0}),
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
+    "cbs-expand4": ("cbs", {"expand_nodes": 4}),
     "prioritized": ("prioritized", {}),
 }
 
