@@ -24,6 +24,11 @@ one state to the next and ``fcl.continuousCollide`` with the default
 ``ContinuousCollisionRequest()`` (measured to give exact times of contact; the
 other solvers and motion types were wrong or silent) gives the time of contact.
 
+Accuracy (measured against the closed form, ``tests/verify/test_agreement.py``):
+FCL's GJK/EPA distances are within a few 1e-6 m, separations and overlaps alike.
+Two spheres with (nearly) coincident centres hang FCL's EPA; those pairs, deep
+overlaps anyway, are measured in closed form.
+
 Broad phase: one ``fcl.DynamicAABBTreeCollisionManager`` holds proxies of all
 robots at all steps at once, step h stacked at height ``h * L`` (L larger than any
 proxy), so the tree never pairs different time steps; obstacle proxies are tall
