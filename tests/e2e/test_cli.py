@@ -141,16 +141,24 @@ def test_show_defaults_to_png_next_to_plan(tiny_plan, tmp_path, run_cli):
     assert (tmp_path / "copy.png").is_file()
 
 
-def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, run_cli):
+def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path):
+    """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line."""
     video = tmp_path / "v.gif"
-    code, _, err = run_cli(["show", str(tiny_plan["folder"] / "plan.json"), "--video", str(video)])
-    if code == 0:
+    plan_file = str(tiny_plan["folder"] / "plan.json")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mdoc.cli", "show", plan_file, "--video", str(video)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    if proc.returncode == 0:
         with Image.open(video) as image:
             assert image.n_frames == 16
             frame = np.asarray(image.convert("RGB"))
         assert frame.std() > 0  # not a blank render
     else:
-        assert code == 2 and "OpenGL" in err and len(err.strip().splitlines()) == 1
+        assert proc.returncode == 2 and "OpenGL" in proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1
         assert not video.exists()
 
 
