@@ -46,7 +46,13 @@ class MDOCConfig:
     Traced (change without recompiling):
       temperature: lambda of the Boltzmann weights on z-scored costs.
       cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
-        fraction per step.
+        fraction per step (models of relative degree 1).
+      hocbf_decay: the same for the two levels of the discrete high-order CBF
+        of relative-degree-2 models (double integrator). Smaller than
+        ``cbf_decay`` because the bounded acceleration cannot brake late: with
+        |a| <= 1 a decay of 0.8 lets the robot reach the obstacle before the
+        half-spaces become feasible (measured: 0.8 collides, 0.4 and below stop
+        in front of boxes, circles, spheres and walls).
       beta_start, beta_end: linear noise schedule.
       obstacle_margin: [m] added to the robot radius for static obstacles and
         walls inside the planner (covers the motion between waypoints; the
@@ -65,6 +71,7 @@ class MDOCConfig:
 
     temperature: jax.Array = 0.5
     cbf_decay: jax.Array = 0.8
+    hocbf_decay: jax.Array = 0.2
     beta_start: jax.Array = 1e-5
     beta_end: jax.Array = 1e-2
     obstacle_margin: jax.Array = 0.02
@@ -113,10 +120,9 @@ class MDOCConfig:
             if x < 0:
                 raise InvalidInputError(f"{name} must be non-negative, got {x}")
             values[name] = jnp.asarray(x, jnp.float32)
-        if not 0.0 < float(values["cbf_decay"]) <= 1.0:
-            raise InvalidInputError(
-                f"cbf_decay must be in (0, 1], got {float(values['cbf_decay'])}"
-            )
+        for name in ("cbf_decay", "hocbf_decay"):
+            if not 0.0 < float(values[name]) <= 1.0:
+                raise InvalidInputError(f"{name} must be in (0, 1], got {float(values[name])}")
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:
@@ -128,6 +134,10 @@ class MDOCConfig:
         current = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         current.update(options)
         return MDOCConfig.create(**current)
+
+    def decay_for(self, relative_degree: int) -> jax.Array:
+        """The CBF decay used for a model of this relative degree."""
+        return self.cbf_decay if relative_degree == 1 else self.hocbf_decay
 
     def resolved_unroll(self) -> int:
         """The scan unroll factor for the current default backend."""

@@ -88,7 +88,7 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         problem.radius + config.obstacle_margin,
         problem.radius,
         problem.spheres,
-        config.cbf_decay,
+        config.decay_for(model.relative_degree),
         problem.start,
         centre + half * y,
         passes=config.projection_passes,
