@@ -327,7 +327,15 @@ def _plan_outputs(args: argparse.Namespace) -> dict[str, Path]:
         paths.update(png=args.png, gif=args.gif)
     if args.result_yaml:
         paths["result_yaml"] = args.result_yaml
-    return {kind: check_writable(path) for kind, path in paths.items()}
+    resolved = {kind: check_writable(path) for kind, path in paths.items()}
+    seen: dict[Path, str] = {}
+    for kind, path in resolved.items():
+        if path.resolve() in seen:
+            raise InvalidInputError(
+                f"the {seen[path.resolve()]} and {kind} outputs are both {path}"
+            )
+        seen[path.resolve()] = kind
+    return resolved
 
 
 def _write_outputs(plan, outputs: dict[str, Path], progress: _Progress) -> dict[str, str]:

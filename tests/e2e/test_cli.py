@@ -326,6 +326,7 @@ BAD_ARGS = {
     "unknown map": (["nowhere"], "unknown map 'nowhere'"),
     "missing scenario": (["missing.yaml"], "does not exist"),
     "negative time limit": (["--time-limit", "-1"], "time_limit"),
+    "same output twice": (["--png", "same.png", "--gif", "same.png"], "are both same.png"),
 }
 
 
