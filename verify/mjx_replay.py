@@ -94,7 +94,6 @@ def mjx_contacts(
     Returns:
         One :class:`MjxReport` per plan.
     """
-    import jax
     import jax.numpy as jnp
 
     positions = np.asarray(positions, dtype=np.float64)
@@ -111,7 +110,6 @@ def mjx_contacts(
         qs.append(scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T))
     fn, geoms = _compiled(scene, mjcf_xml(plan, heading))
     first, hit, depth = (np.asarray(a) for a in fn(jnp.asarray(np.stack(qs), jnp.float32)))
-    jax.block_until_ready(first)
     reports = []
     for b in range(positions.shape[0]):
         events = []
