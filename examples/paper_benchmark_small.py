@@ -1,6 +1,6 @@
 """Reproduce a small corner of the paper's benchmark: MDOC-CBS on EmptyCircle with 3 and 4 robots.
 
-Run: ``python examples/paper_benchmark_small.py`` (a few minutes on 2 CPU
+Run: ``python examples/paper_benchmark_small.py`` (under two minutes on 2 CPU
 cores, much of it compiling). It runs the trials of ``mdoc bench`` itself
 (:mod:`mdoc.bench.sweep`: same instances, success as SPEC section 7 defines it,
 a warm-up run per compiled shape so times exclude compilation) for a few team
