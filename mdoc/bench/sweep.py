@@ -31,8 +31,9 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
 
-REFERENCE_CSV = Path("/work/shared/reference/reference_results.csv")
-"""The authors' aggregated results (SPEC section 9); ``--reference`` overrides it."""
+REFERENCE_CSV = Path(__file__).resolve().parents[1] / "data" / "reference" / "reference_results.csv"
+"""The authors' aggregated per-N results (SPEC section 9), shipped with the package;
+``--reference`` overrides it."""
 
 DT = 5 / 64  # [s] the paper's step: H = 64 spans 5 s
 HORIZONS = {"empty_large": 128, "empty_xlarge": 196}  # others: 64

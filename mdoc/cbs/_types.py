@@ -64,10 +64,10 @@ class SearchOptions:
                 f"unknown search option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
             )
         out = cls(**options)
-        if not (isinstance(out.time_limit, (int, float)) and out.time_limit > 0):
+        if not (_is_number(out.time_limit) and out.time_limit > 0):
             raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
-        if not (math.isfinite(out.margin) and out.margin >= 0):
-            raise InvalidInputError(f"margin must be >= 0, got {out.margin!r}")
+        if not (_is_number(out.margin) and math.isfinite(out.margin) and out.margin >= 0):
+            raise InvalidInputError(f"margin must be a number >= 0, got {out.margin!r}")
         for name, low in (("window", 0), ("sphere_capacity", 1), ("root_retries", 0)):
             _check_int(name, getattr(out, name), low)
         _check_int("max_rounds", out.max_rounds, 1)
@@ -79,6 +79,10 @@ class SearchOptions:
                 f"select_candidates must be True or False, got {out.select_candidates!r}"
             )
         return out
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
 def _check_int(name: str, value, low: int) -> None:

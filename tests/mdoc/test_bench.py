@@ -100,8 +100,6 @@ def test_summary_and_reference_table(tmp_path):
     assert s["trials"] == 3 and s["success_rate"] == pytest.approx(2 / 3)
     assert s["median_time_s"] == 2.0 and s["median_expansions"] == 3.0  # successes only
     ref = sweep.read_reference(sweep.REFERENCE_CSV)
-    if not ref:
-        pytest.skip("the authors' reference CSV is not on this machine")
     assert ref[("empty-circle", 3)]["success_rate"] == "1.0"
     assert set(name for name, _ in ref) >= {
         "empty-circle",

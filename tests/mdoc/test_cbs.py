@@ -215,6 +215,8 @@ def test_no_recompilation_over_twenty_expansions():
         ({"time_limt": 1.0}, UnknownNameError, "time_limt"),
         ({"time_limit": 0}, InvalidInputError, "time_limit"),
         ({"margin": -1.0}, InvalidInputError, "margin"),
+        ({"margin": "wide"}, InvalidInputError, "margin"),
+        ({"expand_nodes": 0}, InvalidInputError, "expand_nodes"),
         ({"window": -1}, InvalidInputError, "window"),
         ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
