@@ -94,7 +94,7 @@ PRESETS: dict[str, Preset] = {
     "paper-cpu": Preset(
         tuple((name, (4, 8, 12, 16, 20)) for name in _PAPER_2X2)
         + (("empty_large-random", (10, 20, 30, 40)), ("empty_xlarge-random", (10, 20, 30, 40))),
-        description="the paper's instance sets at a few N each (one CPU machine in hours)",
+        description="the paper's instance sets at a few N each, hours on one CPU machine",
     ),
     "quick": Preset(
         (("empty-circle", (4, 8)),),
@@ -108,7 +108,7 @@ PRESETS: dict[str, Preset] = {
         time_limit=120.0,
         config=(("num_samples", 16), ("num_steps", 20), ("horizon", 16)),
         dt=0.2,
-        description="tiny planner on empty circle N = 2 (tests)",
+        description="tiny planner on empty circle N = 2, for tests",
     ),
 }
 
@@ -373,7 +373,7 @@ def _names(text: str, known: dict, what: str) -> list[str]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The ``mdoc bench`` options."""
-    presets = ", ".join(f"{k} ({v.description})" for k, v in PRESETS.items())
+    presets = "; ".join(f"{k}: {v.description}" for k, v in PRESETS.items())
     parser.add_argument("--preset", default="quick", help=f"instance set: {presets}")
     parser.add_argument(
         "--planner",
