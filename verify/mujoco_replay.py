@@ -158,7 +158,9 @@ def dynamic_replay(
     for t in range(1, ref.shape[0]):
         step = (t - 1) // substeps
         ctrl = np.empty(2 * nq)
-        ctrl[0::2], ctrl[1::2] = ref[t], vel[step]
+        # The servos act on the state at the start of the physics step, so they
+        # aim at the reference of that instant (aiming at ref[t] pushes ahead).
+        ctrl[0::2], ctrl[1::2] = ref[t - 1], vel[step]
         data.ctrl[:] = ctrl
         mujoco.mj_step(model, data)
         err = np.linalg.norm(
