@@ -57,11 +57,14 @@ def main(argv: list[str] | None = None) -> int:
 
     passed = 0
     start = time.perf_counter()
+    print(f"{'plan':<36} {'planner said':<13} verdict")
     for path in paths:
-        verdict = verify.verify_plan(verify.read_plan(path))
+        plan = verify.read_plan(path)
+        verdict = verify.verify_plan(plan)
         passed += verdict.passed
         failed = ", ".join(c.name for c in verdict.failures)
-        print(f"{str(path):<40} {'PASS' if verdict.passed else 'FAIL'}  {failed}")
+        said = plan.planner.get("status", "-")  # an unsolved search still writes its best plan
+        print(f"{str(path):<36} {said:<13} {'PASS' if verdict.passed else 'FAIL'}  {failed}")
     elapsed = time.perf_counter() - start
     print(f"{passed} of {len(paths)} plans pass ({elapsed:.1f} s to verify them all)")
     return 0

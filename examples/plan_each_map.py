@@ -1,7 +1,8 @@
 """Plan and verify a small team on every built-in map.
 
-Run: ``python examples/plan_each_map.py`` (about a minute per map on 2 CPU
-cores, most of it compiling the planner for that map). Each map gets the setup
+Run: ``python examples/plan_each_map.py`` (30-60 s per map on 2 CPU cores, 4-6
+minutes for all eight: each map compiles its own planner for its obstacle
+shapes; ``--maps`` picks a subset). Each map gets the setup
 the paper uses on it; the single-robot maps (narrow, narrow_tight) plan their
 own start and goal. Every plan is written to ``--out`` and checked by
 ``verify.verify_plan``, independently of the planner.
@@ -39,7 +40,7 @@ def scenario_for(name: str, args: argparse.Namespace) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--maps", nargs="+", default=list(available_maps()))
-    parser.add_argument("--robots", type=int, default=4)
+    parser.add_argument("--robots", type=int, default=3)
     parser.add_argument("--samples", type=int, default=64)
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--horizon", type=int, help="default: by map size (64/128/196)")
