@@ -83,30 +83,28 @@ def _draw_map(ax: Any, bounds: Any, boxes: Any, circles: Any) -> None:
     ax.set_ylabel("y [m]")
 
 
+def _positions(plan: Any, states: np.ndarray) -> np.ndarray:
+    """``model.position`` of the plan's dynamics model over ``states (..., nx)``, float64."""
+    import jax
+
+    import dynamics
+
+    model = dynamics.get(plan.dynamics, **plan.model_params())
+    flat = np.asarray(states, np.float64).reshape(-1, states.shape[-1])
+    with jax.enable_x64(True):
+        out = np.asarray(jax.vmap(model.position)(flat), np.float64)
+    return out.reshape(*states.shape[:-1], 2)
+
+
 def plan_positions(plan: Any) -> np.ndarray:
     """``(N, H, 2)`` robot positions [m] of a plan, from its dynamics model's ``position``."""
-    import jax
-
-    import dynamics
-
-    model = dynamics.get(plan.dynamics, **plan.model_params())
-    with jax.enable_x64(True):
-        positions = jax.vmap(jax.vmap(model.position))(np.asarray(plan.states, np.float64))
-    return np.asarray(positions, np.float64)
+    return _positions(plan, np.asarray(plan.states))
 
 
-def _goal_positions(plan: Any, positions: np.ndarray) -> np.ndarray:
-    """``(N, 2)`` goal positions: the plan's goals, mapped through ``position`` if states."""
+def _goal_positions(plan: Any) -> np.ndarray:
+    """``(N, 2)`` goal positions [m]: the plan's goals, through ``position`` if they are states."""
     goals = np.asarray(plan.goals, np.float64)
-    if goals.shape[1] == 2:
-        return goals
-    import jax
-
-    import dynamics
-
-    model = dynamics.get(plan.dynamics, **plan.model_params())
-    with jax.enable_x64(True):
-        return np.asarray(jax.vmap(model.position)(goals), np.float64)
+    return goals if plan.goal_is_position or plan.nx == 2 else _positions(plan, goals)
 
 
 def map_figure(env: Any, *, size: float = 5.0) -> Figure:
@@ -131,7 +129,7 @@ def plan_figure(plan: Any, *, title: str | None = None, size: float = 6.0) -> Fi
       size: figure width and height [inch].
     """
     positions = plan_positions(plan)
-    goals = _goal_positions(plan, positions)
+    goals = _goal_positions(plan)
     colours = _colours(plan.num_robots)
     fig = _new_figure(size, size)
     ax = fig.add_subplot()
@@ -160,7 +158,7 @@ def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: int = 120) -> Path
 
 
 def save_png(plan: Any, path: str | os.PathLike, *, dpi: int = 120) -> Path:
-    """Write :func:`plan_figure` of ``plan`` as a PNG. Returns the path."""
+    """Write :func:`plan_figure` of ``plan`` (a PNG for a ``.png`` path). Returns the path."""
     return save_figure(plan_figure(plan), path, dpi=dpi)
 
 
@@ -184,7 +182,7 @@ def save_gif(
     from PIL import Image
 
     positions = plan_positions(plan)
-    goals = _goal_positions(plan, positions)
+    goals = _goal_positions(plan)
     colours = _colours(plan.num_robots)
     n, h, _ = positions.shape
     frames_at, stride = _frame_times(h, max_frames)
