@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -179,6 +180,41 @@ def test_dynamics_lists_plugin_models(run_cli):
     code, out, _ = run_cli(["dynamics", "--plugin", "examples/custom_bicycle.py"])
     assert code == 0
     assert "single_integrator" in out and "plugin custom_bicycle.py" in out
+
+
+def test_dynamics_lists_entry_point_models(tmp_path):
+    """An installed distribution's ``mdoc.dynamics`` entry point shows up in a fresh process."""
+    (tmp_path / "mdoc_ep_demo.py").write_text(
+        textwrap.dedent(
+            """
+            import casadi as ca
+
+            import dynamics
+
+
+            def hover():
+                x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 2)
+                return dynamics.ModelSpec.continuous(
+                    "ep_hover", state=x, control=u, xdot=u, position=x,
+                    control_lower=(-1.0, -1.0), control_upper=(1.0, 1.0), integrator="euler",
+                )
+            """
+        )
+    )
+    dist = tmp_path / "mdoc_ep_demo-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: mdoc-ep-demo\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[mdoc.dynamics]\nhover = mdoc_ep_demo:hover\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mdoc.cli", "dynamics"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": str(tmp_path)},
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("ep_hover ")]
+    assert len(rows) == 1 and rows[0].rstrip().endswith("entry point hover")
 
 
 def test_scenario_file_plans(tmp_path, run_cli):
