@@ -500,13 +500,20 @@ COMMANDS: dict[
 command that parses its own arguments (``run`` gets them as ``args.args``)."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors on one line, like every other mdoc error."""
+
+    def error(self, message: str):  # argparse prints the whole usage block first
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The ``mdoc`` parser, with the arguments of ``command`` only (none if None).
 
     Building one subcommand's arguments may import heavy modules (``mdoc
     bench``), so ``mdoc --help`` and every other subcommand skip them.
     """
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="mdoc", description="Model-Based Diffusion Optimal Control for multi-robot planning."
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

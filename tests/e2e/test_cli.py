@@ -377,6 +377,22 @@ def test_bad_plan_arguments(case, tmp_path, run_cli):
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["plan", "--robots", "two"], "invalid int value: 'two'"),
+        (["plan", "--param", "dt"], "expected NAME=VALUE"),
+        (["plan", "--no-such-flag"], "unrecognized arguments: --no-such-flag"),
+        (["replan"], "invalid choice: 'replan'"),
+        ([], "the following arguments are required: COMMAND"),
+    ],
+)
+def test_usage_errors_are_one_line(argv, expected, run_cli):
+    code, out, err = run_cli(argv)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and expected in err, err
+
+
 @pytest.mark.parametrize("where", ["under a file", "a directory", "in /proc"])
 def test_unwritable_output_is_refused_before_planning(where, tmp_path, monkeypatch, run_cli, tiny):
     from mdoc import cbs
