@@ -12,8 +12,8 @@ Public API::
 
 from __future__ import annotations
 
-from typing import Any
-
+from verify._verify import verify_plan
+from verify.cli import main
 from verify.errors import PlanFormatError, VerifyError
 from verify.planfile import Plan, read_plan, write_dynobench_result, write_plan
 from verify.verdict import Check, Verdict
@@ -30,17 +30,3 @@ __all__ = [
     "write_plan",
     "write_dynobench_result",
 ]
-
-
-def verify_plan(plan: Any, **options: Any) -> Verdict:
-    """Check a plan; see :func:`verify._verify.verify_plan` for the options."""
-    from verify._verify import verify_plan as run
-
-    return run(plan, **options)
-
-
-def main(argv: Any = None, prog: str = "python -m verify") -> int:
-    """The command line (``python -m verify``); see :func:`verify.cli.main`."""
-    from verify.cli import main as run
-
-    return run(argv, prog)
