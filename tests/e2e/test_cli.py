@@ -377,6 +377,18 @@ def test_bad_plan_arguments(case, tmp_path, run_cli):
     assert not out.exists()
 
 
+def test_failed_run_creates_no_folder(tmp_path, monkeypatch, run_cli):
+    """The plan and PNG paths pass the probe (their folders are made, then removed); the
+    GIF path fails it, so the run stops before planning and leaves nothing."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file").write_text("")
+    out = tmp_path / "new" / "deeper" / "plan.json"
+    argv = ["plan", "--robots", "2", "--out", str(out), "--gif", "file/x.gif"]
+    code, _, err = run_cli(argv)
+    assert code == 2 and "x.gif" in err
+    assert [p.name for p in tmp_path.iterdir()] == ["file"]  # no new/, no mdoc_out/
+
+
 @pytest.mark.parametrize(
     "argv, expected",
     [
