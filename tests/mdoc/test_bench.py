@@ -57,6 +57,8 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
 
 
+# ray.init starts its processes with fork + exec, which JAX warns about needlessly
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
 def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
     trials, rows = serial_rows
     env = {"JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache")}
