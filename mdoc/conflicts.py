@@ -31,6 +31,7 @@ __all__ = [
     "cross_conflicts",
     "find_conflicts",
     "first_conflict",
+    "step_conflicts",
 ]
 
 
@@ -137,8 +138,8 @@ def count_conflicts(positions: jax.Array, radius: float, margin: float = 0.005) 
     return int(find_conflicts(positions, radius, margin).num_pairs)
 
 
-def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
-    """Conflict times between every motion of set A and every motion of set B.
+def step_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
+    """Conflicts of every step between every motion of set A and of set B.
 
     Pure (callers jit and vmap); the same rules as :func:`find_conflicts`.
 
@@ -148,14 +149,28 @@ def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
       limit: conflict distance [m] (``2R + margin``).
 
     Returns:
-      ``(A, B)`` int32 conflict time h of each pair (the waypoint nearer to the
-      closest approach on the first conflicting step), -1 where there is none.
+      ``(A, B, H-1)`` int32: for each step k on which the pair comes closer than
+      ``limit``, the waypoint nearer to the closest approach (k or k + 1); -1 on
+      steps without a conflict.
     """
 
     def pair(p, q):
         dist, t = jax.vmap(closest_approach)(p[:-1], p[1:], q[:-1], q[1:])
-        hit = dist < limit
-        k = jnp.argmax(hit)
-        return jnp.where(jnp.any(hit), k + (t[k] >= 0.5), -1).astype(jnp.int32)
+        k = jnp.arange(dist.shape[0])
+        return jnp.where(dist < limit, k + (t >= 0.5), -1).astype(jnp.int32)
 
     return jax.vmap(lambda p: jax.vmap(lambda q: pair(p, q))(b))(a)
+
+
+def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
+    """Conflict times between every motion of set A and every motion of set B.
+
+    Pure (callers jit and vmap); arguments as :func:`step_conflicts`.
+
+    Returns:
+      ``(A, B)`` int32 conflict time h of each pair (the waypoint nearer to the
+      closest approach on the first conflicting step), -1 where there is none.
+    """
+    steps = step_conflicts(a, b, limit)
+    first = jnp.argmax(steps >= 0, axis=-1)
+    return jnp.take_along_axis(steps, first[..., None], axis=-1)[..., 0]

@@ -40,6 +40,8 @@ class SearchOptions:
       root_retries: beyond the paper: replan root robots whose plan failed up
         to this many times with fresh keys (0 = give up at once, as the paper).
       max_rounds: prioritized planning: replanning rounds per robot.
+      all_conflicts: prioritized planning: a round adds a sphere at every
+        conflicting waypoint with an earlier robot (False: only at the first).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
     """
@@ -52,6 +54,7 @@ class SearchOptions:
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
+    all_conflicts: bool = True
     expand_nodes: int = 1
 
     @classmethod
@@ -74,10 +77,9 @@ class SearchOptions:
         _check_int("expand_nodes", out.expand_nodes, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
-        if not isinstance(out.select_candidates, bool):
-            raise InvalidInputError(
-                f"select_candidates must be True or False, got {out.select_candidates!r}"
-            )
+        for name in ("select_candidates", "all_conflicts"):
+            if not isinstance(getattr(out, name), bool):
+                raise InvalidInputError(f"{name} must be True or False, got {getattr(out, name)!r}")
         return out
 
 

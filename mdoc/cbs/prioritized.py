@@ -7,7 +7,9 @@ children), keeps the feasible plan with the fewest conflicts with the robots
 already planned (ties: cost), and, while conflicts remain, adds for each
 conflicting robot o a sphere of radius ``2R + margin`` around o's position at
 the conflict time h over states ``h - window .. h + window`` -- lazily, the
-way CBS adds constraints, so the sphere buffers stay small. A robot left in
+way CBS adds constraints, so the sphere buffers stay small. With
+``SearchOptions.all_conflicts`` (default) a round adds such a sphere for every
+conflicting waypoint, not only the first one of each robot. A robot left in
 conflict after ``max_rounds`` rounds ends the search with ``no_solution``
 (prioritized planning is incomplete).
 
@@ -38,7 +40,7 @@ from mdoc.cbs._types import (
     SearchResult,
 )
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import cross_conflicts, find_conflicts
+from mdoc.conflicts import find_conflicts, step_conflicts
 from mdoc.constraints import Spheres
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
@@ -48,7 +50,7 @@ __all__ = ["solve"]
 
 logger = logging.getLogger(__name__)
 
-_cross = jax.jit(cross_conflicts)
+_steps = jax.jit(step_conflicts)
 
 
 def solve(
@@ -123,7 +125,11 @@ def solve(
                 for b in range(2)
             ]
             scores = [
-                (not plans.feasible[b], int(np.sum(hits[b] >= 0)), float(plans.costs[b]))
+                (
+                    not plans.feasible[b],
+                    int(np.sum(np.any(hits[b] >= 0, axis=1))),
+                    float(plans.costs[b]),
+                )
                 for b in range(2)
             ]
             b = min(range(2), key=lambda c: scores[c])
@@ -137,25 +143,26 @@ def solve(
                 accepted = not np.any(hits[b] >= 0)
                 window = options.window
                 horizon = config.horizon
-                for o in np.flatnonzero(hits[b] >= 0):
-                    h = int(hits[b][o])
-                    spheres = spheres.add(
-                        positions[o, h],
-                        limit,
-                        max(0, h - window),
-                        min(horizon - 1, h + window),
-                    )
+                for o in np.flatnonzero(np.any(hits[b] >= 0, axis=1)):
+                    steps = np.unique(hits[b][o][hits[b][o] >= 0])
+                    for h in steps if options.all_conflicts else steps[:1]:
+                        spheres = spheres.add(
+                            positions[o, h],
+                            limit,
+                            max(0, int(h) - window),
+                            min(horizon - 1, int(h) + window),
+                        )
             if callback is not None:
                 callback(Progress(rounds, n - k - int(accepted), clock.elapsed()))
     return result(SOLVED, (states, controls, positions, costs, status))
 
 
 def _conflicting(positions: np.ndarray, k: int, limit: float) -> np.ndarray:
-    """``(k,)`` conflict times of robot k with robots ``0 .. k-1`` (-1 where none)."""
+    """``(k, H-1)`` conflict waypoints of robot k with robots ``0 .. k-1`` per step (-1: none)."""
     if k == 0:
-        return np.zeros(0, np.int32)
+        return np.zeros((0, positions.shape[1] - 1), np.int32)
     # a fixed (1, N) shape keeps one compile per instance size; later robots are dropped
-    times = np.asarray(_cross(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limit))
+    times = np.asarray(_steps(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limit))
     return times[0, :k]
 
 

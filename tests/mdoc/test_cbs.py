@@ -157,6 +157,26 @@ def test_prioritized_solves_the_crossing():
     assert result.expansions >= 1  # later robots had to be replanned around earlier ones
 
 
+@pytest.mark.parametrize("all_conflicts", [True, False])
+def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
+    counts = []
+
+    def spy(model, env, problems, config, **kwargs):
+        counts.append(np.asarray(problems.spheres.active).sum(axis=-1))
+        return real(model, env, problems, config, **kwargs)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    result = _solve(0, solver=cbs.prioritized.solve, all_conflicts=all_conflicts)
+    assert result.status == "solved"
+    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
+    rounds = counts[1:]  # after the root: two requests for the same robot, same spheres
+    assert all(r[0] == r[1] for r in rounds)
+    if not all_conflicts:  # one sphere per earlier conflicting robot and round at most
+        growth = [b[0] - a[0] for a, b in zip(rounds, rounds[1:], strict=False) if b[0] >= a[0]]
+        assert all(g <= N - 1 for g in growth)
+
+
 def test_without_candidate_selection_the_plan_is_the_planners(monkeypatch):
     flags = []
 
@@ -221,6 +241,7 @@ def test_no_recompilation_over_twenty_expansions():
         ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
+        ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
     ],
 )
 def test_bad_options_are_one_line_errors(options, error, match):

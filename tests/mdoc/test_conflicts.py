@@ -14,6 +14,7 @@ from mdoc.conflicts import (
     cross_conflicts,
     find_conflicts,
     first_conflict,
+    step_conflicts,
 )
 from mdoc.errors import InvalidInputError
 
@@ -24,6 +25,7 @@ SAMPLES = 4001  # dense samples per step (t = 0 .. 1)
 N_ROBOTS, N_STEPS = 4, 6  # fixed shape: find_conflicts compiles once for the property tests
 
 _cross = jax.jit(cross_conflicts)
+_steps = jax.jit(step_conflicts)
 
 
 def _dense_pair(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -89,8 +91,19 @@ def test_matches_dense_sampling(positions):
 def test_cross_conflicts_agree_with_pairs(positions):
     c = find_conflicts(positions, RADIUS, MARGIN)
     cross = np.asarray(_cross(jnp.asarray(positions), jnp.asarray(positions), LIMIT))
+    steps = np.asarray(_steps(jnp.asarray(positions), jnp.asarray(positions), LIMIT))
+    events = 0
     for p, (i, j) in enumerate(np.asarray(c.pairs)):
         assert cross[i, j] == cross[j, i] == c.first_step[p]
+        np.testing.assert_array_equal(steps[i, j], steps[j, i])
+        hit = np.flatnonzero(steps[i, j] >= 0)
+        events += hit.size
+        if hit.size:
+            assert hit[0] == c.first_segment[p] and steps[i, j, hit[0]] == c.first_step[p]
+            assert np.all((steps[i, j, hit] == hit) | (steps[i, j, hit] == hit + 1))
+        else:
+            assert c.first_segment[p] == -1
+    assert events == int(c.num_events)
 
 
 def test_crossing_between_waypoints_is_found():
