@@ -57,8 +57,8 @@ class MDOCConfig:
       obstacle_margin: [m] added to the robot radius for static obstacles and
         walls inside the planner (covers the motion between waypoints; the
         feasibility check and ``verify`` use no margin).
-      goal_weight, path_weight, effort_weight, collision_weight: weights of the
-        cost terms (see ``mdoc.cost``).
+      goal_weight, progress_weight, path_weight, effort_weight, collision_weight:
+        weights of the cost terms (see ``mdoc.cost``).
     """
 
     num_samples: int = _static(default=64)
@@ -76,8 +76,10 @@ class MDOCConfig:
     beta_end: jax.Array = 1e-2
     obstacle_margin: jax.Array = 0.02
     goal_weight: jax.Array = 10.0
+    progress_weight: jax.Array = 5.0
     path_weight: jax.Array = 1.0
     effort_weight: jax.Array = 0.01
+    smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
 
     @classmethod

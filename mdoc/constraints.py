@@ -93,10 +93,11 @@ class Spheres:
 def stack(sets: list[Spheres], capacity: int | None = None) -> Spheres:
     """Batch unbatched sets into ``(B, C, ...)`` arrays with one common capacity.
 
-    The capacity is the next power of two that holds the largest set (at
-    least ``capacity`` if given), so batches of similar sets share a shape.
+    The capacity is the next power of two holding the largest set's capacity
+    (at least ``capacity`` if given): a set keeps its shape while it fills, so
+    a batch recompiles only when some set doubles.
     """
-    need = max([s.count for s in sets] + [1])
+    need = max([s.capacity for s in sets] + [1])
     cap = 1 << (need - 1).bit_length()
     if capacity is not None:
         cap = max(cap, capacity)

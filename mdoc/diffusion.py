@@ -126,23 +126,30 @@ def proposal_std(config: MDOCConfig, abar_k: jax.Array) -> jax.Array:
 
 
 def step(model, env, problem, config, abar, state: State, k: jax.Array):
-    """One reverse step ``k -> k-1``; returns the new state and the evaluation."""
+    """One reverse step ``k -> k-1``; returns the new state and the evaluation.
+
+    At ``k = 0`` the proposal has zero spread, so every candidate is ``Y_0``
+    and the evaluation is ``F(Y_0)``, the plan; the state is then returned
+    unchanged. Running that last evaluation as one more iteration of the
+    same scan keeps a single copy of the rollout in the compiled program
+    (roughly halving compile time).
+    """
     key, sub = jax.random.split(state.key)
-    abar_k, abar_prev = abar[k], abar[k - 1]
+    abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
     noise = jax.random.normal(sub, (config.num_samples,) + state.y.shape, state.y.dtype)
     samples = state.y / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
     ev = evaluate(model, env, problem, config, samples)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
     y_bar = jnp.tensordot(w, ev.y, axes=1)
-    score = -state.y / (1.0 - abar_k) + jnp.sqrt(abar_k) / (1.0 - abar_k) * y_bar
+    noisy = 1.0 - abar_k
+    score = -state.y / noisy + jnp.sqrt(abar_k) / noisy * y_bar
     alpha_k = abar_k / abar_prev
-    y = (state.y + (1.0 - abar_k) * score) / jnp.sqrt(alpha_k)
-    return State(y=y, key=key), ev
+    y = (state.y + noisy * score) / jnp.sqrt(alpha_k)
+    return State(y=jnp.where(k > 0, y, state.y), key=key), ev
 
 
-def finalize(model, env, problem, config, state: State) -> PlanResult:
-    """Roll ``Y_0`` out through F and check the result exactly."""
-    ev = evaluate(model, env, problem, config, state.y[None])
+def finalize(model, env, problem, config, ev: Evaluation) -> PlanResult:
+    """Check ``F(Y_0)`` (candidate 0 of the ``k = 0`` evaluation) exactly."""
     states, controls = ev.states[0], ev.controls[0]
     positions = jax.vmap(model.position)(states)
     clearance, _ = path_clearance(positions, env, problem.radius)
@@ -184,33 +191,35 @@ def solve(
     Args:
       model, env, problem, config: dynamics, map, the robot's problem, options.
       key: PRNG key; the same key gives the same plan.
-      return_candidates: also return the M rollouts of the last reverse step.
+      return_candidates: also return the M rollouts of the last reverse step
+        (``k = 1``).
       record: also return the candidate positions of every reverse step as
         ``history (K, M, H, 2)`` (index 0 is step K, the noisiest).
     """
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
+    shape = jax.eval_shape(
+        lambda y: evaluate(model, env, problem, config, y),
+        jax.ShapeDtypeStruct((config.num_samples,) + state.y.shape, state.y.dtype),
+    )
+    empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
 
-    def body(state, k):
+    def body(carry, k):
+        state, current, _ = carry
         state, ev = step(model, env, problem, config, abar, state, k)
         out = jax.vmap(jax.vmap(model.position))(ev.states) if record else None
-        return state, (out, ev if return_candidates else None)
+        # Keep the evaluation of the previous iteration: at the end, that of k = 1.
+        previous = current if return_candidates else None
+        return (state, ev, previous), out
 
-    ks = jnp.arange(config.num_steps, 0, -1, dtype=jnp.int32)
+    ks = jnp.arange(config.num_steps, -1, -1, dtype=jnp.int32)  # K .. 1, then 0 for F(Y_0)
+    carry = (state, empty, empty if return_candidates else None)
+    (state, final, last), history = jax.lax.scan(body, carry, ks)
+    result = finalize(model, env, problem, config, final)
     if return_candidates:
-        # Run the last step outside the scan so only its candidates are kept.
-        state, (history, _) = jax.lax.scan(body, state, ks[:-1])
-        state, (last_positions, last) = body(state, ks[-1])
-        if record:
-            history = jnp.concatenate([history, last_positions[None]])
-    else:
-        state, (history, _) = jax.lax.scan(body, state, ks)
-        last = None
-    result = finalize(model, env, problem, config, state)
-    if last is not None:
         result = result._replace(
             candidates=Candidates(last.states, last.controls, last.cost, last.clearance)
         )
     if record:
-        result = result._replace(history=history)
+        result = result._replace(history=history[:-1])
     return result

@@ -1,0 +1,145 @@
+"""MDOC end to end: plans on every 2x2 map, determinism, batching, no retracing, bad input."""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc import planner
+from mdoc.config import MDOCConfig
+from mdoc.constraints import Spheres
+from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.geometry import path_clearance
+from mdoc.maps import load_map
+from mdoc.problem import Problem, stack_problems
+from mdoc.result import GOAL_MISSED, SOLVED, status_name
+
+SI = dynamics.get("single_integrator")
+# The defaults (M = 64, K = 100, H = 64): what users get.
+CONFIG = MDOCConfig.create()
+
+# One valid start/goal pair per 2x2 map that has to get around its obstacles.
+CASES = {
+    "empty": ((-0.8, -0.6), (0.7, 0.8)),
+    "conveyor": ((-0.8, 0.6), (0.6, -0.6)),
+    "drop_region": ((-0.8, -0.8), (0.8, 0.8)),
+    "random": ((-0.8, -0.8), (0.8, 0.8)),
+    "narrow": ((-0.8, 0.0), (0.8, 0.0)),
+    "narrow_tight": ((-0.8, 0.0), (0.8, 0.0)),
+}
+
+
+@pytest.mark.parametrize("map_name", sorted(CASES))
+def test_plans_on_every_two_by_two_map(map_name):
+    env = load_map(map_name)
+    start, goal = CASES[map_name]
+    problem = Problem.create(SI, env, start, goal)
+    # Four independent seeds in one batched call; most must succeed, each success must be real.
+    result = planner.plan(SI, env, [problem] * 4, CONFIG, key=jax.random.key(0))
+    feasible = np.asarray(result.feasible)
+    assert feasible.sum() >= 3, [status_name(s) for s in result.status]
+    for b in np.flatnonzero(feasible):
+        states = np.asarray(result.states[b])
+        np.testing.assert_allclose(states[0], start, atol=1e-6)
+        assert np.linalg.norm(states[-1] - np.asarray(goal)) <= 0.05
+        clearance, _ = path_clearance(states, env, 0.05)  # exact, continuous
+        assert float(clearance) >= 0.0
+        assert np.all(np.abs(np.asarray(result.controls[b])) <= 1.0 + 1e-6)
+
+
+def test_the_plan_is_the_rollout_not_an_overwritten_goal():
+    env = load_map("empty")
+    # Too far for the horizon: the robot cannot reach the goal, and the plan must say so.
+    short = CONFIG.replace(horizon=8)
+    problem = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0))
+    result = planner.plan(SI, env, [problem], short, key=jax.random.key(1))
+    assert int(result.status[0]) == GOAL_MISSED
+    last = np.asarray(result.states[0, -1])
+    assert last[0] <= -0.8 + 7 * SI.dt + 1e-5  # at most 7 steps at 1 m/s
+    assert float(result.goal_error[0]) > 1.0
+
+
+def test_same_key_same_plan_and_problems_independent_of_batch_order():
+    env = load_map("drop_region")
+    a = Problem.create(SI, env, (-0.8, -0.8), (0.8, 0.8))
+    b = Problem.create(SI, env, (0.8, -0.8), (-0.8, 0.8))
+    keys = jax.random.split(jax.random.key(7), 2)
+    first = planner.plan(SI, env, [a, b], CONFIG, key=keys)
+    again = planner.plan(SI, env, [a, b], CONFIG, key=keys)
+    np.testing.assert_array_equal(np.asarray(first.states), np.asarray(again.states))
+    swapped = planner.plan(SI, env, [b, a], CONFIG, key=keys[::-1])
+    np.testing.assert_array_equal(np.asarray(first.states), np.asarray(swapped.states[::-1]))
+    other = planner.plan(SI, env, [a, b], CONFIG, key=jax.random.split(jax.random.key(8), 2))
+    assert not np.array_equal(np.asarray(first.states), np.asarray(other.states))
+
+
+def test_new_constraints_do_not_recompile_until_capacity_doubles():
+    env = load_map("empty")
+    base = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0), spheres=Spheres.empty(4))
+    planner.plan(SI, env, [base, base], CONFIG, key=jax.random.key(0))
+    compiled = planner._plan_batch._cache_size()
+    spheres = Spheres.empty(4)
+    for h in range(4):  # fill every slot: same shapes, no new compilation
+        spheres = spheres.add((0.1 * h, 0.05), 0.105, h, h + 4)
+        problem = base.replace(spheres=spheres)
+        planner.plan(SI, env, [problem, base], CONFIG, key=jax.random.key(h))
+    assert planner._plan_batch._cache_size() == compiled
+    spheres = spheres.add((0.5, 0.5), 0.105, 1, 3)  # the fifth doubles the capacity to 8
+    assert spheres.capacity == 8
+    planner.plan(SI, env, [base.replace(spheres=spheres), base], CONFIG, key=jax.random.key(9))
+    assert planner._plan_batch._cache_size() == compiled + 1
+
+
+def test_a_time_windowed_sphere_is_respected_by_the_plan():
+    env = load_map("empty")
+    spheres = Spheres.empty(4).add((0.0, 0.0), 0.3, 20, 44)  # blocks the straight line mid-way
+    problem = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0), spheres=spheres)
+    result = planner.plan(SI, env, [problem] * 2, CONFIG, key=jax.random.key(3))
+    assert np.any(np.asarray(result.feasible))
+    for b in np.flatnonzero(np.asarray(result.feasible)):
+        pos = np.asarray(result.states[b])
+        assert np.all(np.linalg.norm(pos[20:45], axis=1) >= 0.3 - 1e-4)
+        assert float(result.sphere_clearance[b]) >= 0.0
+
+
+def test_candidates_and_history_have_documented_shapes():
+    env = load_map("empty")
+    cfg = MDOCConfig.create(num_samples=8, num_steps=5, horizon=16)
+    problem = Problem.create(SI, env, (-0.5, 0.0), (0.5, 0.0))
+    result = planner.plan(
+        SI, env, [problem], cfg, key=jax.random.key(0), return_candidates=True, record=True
+    )
+    assert result.candidates.states.shape == (1, 8, 16, 2)
+    assert result.candidates.controls.shape == (1, 8, 15, 2)
+    assert result.history.shape == (1, 5, 8, 16, 2)
+    assert int(result.status[0]) in (SOLVED, GOAL_MISSED)
+
+
+def test_bad_input_gives_one_line_errors():
+    env = load_map("conveyor")
+    with pytest.raises(InvalidInputError, match="start"):
+        Problem.create(SI, env, (0.0, 0.0), (0.8, 0.8))  # inside the middle box
+    with pytest.raises(InvalidInputError, match="non-finite"):
+        Problem.create(SI, env, (float("nan"), 0.0), (0.8, 0.8))
+    with pytest.raises(InvalidInputError, match="radius"):
+        Problem.create(SI, env, (-0.8, 0.8), (0.8, 0.8), radius=-1.0)
+    with pytest.raises(InvalidInputError, match="goal"):
+        Problem.create(SI, env, (-0.8, 0.8), (3.0, 0.8))
+    with pytest.raises(UnknownNameError, match="num_sample"):
+        MDOCConfig.create(num_sample=3)
+    with pytest.raises(InvalidInputError, match="cbf_decay"):
+        MDOCConfig.create(cbf_decay=1.5)
+    with pytest.raises(InvalidInputError, match="positive integer"):
+        MDOCConfig.create(horizon=0)
+    with pytest.raises(InvalidInputError, match="entries"):
+        planner.plan(
+            SI,
+            env,
+            stack_problems([Problem.create(SI, env, (-0.8, 0.8), (0.8, 0.8))]).replace(
+                start=np.zeros((1, 3), np.float32)
+            ),
+            CONFIG,
+            key=jax.random.key(0),
+        )
