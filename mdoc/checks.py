@@ -6,6 +6,8 @@
   linearly between states; decides whether a plan is feasible.
 * :func:`sphere_clearance` -- distance outside the CBS spheres at the states
   each sphere constrains.
+* :func:`checked_plan` -- a trajectory with all of the above and its status:
+  how every planner (MDOC and the baselines) reports its final plan.
 """
 
 from __future__ import annotations
@@ -14,8 +16,10 @@ import jax
 import jax.numpy as jnp
 
 from mdoc.constraints import Spheres
-from mdoc.geometry import box_signed_distance, circle_signed_distance
+from mdoc.cost import goal_error
+from mdoc.geometry import box_signed_distance, circle_signed_distance, path_clearance
 from mdoc.maps import Map
+from mdoc.result import COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED, SOLVED, PlanResult
 
 
 def static_clearance(p: jax.Array, env: Map, radius) -> jax.Array:
@@ -47,3 +51,30 @@ def discrete_clearance(positions: jax.Array, env: Map, radius, spheres: Spheres)
     """Min over states of the static and sphere clearance of ``positions (H, 2)``."""
     static = jnp.min(jax.vmap(lambda p: static_clearance(p, env, radius))(positions))
     return jnp.minimum(static, sphere_clearance(positions, spheres))
+
+
+def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult:
+    """One robot's final trajectory ``states (H, nx)``, checked exactly, as a ``PlanResult``.
+
+    The status is the first failure among collision (exact continuous check),
+    CBS sphere violation and goal missed (beyond ``problem.goal_tolerance``).
+    """
+    positions = jax.vmap(model.position)(states)
+    clearance, _ = path_clearance(positions, env, problem.radius)
+    sphere_clear = sphere_clearance(positions, problem.spheres)
+    err = goal_error(positions, problem.goal)
+    status = jnp.select(
+        [clearance < 0, sphere_clear < 0, err > problem.goal_tolerance],
+        [COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED],
+        SOLVED,
+    ).astype(jnp.int32)
+    return PlanResult(
+        states=states,
+        controls=controls,
+        cost=cost,
+        goal_error=err,
+        clearance=clearance,
+        sphere_clearance=sphere_clear,
+        feasible=status == SOLVED,
+        status=status,
+    )

@@ -35,16 +35,11 @@ import jax.numpy as jnp
 from dynamics import Model
 from mdoc import checks
 from mdoc.config import MDOCConfig
-from mdoc.cost import goal_error, trajectory_cost
+from mdoc.cost import trajectory_cost
 from mdoc.feasibility import control_box, rollout
-from mdoc.geometry import path_clearance
 from mdoc.maps import Map
 from mdoc.problem import Problem
 from mdoc.result import (
-    COLLISION,
-    CONSTRAINT_VIOLATED,
-    GOAL_MISSED,
-    SOLVED,
     Candidates,
     PlanResult,
 )
@@ -150,30 +145,7 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array):
 
 def finalize(model, env, problem, config, ev: Evaluation) -> PlanResult:
     """Check ``F(Y_0)`` (candidate 0 of the ``k = 0`` evaluation) exactly."""
-    states, controls = ev.states[0], ev.controls[0]
-    positions = jax.vmap(model.position)(states)
-    clearance, _ = path_clearance(positions, env, problem.radius)
-    sphere_clear = checks.sphere_clearance(positions, problem.spheres)
-    err = goal_error(positions, problem.goal)
-    status = jnp.where(
-        clearance < 0,
-        COLLISION,
-        jnp.where(
-            sphere_clear < 0,
-            CONSTRAINT_VIOLATED,
-            jnp.where(err > problem.goal_tolerance, GOAL_MISSED, SOLVED),
-        ),
-    ).astype(jnp.int32)
-    return PlanResult(
-        states=states,
-        controls=controls,
-        cost=ev.cost[0],
-        goal_error=err,
-        clearance=clearance,
-        sphere_clearance=sphere_clear,
-        feasible=status == SOLVED,
-        status=status,
-    )
+    return checks.checked_plan(model, env, problem, ev.states[0], ev.controls[0], ev.cost[0])
 
 
 def solve(

@@ -27,18 +27,13 @@ import numpy as np
 from dynamics import Model
 from mdoc import checks
 from mdoc.config import MDOCConfig
-from mdoc.cost import goal_error, trajectory_cost
+from mdoc.cost import trajectory_cost
 from mdoc.errors import InvalidInputError
 from mdoc.feasibility import control_box
-from mdoc.geometry import path_clearance
 from mdoc.maps import Map
 from mdoc.planner import problem_keys
 from mdoc.problem import Problem, stack_problems
 from mdoc.result import (
-    COLLISION,
-    CONSTRAINT_VIOLATED,
-    GOAL_MISSED,
-    SOLVED,
     Candidates,
     PlanResult,
 )
@@ -90,26 +85,7 @@ def as_candidates(ev: Rollouts) -> Candidates:
 def assess(model: Model, env: Map, problem: Problem, base: MDOCConfig, y: jax.Array) -> PlanResult:
     """The plan for the final iterate ``y (H-1, nu)``, checked exactly like MDOC's plans."""
     ev = evaluate(model, env, problem, base, y[None])
-    states = ev.states[0]
-    positions = jax.vmap(model.position)(states)
-    clearance, _ = path_clearance(positions, env, problem.radius)
-    sphere_clear = checks.sphere_clearance(positions, problem.spheres)
-    err = goal_error(positions, problem.goal)
-    status = jnp.select(
-        [clearance < 0, sphere_clear < 0, err > problem.goal_tolerance],
-        [COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED],
-        SOLVED,
-    ).astype(jnp.int32)
-    return PlanResult(
-        states=states,
-        controls=ev.controls[0],
-        cost=ev.cost[0],
-        goal_error=err,
-        clearance=clearance,
-        sphere_clearance=sphere_clear,
-        feasible=status == SOLVED,
-        status=status,
-    )
+    return checks.checked_plan(model, env, problem, ev.states[0], ev.controls[0], ev.cost[0])
 
 
 def traced_option(name: str, value, *, low: float, high: float = math.inf, open_low: bool = False):
