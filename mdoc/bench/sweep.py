@@ -61,7 +61,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
     "prioritized": ("prioritized", {}),
-    "prioritized-first": ("prioritized", {"all_conflicts": False}),
+    "prioritized-all": ("prioritized", {"all_conflicts": True}),
 }
 
 

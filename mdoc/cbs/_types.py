@@ -41,7 +41,8 @@ class SearchOptions:
         to this many times with fresh keys (0 = give up at once, as the paper).
       max_rounds: prioritized planning: replanning rounds per robot.
       all_conflicts: prioritized planning: a round adds a sphere at every
-        conflicting waypoint with an earlier robot (False: only at the first).
+        conflicting waypoint with an earlier robot (False, the default: only at
+        the first; measured faster, see the README's benchmark section).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
     """
@@ -54,7 +55,7 @@ class SearchOptions:
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
-    all_conflicts: bool = True
+    all_conflicts: bool = False
     expand_nodes: int = 1
 
     @classmethod

@@ -8,7 +8,7 @@ already planned (ties: cost), and, while conflicts remain, adds for each
 conflicting robot o a sphere of radius ``2R + margin`` around o's position at
 the conflict time h over states ``h - window .. h + window`` -- lazily, the
 way CBS adds constraints, so the sphere buffers stay small. With
-``SearchOptions.all_conflicts`` (default) a round adds such a sphere for every
+``SearchOptions.all_conflicts`` a round adds such a sphere for every
 conflicting waypoint, not only the first one of each robot. A robot left in
 conflict after ``max_rounds`` rounds ends the search with ``no_solution``
 (prioritized planning is incomplete).
