@@ -177,9 +177,17 @@ def test_maps_lists_and_draws(tmp_path, run_cli):
 
 
 def test_dynamics_lists_plugin_models(run_cli):
+    import dynamics
+
+    # Another test of this process may have registered the example's model already
+    # (as a user model); the plugin then adds nothing new, and the row says who did.
+    registered_before = "bicycle" in dynamics.available()
     code, out, _ = run_cli(["dynamics", "--plugin", "examples/custom_bicycle.py"])
     assert code == 0
-    assert "single_integrator" in out and "plugin custom_bicycle.py" in out
+    rows = {line.split()[0]: line for line in out.splitlines() if line.strip()}
+    assert "single_integrator" in rows and "bicycle" in rows
+    expected = "user" if registered_before else "plugin custom_bicycle.py"
+    assert rows["bicycle"].rstrip().endswith(expected)
 
 
 def test_dynamics_lists_entry_point_models(tmp_path):
