@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from dynamics.errors import DynamicsError
+from mdoc._xla import apply_cpu_flags
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
 
@@ -530,6 +531,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mdoc`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    apply_cpu_flags()
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
     try:

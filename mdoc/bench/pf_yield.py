@@ -39,6 +39,7 @@ import numpy as np
 
 import dynamics
 from mdoc import pictures
+from mdoc._xla import apply_cpu_flags
 from mdoc.baselines import cem, mppi, rrt_star
 from mdoc.baselines.cem import CEMConfig
 from mdoc.baselines.mppi import MPPIConfig
@@ -259,6 +260,7 @@ def write_outputs(results: dict[str, dict], out: Path, command: str, notes: list
 
 
 def main(argv: list[str] | None = None) -> int:
+    apply_cpu_flags()
     parser = argparse.ArgumentParser(
         prog="python -m mdoc.bench.pf_yield", description=__doc__.split("\n")[0]
     )

@@ -30,6 +30,7 @@ import jax
 import numpy as np
 
 import dynamics
+from mdoc._xla import apply_cpu_flags
 from mdoc.config import MDOCConfig
 from mdoc.maps import load_map
 from mdoc.planner import plan
@@ -71,7 +72,7 @@ def measure(
     """One row of the table (see the module docstring)."""
     model = dynamics.get("single_integrator")
     env = load_map(map_name)
-    starts, goals = make_setup(env, "circle", batch)
+    starts, goals = make_setup(env, "circle", max(batch, 1))
     problems = [Problem.create(model, env, s, g) for s, g in zip(starts, goals, strict=True)]
     config = MDOCConfig.create(num_samples=num_samples, num_steps=num_steps, horizon=horizon)
 
@@ -81,9 +82,11 @@ def measure(
     compile_s = _timed(lambda: run(problems[:1], 0))
     single = [_timed(lambda s=s: run(problems[:1], s)) for s in range(1, repeats + 1)]
     solved_single = float(np.mean(run(problems[:1], repeats + 1).feasible))
-    _timed(lambda: run(problems, 0))  # compile the batch shape
-    batched = [_timed(lambda s=s: run(problems, s)) for s in range(1, repeats + 1)]
-    solved_batch = float(np.mean(run(problems, repeats + 1).feasible))
+    batched, solved_batch = [float("nan")], float("nan")
+    if batch > 1:
+        _timed(lambda: run(problems, 0))  # compile the batch shape
+        batched = [_timed(lambda s=s: run(problems, s)) for s in range(1, repeats + 1)]
+        solved_batch = float(np.mean(run(problems, repeats + 1).feasible))
     return {
         "M": num_samples,
         "H": horizon,
@@ -91,7 +94,7 @@ def measure(
         "batch": batch,
         "compile_s": round(compile_s, 2),
         "per_plan_ms": round(1e3 * statistics.median(single), 1),
-        "per_robot_batched_ms": round(1e3 * statistics.median(batched) / batch, 1),
+        "per_robot_batched_ms": round(1e3 * statistics.median(batched) / max(batch, 1), 1),
         "solved_single": solved_single,
         "solved_batch": solved_batch,
         "backend": jax.default_backend(),
@@ -110,11 +113,14 @@ def markdown(rows: list[dict]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    apply_cpu_flags()
     parser = argparse.ArgumentParser(prog="python -m mdoc.bench.planning_time", description=__doc__)
     parser.add_argument("--samples", type=int, nargs="+", default=[64, 128, 256], help="M values")
     parser.add_argument("--horizons", type=int, nargs="+", default=[64, 128, 196], help="H values")
     parser.add_argument("--steps", type=int, default=100, help="K, reverse diffusion steps")
-    parser.add_argument("--batch", type=int, default=16, help="robots planned in one call")
+    parser.add_argument(
+        "--batch", type=int, default=16, help="robots planned in one call (0 or 1: skip)"
+    )
     parser.add_argument("--repeats", type=int, default=5, help="timed calls per measurement")
     parser.add_argument("--map", default="conveyor", help="built-in map name")
     parser.add_argument("--out", type=Path, default=Path("bench_results/planning_time"))

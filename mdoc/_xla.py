@@ -1,0 +1,39 @@
+"""XLA settings that the ``mdoc`` entry points apply before JAX starts.
+
+XLA's newer CPU fusion emitters compile MDOC's rollout (many small
+elementwise kernels over a few dozen barriers per step) into slower code than
+the classic emitters. Measured on a quiet 2-core x86-64 CPU, jax 0.10.2, one
+single-integrator plan (M = 64, K = 100, H = 64, conveyor): 382 ms and 5.3 s
+compile by default, 209 ms and 3.9 s with ``--xla_cpu_use_fusion_emitters=false``.
+
+XLA aborts on flags it does not know, so the flag is only added for jaxlib
+versions on which it was checked, never when the user set ``XLA_FLAGS``
+themselves, and not when ``MDOC_XLA_DEFAULTS=0``. Library users who want the
+same speed set ``XLA_FLAGS`` before importing JAX.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+
+CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false",)
+_CHECKED_JAXLIB = ("0.10.",)
+
+
+def apply_cpu_flags() -> bool:
+    """Add :data:`CPU_FLAGS` to ``XLA_FLAGS`` for this process and its children.
+
+    Call before the first JAX computation (flags are read when the backend
+    starts). Returns whether the flags were added.
+    """
+    if os.environ.get("MDOC_XLA_DEFAULTS", "1") == "0" or "XLA_FLAGS" in os.environ:
+        return False
+    try:
+        version = importlib.metadata.version("jaxlib")
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    if not version.startswith(_CHECKED_JAXLIB):
+        return False
+    os.environ["XLA_FLAGS"] = " ".join(CPU_FLAGS)
+    return True
