@@ -60,7 +60,8 @@ class Problem:
           goal: a position ``(2,)`` or a full state ``(nx,)`` (its position is used).
           radius: robot radius [m], positive.
           goal_tolerance: success radius [m]; defaults to ``radius``.
-          spheres: CBS constraints; defaults to an empty set.
+          spheres: CBS constraints; defaults to an empty set of capacity 1 (every
+            slot is one more barrier row in F, active or not).
           check: verify that start and goal lie in the free workspace.
         """
         start = _vector(start, "start")
@@ -90,7 +91,7 @@ class Problem:
             goal=np.asarray(goal, np.float32),
             radius=np.float32(radius),
             goal_tolerance=np.float32(tol),
-            spheres=Spheres.empty() if spheres is None else spheres,
+            spheres=Spheres.empty(1) if spheres is None else spheres,
         )
 
     def replace(self, **changes) -> Problem:

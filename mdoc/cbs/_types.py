@@ -33,6 +33,7 @@ class SearchOptions:
         ``h - window .. h + window``.
       sphere_capacity: initial padded number of sphere slots per robot; the
         buffer doubles only when a robot holds more (one recompile each time).
+        Small by default: every slot costs F one barrier row per step.
       select_candidates: beyond the paper: among the M final candidate rollouts
         (and the plan itself) take the feasible one with the fewest conflicts
         with the other robots' current paths, ties by cost. False takes the
@@ -51,7 +52,7 @@ class SearchOptions:
     max_expansions: int | None = None
     margin: float = 0.005
     window: int = 2
-    sphere_capacity: int = 16
+    sphere_capacity: int = 4
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
