@@ -94,7 +94,8 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
         for b in range(2):
             active = np.asarray(problems.spheres.active[b])
             assert active.any()
-            assert problems.spheres.active.shape[-1] == 16  # fixed capacity, no recompile
+            capacity = cbs.SearchOptions.create().sphere_capacity
+            assert problems.spheres.active.shape[-1] == capacity  # fixed, no recompile
             radii = np.asarray(problems.spheres.radii[b])[active]
             np.testing.assert_allclose(radii, sphere_radius, rtol=1e-6)
             first = np.asarray(problems.spheres.first[b])[active]
