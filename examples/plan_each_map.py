@@ -1,7 +1,7 @@
 """Plan and verify a small team on every built-in map.
 
-Run: ``python examples/plan_each_map.py`` (20-50 s per map on 2 CPU cores, 286 s
-measured for all eight: each map compiles its own planner for its obstacle
+Run: ``python examples/plan_each_map.py`` (7-22 s per map, 108 s for all eight
+measured on a quiet 2-core CPU; each map compiles its own planner for its obstacle
 shapes; ``--maps`` picks a subset). Each map gets the setup
 the paper uses on it; the single-robot maps (narrow, narrow_tight) plan their
 own start and goal. Every plan is written to ``--out`` and checked by
