@@ -1,7 +1,9 @@
 """Clearance checks of planned positions (planner side; ``verify`` has its own).
 
-* :func:`discrete_clearance` -- at the states only; cheap, used to weight the M
-  candidates at every reverse step.
+* :func:`discrete_clearance` -- at the states only; cheap, used by the CEM and
+  MPPI baselines to weight their candidates. MDOC gets the same number from
+  the barriers F already evaluates (``mdoc.feasibility.clearance``; a test
+  checks the two agree).
 * ``mdoc.geometry.path_clearance`` (used as is) -- exact, for the disk moving
   linearly between states; decides whether a plan is feasible.
 * :func:`sphere_clearance` -- distance outside the CBS spheres at the states
