@@ -25,18 +25,24 @@ import jax.numpy as jnp
 from mdoc.config import MDOCConfig
 
 
-def path_length(positions: jax.Array) -> jax.Array:
-    """Sum of step lengths [m] of ``positions (H, 2)``."""
-    return jnp.sum(jnp.sqrt(jnp.sum(jnp.diff(positions, axis=0) ** 2, axis=-1) + 1e-12))
+def _norm(v: jax.Array) -> jax.Array:
+    """Euclidean norm over axis 1 (the coordinates of a time-major array)."""
+    return jnp.sqrt(jnp.sum(v * v, axis=1) + 1e-12)
 
 
 def _distances(positions: jax.Array, goal: jax.Array) -> jax.Array:
-    return jnp.sqrt(jnp.sum((positions - goal) ** 2, axis=-1) + 1e-12)
+    """``||p_h - g||`` for every step, ``(H, *batch)``."""
+    return _norm(positions - jnp.reshape(goal, (2,) + (1,) * (positions.ndim - 2)))
+
+
+def path_length(positions: jax.Array) -> jax.Array:
+    """Sum of step lengths [m] of ``positions (H, 2, *batch)``."""
+    return jnp.sum(_norm(jnp.diff(positions, axis=0)), axis=0)
 
 
 def goal_error(positions: jax.Array, goal: jax.Array) -> jax.Array:
-    """Distance [m] from the final position to the goal position ``goal (2,)``."""
-    return _distances(positions[-1], goal)
+    """Distance [m] from the final position to ``goal (2,)``; ``positions (H, 2, *batch)``."""
+    return _distances(positions[-1:], goal)[0]
 
 
 def trajectory_cost(
@@ -46,13 +52,20 @@ def trajectory_cost(
     clearance: jax.Array,
     config: MDOCConfig,
 ) -> jax.Array:
-    """J for one rollout: ``positions (H, 2)``, controls ``(H-1, nu)`` in [-1, 1] units."""
-    effort = jnp.mean(jnp.sum(normalized_controls**2, axis=-1))
+    """J for rollouts in the time-major layout, ``(*batch,)``.
+
+    ``positions (H, 2, *batch)``, controls ``(H-1, nu, *batch)`` in [-1, 1]
+    units, ``clearance (*batch,)``; ``*batch`` is empty for one trajectory and
+    ``(M,)`` for the candidates of a reverse step (minor axis, as F returns them).
+    """
+    y = normalized_controls
+    effort = jnp.mean(jnp.sum(y * y, axis=1), axis=0)
+    rate = jnp.diff(y, axis=0)
     return (
         config.path_weight * path_length(positions)
         + config.goal_weight * goal_error(positions, goal)
-        + config.progress_weight * jnp.mean(_distances(positions, goal))
+        + config.progress_weight * jnp.mean(_distances(positions, goal), axis=0)
         + config.effort_weight * effort
-        + config.smooth_weight * jnp.mean(jnp.sum(jnp.diff(normalized_controls, axis=0) ** 2, -1))
+        + config.smooth_weight * jnp.mean(jnp.sum(rate * rate, axis=1), axis=0)
         + config.collision_weight * jnp.maximum(-clearance, 0.0)
     )

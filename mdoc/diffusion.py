@@ -54,13 +54,22 @@ class State(NamedTuple):
 
 
 class Evaluation(NamedTuple):
-    """F applied to M candidates, with their costs."""
+    """F applied to M candidates, with their costs; time-major, candidates minor."""
 
-    states: jax.Array  # (M, H, nx)
-    controls: jax.Array  # (M, H-1, nu) projected, physical units
-    y: jax.Array  # (M, H-1, nu) projected, normalised units
+    states: jax.Array  # (H, nx, M)
+    controls: jax.Array  # (H-1, nu, M) projected, physical units
+    y: jax.Array  # (H-1, nu, M) projected, normalised units
     cost: jax.Array  # (M,)
     clearance: jax.Array  # (M,) [m] discrete clearance at the states
+
+    def candidates(self) -> Candidates:
+        """The rollouts in the batch-major layout of :class:`Candidates`."""
+        return Candidates(
+            jnp.moveaxis(self.states, -1, 0),
+            jnp.moveaxis(self.controls, -1, 0),
+            self.cost,
+            self.clearance,
+        )
 
 
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
@@ -74,9 +83,15 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
     return State(y=y, key=key)
 
 
+def _positions(model: Model, states: jax.Array) -> jax.Array:
+    """``(H, 2, M)`` workspace positions of time-major ``states (H, nx, M)``."""
+    return jax.vmap(jax.vmap(model.position, in_axes=1, out_axes=1))(states)
+
+
 def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array):
-    """Apply F to candidates ``y (M, H-1, nu)`` (normalised) and score them."""
+    """Apply F to candidates ``y (H-1, nu, M)`` (normalised) and score them."""
     _, _, centre, half = control_box(model)
+    centre, half = centre[:, None], half[:, None]
     states, controls, clearance = rollout(
         model,
         env,
@@ -89,11 +104,8 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         passes=config.projection_passes,
         unroll=config.resolved_unroll(),
     )
-    positions = jax.vmap(jax.vmap(model.position))(states)
     y_proj = (controls - centre) / half
-    cost = jax.vmap(trajectory_cost, in_axes=(0, 0, None, 0, None))(
-        positions, y_proj, problem.goal, clearance, config
-    )
+    cost = trajectory_cost(_positions(model, states), y_proj, problem.goal, clearance, config)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 
@@ -131,11 +143,11 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array):
     """
     key, sub = jax.random.split(state.key)
     abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
-    noise = jax.random.normal(sub, (config.num_samples,) + state.y.shape, state.y.dtype)
-    samples = state.y / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
+    noise = jax.random.normal(sub, state.y.shape + (config.num_samples,), state.y.dtype)
+    samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
     ev = evaluate(model, env, problem, config, samples)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
-    y_bar = jnp.tensordot(w, ev.y, axes=1)
+    y_bar = jnp.sum(w * ev.y, axis=-1)
     noisy = 1.0 - abar_k
     score = -state.y / noisy + jnp.sqrt(abar_k) / noisy * y_bar
     alpha_k = abar_k / abar_prev
@@ -143,9 +155,14 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array):
     return State(y=jnp.where(k > 0, y, state.y), key=key), ev
 
 
-def finalize(model, env, problem, config, ev: Evaluation) -> PlanResult:
-    """Check ``F(Y_0)`` (candidate 0 of the ``k = 0`` evaluation) exactly."""
-    return checks.checked_plan(model, env, problem, ev.states[0], ev.controls[0], ev.cost[0])
+def first_candidate(ev: Evaluation) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """``(states (H, nx), controls (H-1, nu), cost)`` of candidate 0."""
+    return ev.states[..., 0], ev.controls[..., 0], ev.cost[0]
+
+
+def finalize(model, env, problem, config, plan) -> PlanResult:
+    """Check ``F(Y_0)`` (candidate 0 of the ``k = 0`` evaluation, see :func:`first_candidate`)."""
+    return checks.checked_plan(model, env, problem, *plan)
 
 
 def solve(
@@ -172,26 +189,25 @@ def solve(
     state = init(model, config, key=key)
     shape = jax.eval_shape(
         lambda y: evaluate(model, env, problem, config, y),
-        jax.ShapeDtypeStruct((config.num_samples,) + state.y.shape, state.y.dtype),
+        jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
 
     def body(carry, k):
-        state, current, _ = carry
+        state, _, kept = carry
         state, ev = step(model, env, problem, config, abar, state, k)
-        out = jax.vmap(jax.vmap(model.position))(ev.states) if record else None
-        # Keep the evaluation of the previous iteration: at the end, that of k = 1.
-        previous = current if return_candidates else None
-        return (state, ev, previous), out
+        out = _positions(model, ev.states) if record else None
+        # Only candidate 0 is carried (at the end: F(Y_0), the plan); with
+        # return_candidates also this and the previous evaluation (at the end: k = 1).
+        kept = (ev, kept[0]) if return_candidates else None
+        return (state, first_candidate(ev), kept), out
 
     ks = jnp.arange(config.num_steps, -1, -1, dtype=jnp.int32)  # K .. 1, then 0 for F(Y_0)
-    carry = (state, empty, empty if return_candidates else None)
-    (state, final, last), history = jax.lax.scan(body, carry, ks)
-    result = finalize(model, env, problem, config, final)
+    carry = (state, first_candidate(empty), (empty, empty) if return_candidates else None)
+    (state, plan, kept), history = jax.lax.scan(body, carry, ks)
+    result = finalize(model, env, problem, config, plan)
     if return_candidates:
-        result = result._replace(
-            candidates=Candidates(last.states, last.controls, last.cost, last.clearance)
-        )
+        result = result._replace(candidates=kept[1].candidates())
     if record:
-        result = result._replace(history=history[:-1])
+        result = result._replace(history=jnp.transpose(history[:-1], (0, 3, 1, 2)))
     return result

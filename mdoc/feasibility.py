@@ -223,22 +223,24 @@ def rollout(
     passes: int,
     unroll: int = 1,
 ):
-    """Apply F to M nominal control sequences from one start state.
+    """Apply F to M nominal control sequences from one start state (time-major layout).
 
     Args:
       rho: [m] radius used by the barriers (robot radius plus margin).
       radius: [m] robot radius, for the reported clearance.
       start: ``(nx,)`` initial state.
-      controls: ``(M, H-1, nu)`` nominal controls in physical units.
+      controls: ``(H-1, nu, M)`` nominal controls in physical units.
 
     Returns:
-      ``states (M, H, nx)``, the projected ``controls (M, H-1, nu)`` (every
-      ``states[m, h+1] == model.step(states[m, h], controls[m, h])``), and
-      ``clearance (M,)`` [m]: the smallest clearance to obstacles, walls and
-      active CBS spheres over the H states (not between them).
+      ``states (H, nx, M)``, the projected ``controls (H-1, nu, M)`` (every
+      ``states[h+1, :, m] == model.step(states[h, :, m], controls[h, :, m])``),
+      and ``clearance (M,)`` [m]: the smallest clearance to obstacles, walls and
+      active CBS spheres over the H states (not between them). Time-major, with
+      the candidates minor, is the layout the scan produces, so the costs are
+      computed on it without transposing (see ``mdoc.cost``).
     """
     lo, hi, _, _ = control_box(model, start.dtype)
-    num_candidates, steps = controls.shape[0], controls.shape[1]
+    steps, num_candidates = controls.shape[0], controls.shape[2]
     num_static = env.circles.shape[0] + env.boxes.shape[0] + 4
 
     def body(s, inputs):
@@ -251,11 +253,8 @@ def rollout(
 
     s0 = jnp.broadcast_to(start[:, None], (start.shape[0], num_candidates))
     hs = jnp.arange(steps, dtype=jnp.int32)
-    last, (states, used, clear) = jax.lax.scan(
-        body, s0, (jnp.transpose(controls, (1, 2, 0)), hs), unroll=unroll
-    )
+    last, (states, used, clear) = jax.lax.scan(body, s0, (controls, hs), unroll=unroll)
     p_last, _ = _position(model, last)
     final = all_barriers(p_last[0], p_last[1], env, rho, spheres, steps, steps)
     clear = jnp.minimum(jnp.min(clear, axis=0), clearance(final, radius, num_static))
-    states = jnp.concatenate([s0[None], states])  # (H, nx, M)
-    return jnp.transpose(states, (2, 0, 1)), jnp.transpose(used, (2, 0, 1)), clear
+    return jnp.concatenate([s0[None], states]), used, clear

@@ -30,13 +30,17 @@ def _map(boxes=(), circles=(), bound=1.0) -> Map:
 
 
 def _rollout(model, env, start, controls, spheres=None, passes=2):
+    """F on ``controls (M, H-1, nu)``; states ``(M, H, nx)``, controls, clearance ``(M,)``."""
     decay = MDOCConfig.create().decay_for(model.relative_degree)
     spheres = Spheres.empty(4) if spheres is None else spheres
-    return jax.jit(
-        lambda c: feasibility.rollout(
+
+    def run(c):
+        states, used, clearance = feasibility.rollout(
             model, env, RHO, R, spheres, decay, jnp.asarray(start, jnp.float32), c, passes=passes
         )
-    )(jnp.asarray(controls, jnp.float32))
+        return jnp.moveaxis(states, -1, 0), jnp.moveaxis(used, -1, 0), clearance
+
+    return jax.jit(run)(jnp.moveaxis(jnp.asarray(controls, jnp.float32), 0, -1))
 
 
 # --- projection ---------------------------------------------------------------------------
