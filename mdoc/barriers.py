@@ -11,6 +11,8 @@ barriers:
 * workspace walls: four half-planes ``b = p_x - (x_min + rho)``, ...
 * CBS sphere (centre c, radius r, window [first, last]):
   ``b = ||p - c||^2 - r^2``, active only while the window covers the step
+* another robot's path (centre c_h at state h, radius r): ``b = ||p - c_h||^2 - r^2``
+  at state h, a time-varying barrier (``c_h`` does not depend on the control)
 
 ``rho`` is the robot radius plus the planner's obstacle margin. All of these
 are convex in ``p``, so their linearisation in the projection is a lower
@@ -34,7 +36,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.maps import Map
 
 
@@ -109,6 +111,16 @@ def sphere_barriers(px, py, spheres: Spheres, first_step, last_step) -> Barriers
     return Barriers(sq - r * r, 2.0 * dx, 2.0 * dy, _sqrt_safe(sq) - r, active[:, None])
 
 
+def path_barriers(px, py, paths: Paths, step) -> Barriers:
+    """Other robots' paths at state index ``step`` (clamped to the paths' last position)."""
+    centers = jax.lax.dynamic_index_in_dim(paths.centers, step, axis=1, keepdims=False)
+    dx = px[None] - centers[:, 0:1]
+    dy = py[None] - centers[:, 1:2]
+    r = paths.radii[:, None]
+    sq = dx * dx + dy * dy
+    return Barriers(sq - r * r, 2.0 * dx, 2.0 * dy, _sqrt_safe(sq) - r, paths.active[:, None])
+
+
 def static_barriers(px, py, env: Map, rho) -> Barriers:
     """Circles, boxes and walls, concatenated in that order."""
     parts = [
@@ -119,10 +131,14 @@ def static_barriers(px, py, env: Map, rho) -> Barriers:
     return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))
 
 
-def all_barriers(px, py, env: Map, rho, spheres: Spheres, first_step, last_step) -> Barriers:
-    """Static barriers followed by the CBS spheres active in ``[first_step, last_step]``."""
+def all_barriers(
+    px, py, env: Map, rho, spheres: Spheres, paths: Paths, first_step, last_step, path_step
+) -> Barriers:
+    """Static barriers, the CBS spheres active in ``[first_step, last_step]``, then the
+    other robots' paths at state ``path_step``."""
     parts = [
         static_barriers(px, py, env, rho),
         sphere_barriers(px, py, spheres, first_step, last_step),
+        path_barriers(px, py, paths, path_step),
     ]
     return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))

@@ -8,6 +8,8 @@
   linearly between states; decides whether a plan is feasible.
 * :func:`sphere_clearance` -- distance outside the CBS spheres at the states
   each sphere constrains.
+* :func:`path_clearance_to` -- distance outside the disks moving along other
+  robots' paths, exact for both moving linearly between states.
 * :func:`checked_plan` -- a trajectory with all of the above and its status:
   how every planner (MDOC and the baselines) reports its final plan.
 """
@@ -17,9 +19,14 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.cost import goal_error
-from mdoc.geometry import box_signed_distance, circle_signed_distance, path_clearance
+from mdoc.geometry import (
+    box_signed_distance,
+    circle_signed_distance,
+    closest_approach,
+    path_clearance,
+)
 from mdoc.maps import Map
 from mdoc.result import COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED, SOLVED, PlanResult
 
@@ -49,6 +56,25 @@ def sphere_clearance(positions: jax.Array, spheres: Spheres) -> jax.Array:
     return jnp.min(jnp.where(holds, dist - spheres.radii[None], jnp.inf))
 
 
+def path_clearance_to(positions: jax.Array, paths: Paths) -> jax.Array:
+    """Smallest ``dist - r`` [m] between ``positions (H, 2)`` and the active paths.
+
+    Both move linearly between consecutive states (a path is held at its last
+    position), so the minimum over each step is the closed-form closest
+    approach; ``inf`` when no path is active.
+    """
+    steps = jnp.minimum(jnp.arange(positions.shape[0]), paths.centers.shape[-2] - 1)
+    centers = paths.centers[:, steps]  # (P, H, 2)
+    a0, a1 = positions[:-1], positions[1:]
+
+    def one(c, r):
+        d, _ = jax.vmap(closest_approach)(a0, a1, c[:-1], c[1:])
+        return jnp.min(d, initial=jnp.inf) - r
+
+    gaps = jax.vmap(one)(centers, paths.radii)
+    return jnp.min(jnp.where(paths.active, gaps, jnp.inf), initial=jnp.inf)
+
+
 def discrete_clearance(positions: jax.Array, env: Map, radius, spheres: Spheres) -> jax.Array:
     """Min over states of the static and sphere clearance of ``positions (H, 2)``."""
     static = jnp.min(jax.vmap(lambda p: static_clearance(p, env, radius))(positions))
@@ -63,7 +89,9 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
     """
     positions = jax.vmap(model.position)(states)
     clearance, _ = path_clearance(positions, env, problem.radius)
-    sphere_clear = sphere_clearance(positions, problem.spheres)
+    sphere_clear = jnp.minimum(
+        sphere_clearance(positions, problem.spheres), path_clearance_to(positions, problem.paths)
+    )
     err = goal_error(positions, problem.goal)
     status = jnp.select(
         [clearance < 0, sphere_clear < 0, err > problem.goal_tolerance],

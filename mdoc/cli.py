@@ -178,6 +178,12 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         help="any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3",
     )
     opts.add_argument("--time-limit", type=float, metavar="S", help="search budget [s] (300)")
+    opts.add_argument(
+        "--high-level",
+        choices=("cbs", "prioritized"),
+        default="cbs",
+        help="multi-robot search: the paper's MDOC-CBS (default) or prioritized planning",
+    )
     out = parser.add_argument_group("output")
     out.add_argument(
         "--out", default=str(DEFAULT_OUT / "plan.json"), help="plan file (%(default)s)"
@@ -295,11 +301,12 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs = _plan_outputs(args)
     progress = _Progress(not args.quiet)
     progress.say(
-        f"planning {scenario.num_robots} robots on {scenario.map.name} with MDOC-CBS"
+        f"planning {scenario.num_robots} robots on {scenario.map.name} with"
+        f" {'MDOC-CBS' if args.high_level == 'cbs' else 'prioritized MDOC'}"
         f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
         f" M={scenario.config.num_samples}); the first call compiles"
     )
-    result = solve_scenario(scenario, callback=progress)
+    result = solve_scenario(scenario, callback=progress, high_level=args.high_level)
     if min(result.robot_status) < 0:  # the search stopped before the root plans existed
         sys.stderr.write(
             f"mdoc: {result.status} after {result.wall_time:.1f} s, before every robot had a"

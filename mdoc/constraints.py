@@ -1,4 +1,9 @@
-"""Time-windowed forbidden spheres (CBS constraints) as fixed-capacity arrays.
+"""Constraints from other robots, as fixed-capacity arrays.
+
+* :class:`Spheres` -- time-windowed forbidden spheres (CBS constraints).
+* :class:`Paths` -- other robots' whole planned paths as moving disks
+  (prioritized planning: a robot must keep away from the robots planned
+  before it at every step).
 
 A robot's constraint set is a padded buffer of ``capacity`` slots; unused
 slots have ``active = False`` and never bind. Adding a constraint fills a free
@@ -7,7 +12,9 @@ until the buffer is full; only then does the capacity double (one recompile
 per doubling, not per constraint).
 
 Step indices are 0-based state indices: a sphere with window ``[first, last]``
-forbids ``states[h]`` for ``first <= h <= last`` and nowhere else.
+forbids ``states[h]`` for ``first <= h <= last`` and nowhere else; a path
+forbids ``states[h]`` within its radius of its own ``h``-th position (after its
+last position it stays parked there).
 """
 
 from __future__ import annotations
@@ -110,3 +117,99 @@ def stack(sets: list[Spheres], capacity: int | None = None) -> Spheres:
 _FIELDS = ("centers", "radii", "first", "last", "active")
 
 jax.tree_util.register_dataclass(Spheres, data_fields=list(_FIELDS), meta_fields=[])
+
+
+@dataclass(frozen=True)
+class Paths:
+    """A padded set of moving disks (NumPy or JAX leaves).
+
+    Attributes:
+      centers: ``(..., P, T, 2)`` the disk centre [m] at every state index
+        ``0 .. T-1`` (held at ``T-1`` beyond).
+      radii: ``(..., P)`` radii [m] (the robot centre must stay this far away).
+      active: ``(..., P)`` bool, False for padding slots.
+
+    Every slot is a barrier row that F evaluates at every step, so the capacity
+    is fixed per search (e.g. N - 1 in prioritized planning), and the default
+    set of a problem is empty (capacity 0).
+    """
+
+    centers: jax.Array
+    radii: jax.Array
+    active: jax.Array
+
+    @property
+    def capacity(self) -> int:
+        return int(self.active.shape[-1])
+
+    @property
+    def length(self) -> int:
+        """Number of positions T per path."""
+        return int(self.centers.shape[-2])
+
+    @classmethod
+    def empty(cls, capacity: int = 0, length: int = 1) -> Paths:
+        """An unbatched set with ``capacity`` free slots of ``length`` positions."""
+        if capacity < 0 or length < 1:
+            raise InvalidInputError(
+                f"paths need capacity >= 0 and length >= 1, got {capacity}, {length}"
+            )
+        return cls(
+            centers=np.zeros((capacity, length, 2), np.float32),
+            radii=np.zeros((capacity,), np.float32),
+            active=np.zeros((capacity,), bool),
+        )
+
+    @classmethod
+    def create(cls, positions, radius: float, active=None, capacity: int | None = None) -> Paths:
+        """Paths from ``positions (P, T, 2)`` [m], all of ``radius``, padded to ``capacity``.
+
+        ``active (P,)`` selects which of them hold (default all); rows with
+        non-finite positions are never active.
+        """
+        pos = np.asarray(positions, np.float32)
+        if pos.ndim != 3 or pos.shape[-1] != 2 or pos.shape[1] < 1:
+            raise InvalidInputError(f"paths must be (P, T, 2) positions, got shape {pos.shape}")
+        if not (np.isfinite(radius) and radius > 0):
+            raise InvalidInputError(f"path radius must be positive, got {radius}")
+        on = np.ones(len(pos), bool) if active is None else np.asarray(active, bool).reshape(-1)
+        if on.shape != (len(pos),):
+            raise InvalidInputError(f"active must have {len(pos)} entries, got {on.size}")
+        on = on & np.all(np.isfinite(pos), axis=(1, 2))
+        cap = len(pos) if capacity is None else capacity
+        if cap < len(pos):
+            raise InvalidInputError(f"capacity {cap} is below the {len(pos)} paths given")
+        out = cls.empty(cap, pos.shape[1])
+        centers, radii, flags = (np.array(a) for a in (out.centers, out.radii, out.active))
+        centers[: len(pos)] = np.where(np.isfinite(pos), pos, 0.0)
+        radii[: len(pos)] = radius
+        flags[: len(pos)] = on
+        return cls(centers, radii, flags)
+
+    def padded(self, capacity: int, length: int) -> Paths:
+        """A copy with ``capacity`` slots of ``length`` positions (a path is held at its end)."""
+        if capacity < self.capacity:
+            raise InvalidInputError(f"capacity {capacity} is below the {self.capacity} slots held")
+        centers = np.asarray(self.centers)
+        if length < self.length:
+            raise InvalidInputError(f"length {length} is below the {self.length} positions held")
+        tail = np.repeat(centers[:, -1:], length - self.length, axis=1)
+        out = Paths.empty(capacity, length)
+        arrays = [np.array(a) for a in (out.centers, out.radii, out.active)]
+        arrays[0][: self.capacity] = np.concatenate([centers, tail], axis=1)
+        arrays[1][: self.capacity] = np.asarray(self.radii)
+        arrays[2][: self.capacity] = np.asarray(self.active)
+        return Paths(*arrays)
+
+
+def stack_paths(sets: list[Paths]) -> Paths:
+    """Batch unbatched path sets into ``(B, P, T, ...)`` arrays padded to the largest."""
+    cap = max(s.capacity for s in sets)
+    length = max(s.length for s in sets)
+    padded = [s.padded(cap, length) for s in sets]
+    return Paths(*(np.stack([np.asarray(getattr(s, f)) for s in padded]) for f in _PATH_FIELDS))
+
+
+_PATH_FIELDS = ("centers", "radii", "active")
+
+jax.tree_util.register_dataclass(Paths, data_fields=list(_PATH_FIELDS), meta_fields=[])

@@ -27,6 +27,7 @@ The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import jax
@@ -92,12 +93,16 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
     """Apply F to candidates ``y (H-1, nu, M)`` (normalised) and score them."""
     _, _, centre, half = control_box(model)
     centre, half = centre[:, None], half[:, None]
+    # F keeps the obstacle margin from other robots' paths too, so that the exact
+    # check between states (checks.path_clearance_to, radius as given) passes.
+    paths = dataclasses.replace(problem.paths, radii=problem.paths.radii + config.obstacle_margin)
     states, controls, clearance = rollout(
         model,
         env,
         problem.radius + config.obstacle_margin,
         problem.radius,
         problem.spheres,
+        paths,
         config.decay_for(model.relative_degree),
         problem.start,
         centre + half * y,

@@ -42,7 +42,7 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc.barriers import Barriers, all_barriers
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.maps import Map
 
 _EPS = 1e-12
@@ -82,7 +82,15 @@ def _state_rows(model: Model) -> tuple[tuple[int, float, float], ...]:
 
 
 def cbf_halfspaces(
-    model: Model, env: Map, rho, spheres: Spheres, decay, s: jax.Array, u_bar: jax.Array, h
+    model: Model,
+    env: Map,
+    rho,
+    spheres: Spheres,
+    paths: Paths,
+    decay,
+    s: jax.Array,
+    u_bar: jax.Array,
+    h,
 ):
     """Linearised discrete CBF constraints ``a u >= d`` for M candidates at step ``h``.
 
@@ -94,7 +102,7 @@ def cbf_halfspaces(
 
     Returns:
       ``a (nu, J, M)``, ``d (J, M)``, ``active (J, M)`` with J = circle, box,
-      wall and sphere barriers followed by one row per finite state bound, and
+      wall, sphere and path barriers followed by one row per finite state bound, and
       the barriers at ``s`` itself (their ``dist`` gives the clearance of ``s``).
     """
     keep = 1.0 - decay
@@ -102,8 +110,8 @@ def cbf_halfspaces(
     p0, _ = _position(model, s)
     p1, P1 = _position(model, s_hat)
     last = h + model.relative_degree
-    now = all_barriers(p0[0], p0[1], env, rho, spheres, h, h)
-    nxt = all_barriers(p1[0], p1[1], env, rho, spheres, h + 1, last)
+    now = all_barriers(p0[0], p0[1], env, rho, spheres, paths, h, h, h)
+    nxt = all_barriers(p1[0], p1[1], env, rho, spheres, paths, h + 1, last, h + 1)
     if model.relative_degree == 1:
         psi_now, psi_next = now.b, nxt.b
         grad_next = _state_gradient(nxt, P1)
@@ -111,7 +119,7 @@ def cbf_halfspaces(
         # psi(s) = b(p(f(s, .))) - (1 - gamma dt) b(p(s)); p(f(s_h, .)) = p1 whatever u.
         s_two, A2, _ = _step(model, s_hat, u_bar)
         p2, P2 = _position(model, s_two)
-        two = all_barriers(p2[0], p2[1], env, rho, spheres, h + 1, last)
+        two = all_barriers(p2[0], p2[1], env, rho, spheres, paths, h + 1, last, h + 2)
         psi_now = nxt.b - keep * now.b
         psi_next = two.b - keep * nxt.b
         g2, g1 = _state_gradient(two, P2), _state_gradient(nxt, P1)
@@ -202,8 +210,8 @@ def clearance(now: Barriers, radius, num_static: int) -> jax.Array:
     """Clearance [m] of a robot of ``radius`` at the points of ``now``: ``(M,)``.
 
     The first ``num_static`` barriers are obstacles and walls (distance to
-    the centre minus the radius); the rest are CBS spheres, whose radius
-    already includes the robot, counted only where active.
+    the centre minus the radius); the rest are CBS spheres and other
+    robots' paths, whose radius already includes the robot, counted only where active.
     """
     is_static = jnp.arange(now.dist.shape[0])[:, None] < num_static
     gap = now.dist - jnp.where(is_static, radius, 0.0)
@@ -216,6 +224,7 @@ def rollout(
     rho,
     radius,
     spheres: Spheres,
+    paths: Paths,
     decay,
     start: jax.Array,
     controls: jax.Array,
@@ -235,7 +244,7 @@ def rollout(
       ``states (H, nx, M)``, the projected ``controls (H-1, nu, M)`` (every
       ``states[h+1, :, m] == model.step(states[h, :, m], controls[h, :, m])``),
       and ``clearance (M,)`` [m]: the smallest clearance to obstacles, walls and
-      active CBS spheres over the H states (not between them). Time-major, with
+      active CBS spheres and paths over the H states (not between them). Time-major, with
       the candidates minor, is the layout the scan produces, so the costs are
       computed on it without transposing (see ``mdoc.cost``).
     """
@@ -246,7 +255,7 @@ def rollout(
     def body(s, inputs):
         u_bar, h = inputs
         u_bar = jnp.clip(u_bar, lo[:, None], hi[:, None])
-        a, d, active, now = cbf_halfspaces(model, env, rho, spheres, decay, s, u_bar, h)
+        a, d, active, now = cbf_halfspaces(model, env, rho, spheres, paths, decay, s, u_bar, h)
         u = project_control(a, d, active, u_bar, lo, hi, passes)
         s_next = jax.vmap(model.step, in_axes=(1, 1), out_axes=1)(s, u)
         return s_next, (s_next, u, clearance(now, radius, num_static))
@@ -255,6 +264,6 @@ def rollout(
     hs = jnp.arange(steps, dtype=jnp.int32)
     last, (states, used, clear) = jax.lax.scan(body, s0, (controls, hs), unroll=unroll)
     p_last, _ = _position(model, last)
-    final = all_barriers(p_last[0], p_last[1], env, rho, spheres, steps, steps)
+    final = all_barriers(p_last[0], p_last[1], env, rho, spheres, paths, steps, steps, steps)
     clear = jnp.minimum(jnp.min(clear, axis=0), clearance(final, radius, num_static))
     return jnp.concatenate([s0[None], states]), used, clear

@@ -2,7 +2,8 @@
 
 A :class:`Problem` holds what differs between the robots planned in one
 compiled call: start state, goal position, robot radius, goal tolerance and
-the robot's CBS spheres. The map, the dynamics model and the config are
+the robot's constraints from other robots (CBS spheres, paths to keep away
+from). The map, the dynamics model and the config are
 shared by the whole batch.
 """
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from dynamics import Model
 from mdoc import constraints
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map, check_positions
 
@@ -31,6 +32,7 @@ class Problem:
       radius: ``()`` robot radius [m].
       goal_tolerance: ``()`` success radius around the goal [m].
       spheres: the robot's CBS constraints (capacity C).
+      paths: other robots' paths to keep away from (capacity P, default 0).
     """
 
     start: jax.Array
@@ -38,6 +40,7 @@ class Problem:
     radius: jax.Array
     goal_tolerance: jax.Array
     spheres: Spheres
+    paths: Paths = dataclasses.field(default_factory=Paths.empty)
 
     @classmethod
     def create(
@@ -50,6 +53,7 @@ class Problem:
         radius: float = 0.05,
         goal_tolerance: float | None = None,
         spheres: Spheres | None = None,
+        paths: Paths | None = None,
         check: bool = True,
     ) -> Problem:
         """A validated problem.
@@ -62,6 +66,7 @@ class Problem:
           goal_tolerance: success radius [m]; defaults to ``radius``.
           spheres: CBS constraints; defaults to an empty set of capacity 1 (every
             slot is one more barrier row in F, active or not).
+          paths: moving disks to keep away from; default none.
           check: verify that start and goal lie in the free workspace.
         """
         start = _vector(start, "start")
@@ -92,6 +97,7 @@ class Problem:
             radius=np.float32(radius),
             goal_tolerance=np.float32(tol),
             spheres=Spheres.empty(1) if spheres is None else spheres,
+            paths=Paths.empty() if paths is None else paths,
         )
 
     def replace(self, **changes) -> Problem:
@@ -109,7 +115,7 @@ def _vector(x, what: str) -> np.ndarray:
 
 
 def stack_problems(problems: list[Problem], capacity: int | None = None) -> Problem:
-    """Batch problems along a new leading axis; spheres share one padded capacity."""
+    """Batch problems along a new leading axis; spheres (and paths) share one padded capacity."""
     if not problems:
         raise InvalidInputError("no problems to plan")
     return Problem(
@@ -118,9 +124,12 @@ def stack_problems(problems: list[Problem], capacity: int | None = None) -> Prob
         radius=np.stack([p.radius for p in problems]),
         goal_tolerance=np.stack([p.goal_tolerance for p in problems]),
         spheres=constraints.stack([p.spheres for p in problems], capacity),
+        paths=constraints.stack_paths([p.paths for p in problems]),
     )
 
 
 jax.tree_util.register_dataclass(
-    Problem, data_fields=["start", "goal", "radius", "goal_tolerance", "spheres"], meta_fields=[]
+    Problem,
+    data_fields=["start", "goal", "radius", "goal_tolerance", "spheres", "paths"],
+    meta_fields=[],
 )

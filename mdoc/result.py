@@ -17,7 +17,7 @@ GOAL_MISSED = 3
 _NAMES = {
     SOLVED: "solved",
     COLLISION: "collision with an obstacle or wall",
-    CONSTRAINT_VIOLATED: "inside a CBS sphere",
+    CONSTRAINT_VIOLATED: "inside a CBS sphere or too close to another robot's path",
     GOAL_MISSED: "goal not reached",
 }
 
@@ -47,7 +47,8 @@ class PlanResult(NamedTuple):
       clearance: [m] exact continuous clearance to obstacles and walls
         (robot disk moving linearly between states), negative = collision.
       sphere_clearance: [m] smallest distance outside the active CBS spheres
-        at the states they constrain (``inf`` when there are none).
+        at the states they constrain and outside the disks along the other
+        robots' paths (continuous; ``inf`` when there are none).
       feasible: clearance >= 0, sphere_clearance >= 0 and goal within tolerance.
       status: int32, ``SOLVED`` or the first failure.
       candidates: final-step candidate rollouts, if requested.

@@ -443,17 +443,23 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
 # ------------------------------------------------------------------------------ planning
 
 
-def solve_scenario(scenario: Scenario, *, callback: Any = None) -> Any:
+HIGH_LEVELS = ("cbs", "prioritized")
+
+
+def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str = "cbs") -> Any:
     """Plan a scenario with MDOC-CBS (:func:`mdoc.cbs.solve`); returns its ``SearchResult``.
 
     Args:
       scenario: the validated scenario.
       callback: optional progress callback, called with an ``mdoc.cbs.Progress``
         (expansions, conflicts, elapsed [s]) after every expansion.
+      high_level: ``"cbs"`` (the paper's MDOC-CBS) or ``"prioritized"``
+        (:func:`mdoc.cbs.prioritized.solve`, same arguments and result).
 
     Raises:
       InvalidInputError: the robots have different radii (MDOC-CBS plans robots
         of one radius).
+      UnknownNameError: an unknown ``high_level``.
     """
     import jax
 
@@ -464,7 +470,12 @@ def solve_scenario(scenario: Scenario, *, callback: Any = None) -> Any:
         raise InvalidInputError(
             f"robots have different radii {radii}; MDOC-CBS plans robots of one radius"
         )
-    return cbs.solve(
+    if high_level not in HIGH_LEVELS:
+        raise UnknownNameError(
+            f"unknown high level {high_level!r}; known: {', '.join(HIGH_LEVELS)}"
+        )
+    solver = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
+    return solver(
         scenario.model,
         scenario.map,
         scenario.problems(),

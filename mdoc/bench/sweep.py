@@ -62,6 +62,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
     "prioritized": ("prioritized", {}),
     "prioritized-all": ("prioritized", {"all_conflicts": True}),
+    "prioritized-spheres": ("prioritized", {"avoid_paths": False}),
 }
 
 

@@ -28,7 +28,7 @@ from mdoc import checks
 from mdoc.cbs._types import SearchOptions
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import cross_conflicts
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.geometry import path_clearance
 from mdoc.maps import Map
 from mdoc.planner import plan
@@ -119,12 +119,14 @@ class LowLevel:
         spheres: list[Spheres],
         keys: list[jax.Array],
         others: np.ndarray,
+        paths: list[Paths] | None = None,
     ) -> Plans:
         """Replan ``robots[b]`` under ``spheres[b]`` with ``keys[b]``, all in one call.
 
         Args:
           robots: robot indices (repeats allowed).
           spheres: each request's full constraint set.
+          paths: each request's other-robot paths to keep away from (default none).
           keys: each request's PRNG key (the result of a request depends on its
             key and problem only, not on the rest of the batch's contents).
           others: ``(N, H, 2)`` current paths [m] of all robots, or
@@ -135,7 +137,11 @@ class LowLevel:
         count = len(robots)
         size = batch_size(count)
         pad = size - count
-        batch = [self.problems[r].replace(spheres=s) for r, s in zip(robots, spheres, strict=True)]
+        paths = [Paths.empty()] * count if paths is None else paths
+        batch = [
+            self.problems[r].replace(spheres=s, paths=q)
+            for r, s, q in zip(robots, spheres, paths, strict=True)
+        ]
         need = max(s.count for s in spheres)
         while self.capacity < need:
             self.capacity *= 2

@@ -46,6 +46,9 @@ class SearchOptions:
         the first; measured faster, see the README's benchmark section).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
+      avoid_paths: prioritized planning: replan robot k with the paths of
+        robots ``0 .. k-1`` as moving disks F keeps it away from (True); False
+        relies on lazily added spheres alone (the earlier variant, for ablations).
     """
 
     time_limit: float = 300.0
@@ -58,6 +61,7 @@ class SearchOptions:
     max_rounds: int = 12
     all_conflicts: bool = False
     expand_nodes: int = 1
+    avoid_paths: bool = True
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -79,7 +83,7 @@ class SearchOptions:
         _check_int("expand_nodes", out.expand_nodes, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
-        for name in ("select_candidates", "all_conflicts"):
+        for name in ("select_candidates", "all_conflicts", "avoid_paths"):
             if not isinstance(getattr(out, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(out, name)!r}")
         return out

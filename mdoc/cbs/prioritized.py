@@ -1,10 +1,15 @@
 """Prioritized planning over batched MDOC: an alternative high level to CBS.
 
 Robots are planned one after another in index order; robot k must avoid the
-robots planned before it. It is replanned in rounds: each round plans it twice
-in one batched call (two keys, the same compiled call CBS uses for its two
-children), keeps the feasible plan with the fewest conflicts with the robots
-already planned (ties: cost), and, while conflicts remain, adds for each
+robots planned before it. All robots are first planned together (CBS's root
+call); robot k keeps its root plan if that has no conflict with robots
+``0 .. k-1``. Otherwise it is replanned in rounds, with the paths of robots
+``0 .. k-1`` as moving disks of radius ``2R + margin`` that F keeps it away
+from at every step (``mdoc.constraints.Paths``; one barrier row per robot,
+capacity N, so one compile per instance). Each round plans it twice in one
+batched call (two keys), keeps the feasible plan with the fewest conflicts with
+the robots already planned (ties: cost), and, while conflicts remain (F holds
+the paths at the states; the conflict check is continuous), adds for each
 conflicting robot o a sphere of radius ``2R + margin`` around o's position at
 the conflict time h over states ``h - window .. h + window`` -- lazily, the
 way CBS adds constraints, so the sphere buffers stay small. With
@@ -41,7 +46,7 @@ from mdoc.cbs._types import (
 )
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import find_conflicts, step_conflicts
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
@@ -117,8 +122,16 @@ def solve(
             if options.max_expansions is not None and rounds >= options.max_expansions:
                 return result(EXPANSION_LIMIT, (states, controls, positions, costs, status))
             pair = jax.random.split(jax.random.fold_in(robot_key, t))
-            others = np.where((np.arange(n) < k)[:, None, None], positions, np.nan)
-            plans = low.replan([k, k], [spheres, spheres], [pair[0], pair[1]], others)
+            earlier = np.arange(n) < k
+            others = np.where(earlier[:, None, None], positions, np.nan)
+            paths = Paths.create(positions, limit, active=earlier) if options.avoid_paths else None
+            plans = low.replan(
+                [k, k],
+                [spheres, spheres],
+                [pair[0], pair[1]],
+                others,
+                None if paths is None else [paths, paths],
+            )
             rounds, t, plans_made = rounds + 1, t + 1, plans_made + 2
             hits = [
                 _conflicting(_with_row(positions, k, plans.positions[b]), k, limit)

@@ -108,6 +108,17 @@ def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
     assert len(out.strip().splitlines()) == 1 and "plan" in out
 
 
+def test_plan_with_prioritized_planning(tmp_path, run_cli, tiny):
+    argv = ["plan", *tiny, "--high-level", "prioritized", "--json", "--no-pictures"]
+    code, out, err = run_cli(argv + ["--out", str(tmp_path / "p.json")])
+    report = json.loads(out)
+    assert "with prioritized MDOC" in err
+    assert report["status"] in ("solved", "no_solution", "time_limit")
+    assert code == (0 if report["solved"] and report["verified"] else 1)
+    code, _, err = run_cli(["plan", *tiny, "--high-level", "astar"])
+    assert code == 2 and "invalid choice" in err and len(err.strip().splitlines()) == 1
+
+
 def test_plan_verifies_by_default(tmp_path, run_cli, tiny):
     argv = ["plan", *tiny, "--json", "--no-pictures", "--out", str(tmp_path / "p.json")]
     code, out, _ = run_cli(argv)

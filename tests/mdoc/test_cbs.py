@@ -178,6 +178,39 @@ def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
         assert all(g <= N - 1 for g in growth)
 
 
+@pytest.mark.parametrize("avoid_paths", [True, False])
+def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch, avoid_paths):
+    calls = []
+
+    def spy(model, env, problems, config, **kwargs):
+        calls.append(jax.tree.map(np.asarray, problems.paths))
+        return real(model, env, problems, config, **kwargs)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    result = _solve(0, solver=cbs.prioritized.solve, avoid_paths=avoid_paths)
+    assert result.status == "solved"
+    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
+    root, rounds = calls[0], calls[1:]
+    assert not root.active.any()  # the root plans every robot without paths
+    assert rounds  # some robot was replanned
+    for paths in rounds:
+        if not avoid_paths:
+            assert not paths.active.any()
+            continue
+        # both requests of a round: one row per robot, active exactly for 0 .. k-1
+        active = paths.active[0]
+        k = int(np.argmin(active)) if not active.all() else N
+        assert k >= 1 and active[:k].all() and not active[k:].any()
+        np.testing.assert_array_equal(paths.active[0], paths.active[1])
+        np.testing.assert_allclose(paths.radii[0][active], 2 * RADIUS + MARGIN, rtol=1e-6)
+    if avoid_paths:  # the accepted plans keep that distance from the earlier robots
+        positions = result.states[..., :2]
+        for k in range(1, N):
+            gaps = np.linalg.norm(positions[k][None] - positions[:k], axis=-1)
+            assert gaps.min() >= 2 * RADIUS - 1e-4
+
+
 def test_without_candidate_selection_the_plan_is_the_planners(monkeypatch):
     flags = []
 

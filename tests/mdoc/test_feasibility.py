@@ -11,7 +11,8 @@ import dynamics
 from mdoc import feasibility
 from mdoc.barriers import all_barriers
 from mdoc.config import MDOCConfig
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
+from mdoc.errors import InvalidInputError
 from mdoc.geometry import box_signed_distance
 from mdoc.maps import Map, load_map
 
@@ -29,14 +30,16 @@ def _map(boxes=(), circles=(), bound=1.0) -> Map:
     )
 
 
-def _rollout(model, env, start, controls, spheres=None, passes=2):
+def _rollout(model, env, start, controls, spheres=None, passes=2, paths=None):
     """F on ``controls (M, H-1, nu)``; states ``(M, H, nx)``, controls, clearance ``(M,)``."""
     decay = MDOCConfig.create().decay_for(model.relative_degree)
     spheres = Spheres.empty(4) if spheres is None else spheres
+    paths = Paths.empty() if paths is None else paths
+    s0 = jnp.asarray(start, jnp.float32)
 
     def run(c):
         states, used, clearance = feasibility.rollout(
-            model, env, RHO, R, spheres, decay, jnp.asarray(start, jnp.float32), c, passes=passes
+            model, env, RHO, R, spheres, paths, decay, s0, c, passes=passes
         )
         return jnp.moveaxis(states, -1, 0), jnp.moveaxis(used, -1, 0), clearance
 
@@ -98,7 +101,7 @@ def test_satisfied_and_inactive_half_spaces_do_not_move_the_control():
 def test_box_barrier_is_the_exact_signed_distance_and_gradient():
     env = _map(boxes=[(0.1, -0.2, 0.4, 0.3), (-0.5, 0.5, 0.2, 0.6)])
     pts = jax.random.uniform(jax.random.key(1), (500, 2), minval=-1.0, maxval=1.0)
-    bars = all_barriers(pts[:, 0], pts[:, 1], env, RHO, Spheres.empty(1), 0, 0)
+    bars = all_barriers(pts[:, 0], pts[:, 1], env, RHO, Spheres.empty(1), Paths.empty(), 0, 0, 0)
     for k in range(2):
         sd, grad = jax.vmap(box_signed_distance, in_axes=(0, None))(pts, env.boxes[k])
         np.testing.assert_allclose(np.asarray(bars.dist[k]), np.asarray(sd), atol=1e-6)
@@ -113,10 +116,10 @@ def test_barrier_gradients_match_autodiff():
     pts = jax.random.uniform(jax.random.key(2), (200, 2), minval=-0.9, maxval=0.9)
 
     def b_of(p):
-        return all_barriers(p[0:1], p[1:2], env, RHO, spheres, 3, 3).b[:, 0]
+        return all_barriers(p[0:1], p[1:2], env, RHO, spheres, Paths.empty(), 3, 3, 3).b[:, 0]
 
     jac = jax.vmap(jax.jacfwd(b_of))(pts)  # (200, J, 2)
-    bars = all_barriers(pts[:, 0], pts[:, 1], env, RHO, spheres, 3, 3)
+    bars = all_barriers(pts[:, 0], pts[:, 1], env, RHO, spheres, Paths.empty(), 3, 3, 3)
     np.testing.assert_allclose(np.asarray(bars.gx).T, np.asarray(jac[..., 0]), atol=1e-4)
     np.testing.assert_allclose(np.asarray(bars.gy).T, np.asarray(jac[..., 1]), atol=1e-4)
 
@@ -197,6 +200,61 @@ def test_a_sphere_binds_only_inside_its_window():
     assert not np.array_equal(np.asarray(blocked), np.asarray(free))
     # Once the window has closed the sphere no longer holds the robot back.
     assert pos[-1, 0] > 0.3
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_robot_is_kept_away_from_another_robots_path(name):
+    model = dynamics.get(name)
+    start, u = _aimed_start_and_controls(model, 0.0)
+    # The other robot sits at the origin, in the way, and leaves downwards after step 20.
+    t = np.arange(41)
+    other = np.stack([np.zeros(41), np.where(t < 20, 0.0, -0.05 * (t - 20))], axis=1)
+    radius = 2 * R + 0.005
+    paths = Paths.create(other[None], radius, capacity=2)  # one padding slot
+    free, _, _ = _rollout(model, _map(), start, u)
+    states, _, clearance = _rollout(model, _map(), start, u, paths=paths)
+    pos = np.asarray(jax.vmap(model.position)(states[0]))
+    dist = np.linalg.norm(pos - other, axis=1)
+    assert np.all(dist >= radius - 1e-4)
+    assert float(clearance[0]) >= -1e-4
+    assert np.asarray(jax.vmap(model.position)(free[0]))[:, 0].max() > 0.3
+    # Once the other robot has left the robot drives on past it.
+    assert pos[-1, 0] > 0.0
+
+
+def test_path_clearance_is_the_continuous_minimum():
+    from mdoc.checks import path_clearance_to
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        a = rng.uniform(-1, 1, (6, 2))
+        others = rng.uniform(-1, 1, (3, 4, 2))  # shorter: held at the last position
+        paths = Paths.create(others, 0.1, active=[True, False, True])
+        got = float(path_clearance_to(jnp.asarray(a, jnp.float32), paths))
+        held = np.concatenate([others, np.repeat(others[:, -1:], 2, axis=1)], axis=1)
+        s = np.linspace(0, 1, 2001)[:, None]
+        want = min(
+            np.min(
+                np.linalg.norm(
+                    (a[k] + s * (a[k + 1] - a[k])) - (o[k] + s * (o[k + 1] - o[k])), axis=1
+                )
+            )
+            for o in held[[0, 2]]
+            for k in range(5)
+        )
+        assert got == pytest.approx(want - 0.1, abs=1e-4)
+
+
+def test_paths_reject_bad_input():
+    with pytest.raises(InvalidInputError, match="positions"):
+        Paths.create(np.zeros((3, 2)), 0.1)
+    with pytest.raises(InvalidInputError, match="radius"):
+        Paths.create(np.zeros((1, 3, 2)), 0.0)
+    with pytest.raises(InvalidInputError, match="capacity"):
+        Paths.create(np.zeros((2, 3, 2)), 0.1, capacity=1)
+    nan = np.zeros((1, 3, 2))
+    nan[0, 1, 0] = np.nan
+    assert not bool(Paths.create(nan, 0.1).active[0])  # a robot without a path holds nothing
 
 
 def test_clearance_reported_by_the_rollout_is_exact_at_the_states():
