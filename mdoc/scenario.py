@@ -270,13 +270,24 @@ def _config_names() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(MDOCConfig))
 
 
+_SEARCH_SWITCHES = ("select_candidates", "all_conflicts", "avoid_paths")  # True / False options
+
+
 def _parse_search(value: Any) -> SearchOptions:
     names = tuple(f.name for f in dataclasses.fields(SearchOptions))
     options = dict(_keys(value or {}, names, "search"))
     for key, v in options.items():
-        if key != "select_candidates" and v is not None:
+        if key not in _SEARCH_SWITCHES and v is not None:
             options[key] = _number(v, f"search.{key}")
-    for key in ("max_expansions", "window", "sphere_capacity", "root_retries", "max_rounds"):
+    for key in (
+        "max_expansions",
+        "window",
+        "sphere_capacity",
+        "root_retries",
+        "max_rounds",
+        "restarts",
+        "expand_nodes",
+    ):
         if options.get(key) is not None and float(options[key]).is_integer():
             options[key] = int(options[key])
     try:

@@ -41,6 +41,9 @@ class SearchOptions:
       root_retries: beyond the paper: replan root robots whose plan failed up
         to this many times with fresh keys (0 = give up at once, as the paper).
       max_rounds: prioritized planning: replanning rounds per robot.
+      restarts: prioritized planning: how often a robot left without a plan
+        after ``max_rounds`` is moved to the front of the order and the search
+        goes on (0 = give up at once).
       all_conflicts: prioritized planning: a round adds a sphere at every
         conflicting waypoint with an earlier robot (False, the default: only at
         the first; measured faster, see the README's benchmark section).
@@ -59,6 +62,7 @@ class SearchOptions:
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
+    restarts: int = 4
     all_conflicts: bool = False
     expand_nodes: int = 1
     avoid_paths: bool = True
@@ -77,7 +81,12 @@ class SearchOptions:
             raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
         if not (_is_number(out.margin) and math.isfinite(out.margin) and out.margin >= 0):
             raise InvalidInputError(f"margin must be a number >= 0, got {out.margin!r}")
-        for name, low in (("window", 0), ("sphere_capacity", 1), ("root_retries", 0)):
+        for name, low in (
+            ("window", 0),
+            ("sphere_capacity", 1),
+            ("root_retries", 0),
+            ("restarts", 0),
+        ):
             _check_int(name, getattr(out, name), low)
         _check_int("max_rounds", out.max_rounds, 1)
         _check_int("expand_nodes", out.expand_nodes, 1)

@@ -15,12 +15,16 @@ the conflict time h over states ``h - window .. h + window`` -- lazily, the
 way CBS adds constraints, so the sphere buffers stay small. With
 ``SearchOptions.all_conflicts`` a round adds such a sphere for every
 conflicting waypoint, not only the first one of each robot. A robot left in
-conflict after ``max_rounds`` rounds ends the search with ``no_solution``
-(prioritized planning is incomplete).
+conflict after ``max_rounds`` rounds is moved to the front of the order and
+the robots are checked again in the new order (a robot keeps its plan when it
+has no conflict with the robots now before it); after ``restarts`` such
+restarts the search ends with ``no_solution`` (prioritized planning is
+incomplete).
 
-PRNG: round t of robot k uses ``fold_in(fold_in(key, 1 + k), t)`` split into
-two; the root plans use the same keys as CBS's root, so with the same key both
-high levels start from the same root plans.
+PRNG: round t of robot k after r restarts uses
+``fold_in(fold_in(fold_in(key, 1 + k), r), t)`` split into two; the root
+plans use the same keys as CBS's root, so with the same key both high levels
+start from the same root plans.
 """
 
 from __future__ import annotations
@@ -108,75 +112,85 @@ def solve(
         return result(TIME_LIMIT, _placeholder(model, n, config.horizon))
     states, controls, positions, costs, status = root
     plans_made = n
-    # Robot 0 keeps its root plan; each later robot is checked against those before it.
-    for k in range(n):
-        accepted = status[k] == 0 and not _conflicting(positions, k, limit).any()
-        spheres = Spheres.empty(options.sphere_capacity)
-        robot_key = jax.random.fold_in(key, 1 + k)
-        t = 0
-        while not accepted:
-            if t == options.max_rounds:
-                return result(NO_SOLUTION, (states, controls, positions, costs, status))
-            if clock.out():
-                return result(TIME_LIMIT, (states, controls, positions, costs, status))
-            if options.max_expansions is not None and rounds >= options.max_expansions:
-                return result(EXPANSION_LIMIT, (states, controls, positions, costs, status))
-            pair = jax.random.split(jax.random.fold_in(robot_key, t))
-            earlier = np.arange(n) < k
-            others = np.where(earlier[:, None, None], positions, np.nan)
-            paths = Paths.create(positions, limit, active=earlier) if options.avoid_paths else None
-            plans = low.replan(
-                [k, k],
-                [spheres, spheres],
-                [pair[0], pair[1]],
-                others,
-                None if paths is None else [paths, paths],
-            )
-            rounds, t, plans_made = rounds + 1, t + 1, plans_made + 2
-            hits = [
-                _conflicting(_with_row(positions, k, plans.positions[b]), k, limit)
-                for b in range(2)
-            ]
-            scores = [
-                (
-                    not plans.feasible[b],
-                    int(np.sum(np.any(hits[b] >= 0, axis=1))),
-                    float(plans.costs[b]),
+    order = list(range(n))
+    for restart in range(options.restarts + 1):
+        failed = None
+        for place, k in enumerate(order):
+            earlier = np.zeros(n, bool)
+            earlier[order[:place]] = True
+            hits = _conflicting(positions, k, earlier, limit)
+            accepted = status[k] == 0 and not np.any(hits >= 0)
+            spheres = Spheres.empty(options.sphere_capacity)
+            robot_key = jax.random.fold_in(jax.random.fold_in(key, 1 + k), restart)
+            t = 0
+            while not accepted:
+                if t == options.max_rounds:
+                    failed = k
+                    break
+                if clock.out():
+                    return result(TIME_LIMIT, (states, controls, positions, costs, status))
+                if options.max_expansions is not None and rounds >= options.max_expansions:
+                    return result(EXPANSION_LIMIT, (states, controls, positions, costs, status))
+                pair = jax.random.split(jax.random.fold_in(robot_key, t))
+                others = np.where(earlier[:, None, None], positions, np.nan)
+                paths = Paths.create(positions, limit, earlier) if options.avoid_paths else None
+                plans = low.replan(
+                    [k, k],
+                    [spheres, spheres],
+                    [pair[0], pair[1]],
+                    others,
+                    None if paths is None else [paths, paths],
                 )
-                for b in range(2)
-            ]
-            b = min(range(2), key=lambda c: scores[c])
-            if plans.feasible[b]:
-                states[k], controls[k], positions[k] = (
-                    plans.states[b],
-                    plans.controls[b],
-                    plans.positions[b],
-                )
-                costs[k], status[k] = plans.costs[b], plans.status[b]
-                accepted = not np.any(hits[b] >= 0)
-                window = options.window
-                horizon = config.horizon
-                for o in np.flatnonzero(np.any(hits[b] >= 0, axis=1)):
-                    steps = np.unique(hits[b][o][hits[b][o] >= 0])
-                    for h in steps if options.all_conflicts else steps[:1]:
-                        spheres = spheres.add(
-                            positions[o, h],
-                            limit,
-                            max(0, int(h) - window),
-                            min(horizon - 1, int(h) + window),
-                        )
-            if callback is not None:
-                callback(Progress(rounds, n - k - int(accepted), clock.elapsed()))
-    return result(SOLVED, (states, controls, positions, costs, status))
+                rounds, t, plans_made = rounds + 1, t + 1, plans_made + 2
+                tries = [
+                    _conflicting(_with_row(positions, k, plans.positions[b]), k, earlier, limit)
+                    for b in range(2)
+                ]
+                scores = [
+                    (
+                        not plans.feasible[b],
+                        int(np.sum(np.any(tries[b] >= 0, axis=1))),
+                        float(plans.costs[b]),
+                    )
+                    for b in range(2)
+                ]
+                b = min(range(2), key=lambda c: scores[c])
+                if plans.feasible[b]:
+                    states[k], controls[k], positions[k] = (
+                        plans.states[b],
+                        plans.controls[b],
+                        plans.positions[b],
+                    )
+                    costs[k], status[k] = plans.costs[b], plans.status[b]
+                    hits = tries[b]
+                    accepted = not np.any(hits >= 0)
+                    for o in np.flatnonzero(np.any(hits >= 0, axis=1)):
+                        steps = np.unique(hits[o][hits[o] >= 0])
+                        for h in steps if options.all_conflicts else steps[:1]:
+                            spheres = spheres.add(
+                                positions[o, h],
+                                limit,
+                                max(0, int(h) - options.window),
+                                min(config.horizon - 1, int(h) + options.window),
+                            )
+                if callback is not None:
+                    callback(Progress(rounds, n - place - int(accepted), clock.elapsed()))
+            if failed is not None:
+                break
+        if failed is None:
+            return result(SOLVED, (states, controls, positions, costs, status))
+        # The robot that found no plan goes first; the others are checked again.
+        logger.info("prioritized: robot %d found no plan; restart %d", failed, restart + 1)
+        order.remove(failed)
+        order.insert(0, failed)
+    return result(NO_SOLUTION, (states, controls, positions, costs, status))
 
 
-def _conflicting(positions: np.ndarray, k: int, limit: float) -> np.ndarray:
-    """``(k, H-1)`` conflict waypoints of robot k with robots ``0 .. k-1`` per step (-1: none)."""
-    if k == 0:
-        return np.zeros((0, positions.shape[1] - 1), np.int32)
-    # a fixed (1, N) shape keeps one compile per instance size; later robots are dropped
+def _conflicting(positions: np.ndarray, k: int, earlier: np.ndarray, limit: float) -> np.ndarray:
+    """``(N, H-1)`` conflict waypoints of robot k with the ``earlier`` robots (-1: none)."""
+    # a fixed (1, N) shape keeps one compile per instance size
     times = np.asarray(_steps(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limit))
-    return times[0, :k]
+    return np.where(earlier[:, None], times[0], -1)
 
 
 def _with_row(positions: np.ndarray, k: int, row: np.ndarray) -> np.ndarray:

@@ -21,7 +21,7 @@ from mdoc import cbs
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
 from mdoc.errors import InvalidInputError, UnknownNameError
-from mdoc.maps import load_map
+from mdoc.maps import Map, load_map
 from mdoc.planner import _plan_batch
 from mdoc.problem import stack_problems
 from mdoc.setups import make_setup
@@ -35,9 +35,9 @@ N = len(STARTS)
 PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
 
 
-def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, **options):
+def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, env=ENV, **options):
     opts = cbs.SearchOptions.create(**{"time_limit": 120.0, **options})
-    return solver(MODEL, ENV, problems, CONFIG, key=jax.random.key(seed), options=opts)
+    return solver(MODEL, env, problems, CONFIG, key=jax.random.key(seed), options=opts)
 
 
 @pytest.fixture(scope="module")
@@ -211,6 +211,25 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
             assert gaps.min() >= 2 * RADIUS - 1e-4
 
 
+def test_prioritized_restarts_with_a_blocked_robot_first():
+    # A dead-end corridor (free for |y| < 0.15 from x = 0.2 to the wall): robot 0 parks at
+    # its entrance within a few steps, so robot 1, whose goal is deeper inside, cannot
+    # reach it while planned after robot 0. With robot 1 first, robot 0 waits for it.
+    env = Map.create(
+        [-1.0, 1.0, -1.0, 1.0],
+        boxes=[[0.6, 0.25, 0.8, 0.2], [0.6, -0.25, 0.8, 0.2]],
+        name="dead_end",
+    )
+    starts, goals = np.array([[0.0, 0.5], [-0.8, 0.0]]), np.array([[0.35, 0.0], [0.85, 0.0]])
+    problems = cbs.make_problems(MODEL, env, starts, goals)
+    options = {"time_limit": 120.0, "max_rounds": 2}
+    stuck = _solve(0, cbs.prioritized.solve, problems, env, restarts=0, **options)
+    assert stuck.status == "no_solution"
+    result = _solve(0, cbs.prioritized.solve, problems, env, restarts=1, **options)
+    assert result.status == "solved"
+    assert cbs.check_solution(MODEL, env, result, goals).success
+
+
 def test_without_candidate_selection_the_plan_is_the_planners(monkeypatch):
     flags = []
 
@@ -309,8 +328,9 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     monkeypatch.setattr(lowlevel, "plan", spy)
     seen = []
     opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2)
+    # key 1: an instance whose search takes several expansions (key 0 is solved by the first)
     result = cbs.solve(
-        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(0), options=opts, callback=seen.append
+        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(1), options=opts, callback=seen.append
     )
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
