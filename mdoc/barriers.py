@@ -139,6 +139,7 @@ def all_barriers(
     parts = [
         static_barriers(px, py, env, rho),
         sphere_barriers(px, py, spheres, first_step, last_step),
-        path_barriers(px, py, paths, path_step),
     ]
+    if paths.active.shape[-1]:  # static: no path rows (and no kernels) without paths
+        parts.append(path_barriers(px, py, paths, path_step))
     return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))
