@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from dynamics.errors import DynamicsError
+from mdoc._args import key_value
 from mdoc._xla import apply_cpu_flags
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
@@ -68,19 +69,6 @@ def _add_plugin(parser: argparse.ArgumentParser) -> None:
         default=[],
         help="Python file registering extra dynamics models (repeatable)",
     )
-
-
-def _key_value(text: str) -> tuple[str, float | int | str]:
-    """``k=v`` from the command line; v becomes an int, a float or stays a word."""
-    key, sep, raw = text.partition("=")
-    if not sep or not key:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    for kind in (int, float):
-        try:
-            return key, kind(raw)
-        except ValueError:
-            continue
-    return key, raw
 
 
 # ------------------------------------------------------------------------------ dynamics
@@ -157,7 +145,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     )
     what.add_argument(
         "--param",
-        type=_key_value,
+        type=key_value,
         action="append",
         default=[],
         metavar="NAME=VALUE",
@@ -171,7 +159,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     opts.add_argument("--horizon", type=int, metavar="H", help="states per trajectory (by map)")
     opts.add_argument(
         "--option",
-        type=_key_value,
+        type=key_value,
         action="append",
         default=[],
         metavar="NAME=VALUE",

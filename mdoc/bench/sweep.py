@@ -27,6 +27,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import NamedTuple
 
+from mdoc._args import key_value
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -386,6 +387,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robots", help="comma-separated robot counts (default: the preset's)")
     parser.add_argument("--seeds", type=int, help="seeds 0 .. S-1 per point (default: preset's)")
     parser.add_argument("--time-limit", type=float, help="[s] per trial (default: preset's)")
+    parser.add_argument(
+        "--option",
+        type=key_value,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="planner option (mdoc.config.MDOCConfig) over the preset's, e.g. smooth_weight=1;"
+        " use a separate --out per option set (rows are keyed without options)",
+    )
     parser.add_argument("--out", default="bench_results/cbs", help="output folder")
     parser.add_argument(
         "--workers", type=int, default=0, help="worker processes (0 = one per core)"
@@ -406,6 +416,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
     from mdoc.bench import executors, plots
+    from mdoc.config import MDOCConfig
 
     if args.preset not in PRESETS:
         raise UnknownNameError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
@@ -429,7 +440,11 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             raise InvalidInputError(f"--robots must be integers, got {args.robots!r}") from None
         instances = tuple((k, counts) for k, _ in instances)
-    trials = make_trials(preset._replace(instances=instances), planners, seeds, time_limit)
+    config = dict(preset.config)
+    config.update(args.option)
+    MDOCConfig.create(**config)  # unknown names and bad values fail here, in one line
+    preset = preset._replace(instances=instances, config=tuple(sorted(config.items())))
+    trials = make_trials(preset, planners, seeds, time_limit)
     out = Path(args.out)
     csv_path = out / "results.csv"
     done = {row_key(r) for r in read_rows(csv_path)}

@@ -135,12 +135,24 @@ def test_paper_presets_cover_the_issue_instances():
         ({"seeds": 0}, InvalidInputError, "seeds"),
         ({"time_limit": -1.0}, InvalidInputError, "time-limit"),
         ({"robots": "two"}, InvalidInputError, "robots"),
+        ({"option": [("bogus", 1)]}, UnknownNameError, "bogus"),
+        ({"option": [("temperature", -1.0)]}, InvalidInputError, "temperature"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(tmp_path, changes, error, match):
     with pytest.raises(error, match=match) as info:
         sweep.run(_args(tmp_path, **changes))
     assert "\n" not in str(info.value)
+
+
+def test_planner_options_reach_every_trial(tmp_path, monkeypatch):
+    ran = []
+    monkeypatch.setattr(executors, "run_local", lambda todo, *a, **k: ran.append(list(todo)))
+    sweep.run(_args(tmp_path, option=[("smooth_weight", 2.0), ("num_steps", 10)], no_plots=True))
+    assert ran and all(dict(t.config)["smooth_weight"] == 2.0 for t in ran[0])
+    # the option overrides the preset's own value and keeps the others
+    assert all(dict(t.config)["num_steps"] == 10 for t in ran[0])
+    assert all(dict(t.config)["num_samples"] == 16 for t in ran[0])
 
 
 def test_a_foreign_csv_is_refused(tmp_path):
