@@ -130,8 +130,8 @@ class Paths:
       active: ``(..., P)`` bool, False for padding slots.
 
     Every slot is a barrier row that F evaluates at every step, so the capacity
-    is fixed per search (e.g. N - 1 in prioritized planning), and the default
-    set of a problem is empty (capacity 0).
+    is fixed per search (N in prioritized planning: one row per robot, its own
+    inactive), and the default set of a problem is empty (capacity 0).
     """
 
     centers: jax.Array

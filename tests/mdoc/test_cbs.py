@@ -188,7 +188,8 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, solver=cbs.prioritized.solve, avoid_paths=avoid_paths)
+    # no restarts: robots keep index order, so robot k's paths are robots 0 .. k-1
+    result = _solve(0, solver=cbs.prioritized.solve, avoid_paths=avoid_paths, restarts=0)
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     root, rounds = calls[0], calls[1:]
