@@ -126,13 +126,13 @@ class LowLevel:
         Args:
           robots: robot indices (repeats allowed).
           spheres: each request's full constraint set.
-          paths: each request's other-robot paths to keep away from (default none).
           keys: each request's PRNG key (the result of a request depends on its
             key and problem only, not on the rest of the batch's contents).
           others: ``(N, H, 2)`` current paths [m] of all robots, or
             ``(len(robots), N, H, 2)`` one set per request, used by candidate
             selection; a request's own robot is masked out, and so is any
             row containing NaN (a robot without a path yet).
+          paths: each request's other-robot paths to keep away from (default none).
         """
         count = len(robots)
         size = batch_size(count)
