@@ -22,7 +22,7 @@ from dynamics._meta import ModelMeta
 from dynamics._spec import INTEGRATORS, ModelSpec
 from dynamics.errors import InvalidModelError
 
-TRANSLATOR_VERSION = 2
+TRANSLATOR_VERSION = 3
 """Bumped whenever generated code changes for the same model; part of the hash."""
 
 FUNCTIONS = (

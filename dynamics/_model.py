@@ -1,4 +1,4 @@
-"""The runtime model: hashable metadata plus pure per-sample JAX functions."""
+"""The runtime model: hashable metadata plus pure JAX functions."""
 
 from __future__ import annotations
 
@@ -18,15 +18,17 @@ class Model:
     ``jax.jit`` static argument. Get one with :func:`dynamics.get`; the
     registry builds each ``(name, params)`` once.
 
-    The functions are per sample (callers ``vmap``); inputs are JAX or NumPy
-    arrays of float32 or float64 and outputs have the input dtype:
+    The functions take one sample, or a batch on trailing axes ``*b`` (the
+    planner's layout: ``x (nx, M)`` for M candidates); they also ``vmap``.
+    Inputs are JAX or NumPy arrays of float32 or float64 and outputs have the
+    input dtype:
 
     ===============================  ===========================================
-    ``step(x, u)``                   ``(nx,), (nu,) -> (nx,)``
-    ``step_with_jacobians(x, u)``    ``-> x_next (nx,), A (nx, nx), B (nx, nu)``
-    ``position(x)``                  ``(nx,) -> (2,)``, metres
-    ``position_with_jacobian(x)``    ``-> p (2,), P (2, nx)``
-    ``state_from_position(q)``       ``(2,) -> (nx,)``, a rest state at ``q``
+    ``step(x, u)``                   ``(nx, *b), (nu, *b) -> (nx, *b)``
+    ``step_with_jacobians(x, u)``    ``-> x_next, A (nx, nx, *b), B (nx, nu, *b)``
+    ``position(x)``                  ``(nx, *b) -> (2, *b)``, metres
+    ``position_with_jacobian(x)``    ``-> p (2, *b), P (2, nx, *b)``
+    ``state_from_position(q)``       ``(2, *b) -> (nx, *b)``, a rest state at ``q``
     ===============================  ===========================================
     """
 
@@ -97,21 +99,21 @@ class Model:
 
     # --- functions ------------------------------------------------------------------------
     def step(self, x, u):
-        """Next state.  ``(nx,), (nu,) -> (nx,)``"""
+        """Next state.  ``(nx, *b), (nu, *b) -> (nx, *b)`` (``*b``: optional batch axes)"""
         return self._code.step(x, u, self._p)
 
     def step_with_jacobians(self, x, u):
-        """``(x_next, A = d x_next / dx, B = d x_next / du)``."""
+        """``(x_next (nx, *b), A = d x_next / dx (nx, nx, *b), B = d x_next / du (nx, nu, *b))``."""
         return self._code.step_with_jacobians(x, u, self._p)
 
     def position(self, x):
-        """Workspace position [m] seen by collision checking.  ``(nx,) -> (2,)``"""
+        """Workspace position [m] seen by collision checking.  ``(nx, *b) -> (2, *b)``"""
         return self._code.position(x, self._p)
 
     def position_with_jacobian(self, x):
-        """``(position, d position / dx)``.  ``(nx,) -> (2,), (2, nx)``"""
+        """``(position, d position / dx)``.  ``(nx, *b) -> (2, *b), (2, nx, *b)``"""
         return self._code.position_with_jacobian(x, self._p)
 
     def state_from_position(self, q):
-        """A rest state at workspace position ``q``.  ``(2,) -> (nx,)``"""
+        """A rest state at workspace position ``q``.  ``(2, *b) -> (nx, *b)``"""
         return self._code.state_from_position(q, self._p)

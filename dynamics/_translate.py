@@ -5,10 +5,14 @@ has an operation (``instruction_id``), input registers (``instruction_input``),
 output registers (``instruction_output``) and, for ``OP_CONST``, a value
 (``instruction_constant``). CasADi has already removed common subexpressions
 and folded constants; we give every instruction result its own local variable
-(so the text is in SSA form and XLA sees each subexpression once). Inputs are
-read as 1-wide slices ``x[i:i + 1]`` and outputs joined with ``jnp.concatenate``:
-under ``vmap`` these keep the batch row-major, whereas scalar indexing plus
-``jnp.stack`` made XLA add a transpose and a copy to every batched call.
+(so the text is in SSA form and XLA sees each subexpression once).
+
+Batching. Every emitted function broadcasts over trailing batch axes: a
+state ``x (nx, *batch)`` is read as the rows ``x[i] (*batch)`` and the
+outputs are stacked to ``(n, *batch)`` and ``(rows, cols, *batch)``. The
+planner calls the functions this way on its structure-of-arrays layout
+(candidates minor, see ``mdoc.feasibility``), with no ``vmap`` and so no
+layout changes; ``(nx,)`` inputs (and ``vmap`` over leading axes) work as well.
 
 Dtype rule of the emitted code: ``dtype = jnp.result_type(<inputs>, 0.0)``, the
 inputs are cast to it, and constants stay Python floats (weakly typed), so
@@ -142,7 +146,7 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
                 raise _unsupported(model, fn, op)
             if all(_is_literal(o) for o in operands):
                 # CasADi folds constants, so this is rare; keep the dtype anyway.
-                expr = expr.replace(operands[0], f"jnp.full((1,), {operands[0]}, dtype)", 1)
+                expr = expr.replace(operands[0], f"jnp.asarray({operands[0]}, dtype)", 1)
             var = f"t{k}"
             body.append(f"{var} = {expr}")
             regs[outs[0]] = var
@@ -151,11 +155,13 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
     casts = [a for a in args if a != "p"] or list(args)
     lines = [f"def {py_name}({', '.join(args)}):"]
     lines.append(f"    dtype = jnp.result_type({', '.join(casts)}, 0.0)")
+    batch_of = ", ".join(f"jnp.shape({a})[1:]" for a in casts)
+    lines.append(f"    batch = jnp.broadcast_shapes({batch_of})")
     for a in inputs:
         lines.append(f"    {a} = jnp.asarray({a}, dtype)")
     for var in sorted(used_inputs, key=lambda v: used_inputs[v]):
         i, nz = used_inputs[var]
-        lines.append(f"    {var} = {args[i]}[{nz}:{nz + 1}]")
+        lines.append(f"    {var} = {args[i]}[{nz}]")
     lines.extend(f"    {line}" for line in body)
     results = []
     for i, nzs in enumerate(outputs):
@@ -163,26 +169,23 @@ def function_source(model: str, fn: ca.Function, py_name: str, args: tuple[str, 
         entries = [e if e is not None else "0.0" for e in nzs]
         # CasADi stores nonzeros column-major; emit row-major.
         ordered = [entries[c * rows + r] for r in range(rows) for c in range(cols)]
-        results.append(_stack(ordered, rows, cols))
+        shape = f"({rows},)" if cols == 1 else f"({rows}, {cols})"
+        results.append(f"_join([{', '.join(ordered)}], {shape}, batch, dtype)")
     lines.append(f"    return {', '.join(results)}")
     return "\n".join(lines) + "\n"
 
 
+# Emitted once per generated module: entries are batch arrays, parameter-only
+# scalars or Python floats, all broadcast to the batch shape.
+JOIN_SOURCE = '''def _join(entries, shape, batch, dtype):
+    """Stack entries, each scalar or of shape ``batch``, into ``shape + batch``."""
+    rows = [jnp.broadcast_to(jnp.asarray(e, dtype), batch) for e in entries]
+    return jnp.stack(rows).reshape(shape + batch)
+'''
+
+
 def _is_literal(text: str) -> bool:
     return not (text[0].isalpha() and not text.startswith("jnp."))
-
-
-def _stack(entries: list[str], rows: int, cols: int) -> str:
-    if all(_is_literal(e) for e in entries):
-        if cols == 1:
-            return f"jnp.asarray([{', '.join(entries)}], dtype)"
-        nested = ", ".join(
-            "[" + ", ".join(entries[r * cols : (r + 1) * cols]) + "]" for r in range(rows)
-        )
-        return f"jnp.asarray([{nested}], dtype)"
-    pieces = [f"jnp.full((1,), {e}, dtype)" if _is_literal(e) else e for e in entries]
-    flat = f"jnp.concatenate([{', '.join(pieces)}])"
-    return flat if cols == 1 else f"{flat}.reshape({rows}, {cols})"
 
 
 def _const(value) -> str:
@@ -197,13 +200,16 @@ def _const(value) -> str:
 
 
 _DOCS = {
-    "step": "Next state x' = f(x, u; p).  (nx,), (nu,), (np,) -> (nx,)",
+    "step": "Next state x' = f(x, u; p).  (nx, *b), (nu, *b), (np,) -> (nx, *b)",
     "step_with_jacobians": (
-        "(x', A = df/dx, B = df/du).  (nx,), (nu,), (np,) -> (nx,), (nx, nx), (nx, nu)"
+        "(x', A = df/dx, B = df/du).  (nx, *b), (nu, *b), (np,) -> (nx, *b), (nx, nx, *b),"
+        " (nx, nu, *b)"
     ),
-    "position": "Workspace position [m].  (nx,), (np,) -> (2,)",
-    "position_with_jacobian": "(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)",
-    "state_from_position": "A rest state at position q.  (2,), (np,) -> (nx,)",
+    "position": "Workspace position [m].  (nx, *b), (np,) -> (2, *b)",
+    "position_with_jacobian": (
+        "(position, d position / dx).  (nx, *b), (np,) -> (2, *b), (2, nx, *b)"
+    ),
+    "state_from_position": "A rest state at position q.  (2, *b), (np,) -> (nx, *b)",
 }
 
 
@@ -217,7 +223,7 @@ def module_source(decl: Declaration) -> str:
         src.replace(":\n", f':\n    """{_DOCS[name]}"""\n', 1)
         for src, (name, _) in zip(functions, FUNCTIONS, strict=True)
     ]
-    code = "\n\n".join(functions)
+    code = "\n\n".join(functions + [JOIN_SOURCE])
     imports = ["import math", "", "import jax.numpy as jnp"]
     if "lax." in code:
         imports.append("from jax import lax")
@@ -239,5 +245,5 @@ def module_source(decl: Declaration) -> str:
         + "\n\n"
         + "\n".join(constants)
         + "\n\n\n"
-        + "\n\n".join(functions)
+        + "\n\n".join(functions + [JOIN_SOURCE])
     )

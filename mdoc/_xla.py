@@ -5,8 +5,13 @@ elementwise kernels over a few dozen barriers per step) into slower code than
 the classic emitters. Measured on a quiet 2-core x86-64 CPU, jax 0.10.2, one
 single-integrator plan (M = 64, K = 100, H = 64, conveyor): 382 ms and 5.3 s
 compile by default, 209 ms and 3.9 s with ``--xla_cpu_use_fusion_emitters=false``.
+XLA's YNNPACK fusions (``--xla_cpu_experimental_ynn_fusion_type``, on by default
+in jaxlib 0.10) turn the small reductions of the per-step costs and weights
+into library calls with a high fixed cost: an empty fusion-type list measured
+72 ms instead of 79 ms for the same plan (the work outside the rollouts: 11
+instead of 17 ms).
 
-XLA aborts on flags it does not know, so the flag is only added for jaxlib
+XLA aborts on flags it does not know, so the flags are only added for jaxlib
 versions on which it was checked, never when the user set ``XLA_FLAGS``
 themselves, and not when ``MDOC_XLA_DEFAULTS=0``. Library users who want the
 same speed set ``XLA_FLAGS`` before importing JAX.
@@ -17,7 +22,7 @@ from __future__ import annotations
 import importlib.metadata
 import os
 
-CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false",)
+CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false", "--xla_cpu_experimental_ynn_fusion_type=")
 _CHECKED_JAXLIB = ("0.10.",)
 
 

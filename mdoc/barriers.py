@@ -136,10 +136,27 @@ def all_barriers(
 ) -> Barriers:
     """Static barriers, the CBS spheres active in ``[first_step, last_step]``, then the
     other robots' paths at state ``path_step``."""
-    parts = [
-        static_barriers(px, py, env, rho),
-        sphere_barriers(px, py, spheres, first_step, last_step),
-    ]
-    if paths.active.shape[-1]:  # static: no path rows (and no kernels) without paths
-        parts.append(path_barriers(px, py, paths, path_step))
-    return Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True)))
+    return barrier_sets([(px, py, first_step, last_step, path_step)], env, rho, spheres, paths)[0]
+
+
+def barrier_sets(points, env: Map, rho, spheres: Spheres, paths: Paths) -> list[Barriers]:
+    """:func:`all_barriers` for several sets of M points at once.
+
+    ``points``: a sequence of ``(px, py, first_step, last_step, path_step)``,
+    each ``px, py (M,)``. The static barriers of all sets are evaluated in one
+    call on the concatenated points (the square roots and divisions of the
+    box distances then run in one kernel per step of F instead of one per set,
+    measured ~5 % faster on CPU); spheres and paths depend on each set's steps.
+    """
+    m = points[0][0].shape[0]
+    px = jnp.concatenate([p[0] for p in points])
+    py = jnp.concatenate([p[1] for p in points])
+    static = static_barriers(px, py, env, rho)
+    sets = []
+    for i, (x, y, first_step, last_step, path_step) in enumerate(points):
+        own = Barriers(*(f if f.shape[1] == 1 else f[:, i * m : (i + 1) * m] for f in static))
+        parts = [own, sphere_barriers(x, y, spheres, first_step, last_step)]
+        if paths.active.shape[-1]:  # static: no path rows (and no kernels) without paths
+            parts.append(path_barriers(x, y, paths, path_step))
+        sets.append(Barriers(*(jnp.concatenate(f) for f in zip(*parts, strict=True))))
+    return sets

@@ -39,6 +39,7 @@ from mdoc.config import MDOCConfig
 from mdoc.cost import trajectory_cost
 from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
+from mdoc.noise import standard_normal
 from mdoc.problem import Problem
 from mdoc.result import (
     Candidates,
@@ -86,7 +87,7 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
     """``(H, 2, M)`` workspace positions of time-major ``states (H, nx, M)``."""
-    return jax.vmap(jax.vmap(model.position, in_axes=1, out_axes=1))(states)
+    return jax.vmap(model.position)(states)
 
 
 def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array):
@@ -137,18 +138,17 @@ def proposal_std(config: MDOCConfig, abar_k: jax.Array) -> jax.Array:
     return jnp.sqrt(1.0 - abar_k)
 
 
-def step(model, env, problem, config, abar, state: State, k: jax.Array):
+def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: jax.Array):
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
-    At ``k = 0`` the proposal has zero spread, so every candidate is ``Y_0``
-    and the evaluation is ``F(Y_0)``, the plan; the state is then returned
-    unchanged. Running that last evaluation as one more iteration of the
-    same scan keeps a single copy of the rollout in the compiled program
-    (roughly halving compile time).
+    ``noise (H-1, nu, M)`` is the standard normal draw of this step's
+    proposal (see :func:`noise_blocks`). At ``k = 0`` the proposal has zero
+    spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
+    the plan; the state is then returned unchanged. Running that last
+    evaluation as one more iteration of the same scan keeps a single copy of
+    the rollout in the compiled program (roughly halving compile time).
     """
-    key, sub = jax.random.split(state.key)
     abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
-    noise = jax.random.normal(sub, state.y.shape + (config.num_samples,), state.y.dtype)
     samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
     ev = evaluate(model, env, problem, config, samples)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
@@ -157,7 +157,27 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array):
     score = -state.y / noisy + jnp.sqrt(abar_k) / noisy * y_bar
     alpha_k = abar_k / abar_prev
     y = (state.y + noisy * score) / jnp.sqrt(alpha_k)
-    return State(y=jnp.where(k > 0, y, state.y), key=key), ev
+    return state._replace(y=jnp.where(k > 0, y, state.y)), ev
+
+
+#: Most proposal-noise entries drawn at once per problem (8 MB of float32).
+NOISE_BLOCK_ENTRIES = 1 << 21
+
+
+def noise_blocks(config: MDOCConfig, nu: int) -> tuple[int, int]:
+    """``(blocks, steps per block)`` in which the K + 1 evaluations draw their noise.
+
+    Drawing the noise of many reverse steps in one call is much cheaper than
+    one call per step (measured on CPU: 15-20 ms of a 100 ms plan at M = 64,
+    H = 64 when drawn per step; see also ``mdoc.noise``).
+    The steps are split into equal blocks of at most
+    :data:`NOISE_BLOCK_ENTRIES` entries; the last block is padded with extra
+    ``k = 0`` evaluations, which repeat ``F(Y_0)`` and change nothing.
+    """
+    total = config.num_steps + 1
+    per_step = (config.horizon - 1) * nu * config.num_samples
+    blocks = -(-total // max(1, min(total, NOISE_BLOCK_ENTRIES // per_step)))
+    return blocks, -(-total // blocks)
 
 
 def first_candidate(ev: Evaluation) -> tuple[jax.Array, jax.Array, jax.Array]:
@@ -198,21 +218,34 @@ def solve(
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
 
-    def body(carry, k):
+    def one_step(carry, inputs):
         state, _, kept = carry
-        state, ev = step(model, env, problem, config, abar, state, k)
+        k, noise = inputs
+        state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with
-        # return_candidates also this and the previous evaluation (at the end: k = 1).
-        kept = (ev, kept[0]) if return_candidates else None
+        # return_candidates also the evaluation of k = 1, the last noisy step.
+        if return_candidates:
+            kept = jax.tree.map(lambda new, old: jnp.where(k == 1, new, old), ev, kept)
         return (state, first_candidate(ev), kept), out
 
-    ks = jnp.arange(config.num_steps, -1, -1, dtype=jnp.int32)  # K .. 1, then 0 for F(Y_0)
-    carry = (state, first_candidate(empty), (empty, empty) if return_candidates else None)
-    (state, plan, kept), history = jax.lax.scan(body, carry, ks)
+    def one_block(carry, ks):
+        state = carry[0]
+        key, sub = jax.random.split(state.key)
+        noise = standard_normal(sub, ks.shape + shape.y.shape)
+        carry = (state._replace(key=key),) + carry[1:]
+        return jax.lax.scan(one_step, carry, (ks, noise))
+
+    blocks, per_block = noise_blocks(config, model.nu)
+    # K .. 1, then 0 for F(Y_0), padded with more 0s to fill the blocks.
+    ks = jnp.maximum(jnp.arange(config.num_steps, config.num_steps - blocks * per_block, -1), 0)
+    ks = ks.astype(jnp.int32).reshape(blocks, per_block)
+    carry = (state, first_candidate(empty), empty if return_candidates else None)
+    (state, plan, kept), history = jax.lax.scan(one_block, carry, ks)
     result = finalize(model, env, problem, config, plan)
     if return_candidates:
-        result = result._replace(candidates=kept[1].candidates())
+        result = result._replace(candidates=kept.candidates())
     if record:
-        result = result._replace(history=jnp.transpose(history[:-1], (0, 3, 1, 2)))
+        history = history.reshape((-1,) + history.shape[2:])[: config.num_steps]
+        result = result._replace(history=jnp.transpose(history, (0, 3, 1, 2)))
     return result

@@ -30,7 +30,8 @@ wherever the dynamics took the robot; nothing is overwritten with the goal.
 Layout. F runs on all M candidates of a reverse step at once, with the
 candidates on the minor axis: states ``(nx, M)``, controls ``(nu, M)``,
 half-spaces ``a (nu, J, M)``, ``d (J, M)`` (see ``mdoc.barriers``). The
-per-sample dynamics functions are vmapped into this layout.
+generated dynamics functions broadcast over trailing axes, so they run on
+this layout directly (a ``vmap`` would make XLA change layouts every step).
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ import jax
 import jax.numpy as jnp
 
 from dynamics import Model
-from mdoc.barriers import Barriers, all_barriers
+from mdoc.barriers import Barriers, all_barriers, barrier_sets
 from mdoc.constraints import Paths, Spheres
 from mdoc.maps import Map
 
@@ -57,12 +58,12 @@ def control_box(model: Model, dtype=jnp.float32):
 
 def _step(model: Model, s: jax.Array, u: jax.Array):
     """``(s', A (nx, nx, M), B (nx, nu, M))`` for ``s (nx, M)``, ``u (nu, M)``."""
-    return jax.vmap(model.step_with_jacobians, in_axes=(1, 1), out_axes=(1, 2, 2))(s, u)
+    return model.step_with_jacobians(s, u)
 
 
 def _position(model: Model, s: jax.Array):
     """``(p (2, M), P (2, nx, M))`` for ``s (nx, M)``."""
-    return jax.vmap(model.position_with_jacobian, in_axes=1, out_axes=(1, 2))(s)
+    return model.position_with_jacobian(s)
 
 
 def _state_gradient(bar: Barriers, P: jax.Array) -> list[jax.Array]:
@@ -110,16 +111,17 @@ def cbf_halfspaces(
     p0, _ = _position(model, s)
     p1, P1 = _position(model, s_hat)
     last = h + model.relative_degree
-    now = all_barriers(p0[0], p0[1], env, rho, spheres, paths, h, h, h)
-    nxt = all_barriers(p1[0], p1[1], env, rho, spheres, paths, h + 1, last, h + 1)
+    points = [(p0[0], p0[1], h, h, h), (p1[0], p1[1], h + 1, last, h + 1)]
     if model.relative_degree == 1:
+        now, nxt = barrier_sets(points, env, rho, spheres, paths)
         psi_now, psi_next = now.b, nxt.b
         grad_next = _state_gradient(nxt, P1)
     else:
         # psi(s) = b(p(f(s, .))) - (1 - gamma dt) b(p(s)); p(f(s_h, .)) = p1 whatever u.
         s_two, A2, _ = _step(model, s_hat, u_bar)
         p2, P2 = _position(model, s_two)
-        two = all_barriers(p2[0], p2[1], env, rho, spheres, paths, h + 1, last, h + 2)
+        points.append((p2[0], p2[1], h + 1, last, h + 2))
+        now, nxt, two = barrier_sets(points, env, rho, spheres, paths)
         psi_now = nxt.b - keep * now.b
         psi_next = two.b - keep * nxt.b
         g2, g1 = _state_gradient(two, P2), _state_gradient(nxt, P1)
@@ -180,30 +182,36 @@ def project_control(a, d, active, u_bar, lo, hi, passes: int) -> jax.Array:
     usable = active & (norm2 > _EPS)
     inv_norm2 = jnp.where(usable, 1.0 / jnp.where(usable, norm2, 1.0), 0.0)
     u_bar = jnp.clip(u_bar, lo, hi)
-    first = constraint_gaps(a, d, usable, u_bar)
-    u, gap = u_bar, first
-    for _ in range(passes):
+    u, gap = u_bar, constraint_gaps(a, d, usable, u_bar)
+    for k in range(passes):
         worst, a_j, inv_j = _most_violated(gap, a, inv_norm2)
-        u = jnp.clip(u + (jnp.maximum(worst, 0.0) * inv_j)[None] * a_j, lo, hi)
+        worst = jnp.maximum(worst, 0.0)
+        if k == 0:
+            before = worst  # the violation of u_bar
+        u = jnp.clip(u + (worst * inv_j)[None] * a_j, lo, hi)
         gap = constraint_gaps(a, d, usable, u)
-    worse = jnp.max(gap, axis=0) > jnp.maximum(jnp.max(first, axis=0), 0.0)
-    return jnp.where(worse[None], u_bar, u)
+    return jnp.where((jnp.max(gap, axis=0) > before)[None], u_bar, u)
 
 
 def _most_violated(gap: jax.Array, a: jax.Array, inv_norm2: jax.Array):
     """Per candidate, ``(gap_j, a_j (nu, M), 1/|a_j|^2)`` at ``j = argmax_j gap``.
 
-    The row is picked with the mask ``gap == max gap``, which XLA fuses into
-    one reduction kernel (an argmax followed by gathers costs several kernels
-    per pass on CPU, and measured ~40 % slower). Exact ties (identical rows,
-    e.g. a sphere added twice) sum their rows, which over-corrects along
-    ``a_j``; :func:`project_control` still rejects any result that is worse
-    than the nominal control.
+    One variadic reduction over the rows that keeps the row with the larger
+    gap: a single kernel per pass on CPU, where an argmax followed by gathers
+    costs several (measured ~40 % slower) and a max followed by masked sums
+    three. All rows unusable (gap -inf) gives ``(-inf, 0, 0)``: no correction.
     """
-    worst = jnp.max(gap, axis=0)
-    hot = gap == worst[None]
-    a_j = jnp.sum(jnp.where(hot[None], a, 0.0), axis=1)
-    return worst, a_j, jnp.sum(jnp.where(hot, inv_norm2, 0.0), axis=0)
+    nu = a.shape[0]
+
+    def keep_larger(x, y):
+        take = y[0] > x[0]
+        return tuple(jnp.where(take, yi, xi) for xi, yi in zip(x, y, strict=True))
+
+    rows = (gap, *(a[i] for i in range(nu)), inv_norm2)
+    zero = jnp.zeros((), gap.dtype)
+    init = (jnp.full((), -jnp.inf, gap.dtype),) + (zero,) * (nu + 1)
+    worst, *a_j, inv_j = jax.lax.reduce(rows, init, keep_larger, (0,))
+    return worst, jnp.stack(a_j), inv_j
 
 
 def clearance(now: Barriers, radius, num_static: int) -> jax.Array:
@@ -257,7 +265,7 @@ def rollout(
         u_bar = jnp.clip(u_bar, lo[:, None], hi[:, None])
         a, d, active, now = cbf_halfspaces(model, env, rho, spheres, paths, decay, s, u_bar, h)
         u = project_control(a, d, active, u_bar, lo, hi, passes)
-        s_next = jax.vmap(model.step, in_axes=(1, 1), out_axes=1)(s, u)
+        s_next = model.step(s, u)
         return s_next, (s_next, u, clearance(now, radius, num_static))
 
     s0 = jnp.broadcast_to(start[:, None], (start.shape[0], num_candidates))

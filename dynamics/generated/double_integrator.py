@@ -1,6 +1,6 @@
 """Generated JAX code of the dynamics model 'double_integrator'.
 
-Do not edit: written by the dynamics translator (version 2) from the model's CasADi
+Do not edit: written by the dynamics translator (version 3) from the model's CasADi
 declaration; regenerate built-ins with ``python -m dynamics.generate``.
 The parameter vector p is ordered as PARAM_NAMES.
 """
@@ -25,22 +25,23 @@ PARAM_NAMES = ('dt',)
 PARAM_DEFAULTS = (0.078125,)
 HEADING_INDEX = None
 RELATIVE_DEGREE = 2
-HASH = 'a56856dc7c960643ac3ac7882b93220b709a75c9a0b61be54bb389b4d232e3e0'
+HASH = 'c0b3c01003bca1676cdc80d2734512c4ca9e1a3c352dc39af4f770025724d44d'
 
 
 def step(x, u, p):
-    """Next state x' = f(x, u; p).  (nx,), (nu,), (np,) -> (nx,)"""
+    """Next state x' = f(x, u; p).  (nx, *b), (nu, *b), (np,) -> (nx, *b)"""
     dtype = jnp.result_type(x, u, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:], jnp.shape(u)[1:])
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    x_2 = x[2:3]
-    x_3 = x[3:4]
-    u_0 = u[0:1]
-    u_1 = u[1:2]
-    p_0 = p[0:1]
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    x_3 = x[3]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
     t3 = x_2 * p_0
     t4 = x_0 + t3
     t6 = p_0 * p_0
@@ -56,22 +57,23 @@ def step(x, u, p):
     t22 = x_2 + t21
     t24 = u_1 * p_0
     t25 = x_3 + t24
-    return jnp.concatenate([t10, t19, t22, t25])
+    return _join([t10, t19, t22, t25], (4,), batch, dtype)
 
 
 def step_with_jacobians(x, u, p):
-    """(x', A = df/dx, B = df/du).  (nx,), (nu,), (np,) -> (nx,), (nx, nx), (nx, nu)"""
+    """(x', A = df/dx, B = df/du).  (nx, *b), (nu, *b), (np,) -> (nx, *b), (nx, nx, *b), (nx, nu, *b)"""
     dtype = jnp.result_type(x, u, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:], jnp.shape(u)[1:])
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    x_2 = x[2:3]
-    x_3 = x[3:4]
-    u_0 = u[0:1]
-    u_1 = u[1:2]
-    p_0 = p[0:1]
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    x_3 = x[3]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
     t3 = x_2 * p_0
     t4 = x_0 + t3
     t6 = p_0 * p_0
@@ -88,31 +90,40 @@ def step_with_jacobians(x, u, p):
     t24 = u_1 * p_0
     t25 = x_3 + t24
     t46 = 0.5 * t6
-    return jnp.concatenate([t10, t19, t22, t25]), jnp.concatenate([jnp.full((1,), 1.0, dtype), jnp.full((1,), 0.0, dtype), p_0, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype), jnp.full((1,), 0.0, dtype), p_0, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype)]).reshape(4, 4), jnp.concatenate([t46, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), t46, p_0, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), p_0]).reshape(4, 2)
+    return _join([t10, t19, t22, t25], (4,), batch, dtype), _join([1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, p_0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0], (4, 4), batch, dtype), _join([t46, 0.0, 0.0, t46, p_0, 0.0, 0.0, p_0], (4, 2), batch, dtype)
 
 
 def position(x, p):
-    """Workspace position [m].  (nx,), (np,) -> (2,)"""
+    """Workspace position [m].  (nx, *b), (np,) -> (2, *b)"""
     dtype = jnp.result_type(x, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:])
     x = jnp.asarray(x, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    return jnp.concatenate([x_0, x_1])
+    x_0 = x[0]
+    x_1 = x[1]
+    return _join([x_0, x_1], (2,), batch, dtype)
 
 
 def position_with_jacobian(x, p):
-    """(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)"""
+    """(position, d position / dx).  (nx, *b), (np,) -> (2, *b), (2, nx, *b)"""
     dtype = jnp.result_type(x, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:])
     x = jnp.asarray(x, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    return jnp.concatenate([x_0, x_1]), jnp.asarray([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]], dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    return _join([x_0, x_1], (2,), batch, dtype), _join([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0], (2, 4), batch, dtype)
 
 
 def state_from_position(q, p):
-    """A rest state at position q.  (2,), (np,) -> (nx,)"""
+    """A rest state at position q.  (2, *b), (np,) -> (nx, *b)"""
     dtype = jnp.result_type(q, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(q)[1:])
     q = jnp.asarray(q, dtype)
-    q_0 = q[0:1]
-    q_1 = q[1:2]
-    return jnp.concatenate([q_0, q_1, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype)])
+    q_0 = q[0]
+    q_1 = q[1]
+    return _join([q_0, q_1, 0.0, 0.0], (4,), batch, dtype)
+
+
+def _join(entries, shape, batch, dtype):
+    """Stack entries, each scalar or of shape ``batch``, into ``shape + batch``."""
+    rows = [jnp.broadcast_to(jnp.asarray(e, dtype), batch) for e in entries]
+    return jnp.stack(rows).reshape(shape + batch)

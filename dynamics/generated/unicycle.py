@@ -1,6 +1,6 @@
 """Generated JAX code of the dynamics model 'unicycle'.
 
-Do not edit: written by the dynamics translator (version 2) from the model's CasADi
+Do not edit: written by the dynamics translator (version 3) from the model's CasADi
 declaration; regenerate built-ins with ``python -m dynamics.generate``.
 The parameter vector p is ordered as PARAM_NAMES.
 """
@@ -25,21 +25,22 @@ PARAM_NAMES = ('dt',)
 PARAM_DEFAULTS = (0.078125,)
 HEADING_INDEX = 2
 RELATIVE_DEGREE = 1
-HASH = 'f93cccddd81b249cdd3ef4cc09c707ad9fad0840e616fce5be91a83fdf31a83b'
+HASH = '618f4b077471e48630a165c01a8e001c0b261401da5726affd5d4f143740fdd1'
 
 
 def step(x, u, p):
-    """Next state x' = f(x, u; p).  (nx,), (nu,), (np,) -> (nx,)"""
+    """Next state x' = f(x, u; p).  (nx, *b), (nu, *b), (np,) -> (nx, *b)"""
     dtype = jnp.result_type(x, u, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:], jnp.shape(u)[1:])
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    x_2 = x[2:3]
-    u_0 = u[0:1]
-    u_1 = u[1:2]
-    p_0 = p[0:1]
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
     t3 = p_0 / 6.0
     t6 = jnp.cos(x_2)
     t7 = u_0 * t6
@@ -76,21 +77,22 @@ def step(x, u, p):
     t44 = t43 + u_1
     t45 = t3 * t44
     t46 = x_2 + t45
-    return jnp.concatenate([t24, t38, t46])
+    return _join([t24, t38, t46], (3,), batch, dtype)
 
 
 def step_with_jacobians(x, u, p):
-    """(x', A = df/dx, B = df/du).  (nx,), (nu,), (np,) -> (nx,), (nx, nx), (nx, nu)"""
+    """(x', A = df/dx, B = df/du).  (nx, *b), (nu, *b), (np,) -> (nx, *b), (nx, nx, *b), (nx, nu, *b)"""
     dtype = jnp.result_type(x, u, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:], jnp.shape(u)[1:])
     x = jnp.asarray(x, dtype)
     u = jnp.asarray(u, dtype)
     p = jnp.asarray(p, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    x_2 = x[2:3]
-    u_0 = u[0:1]
-    u_1 = u[1:2]
-    p_0 = p[0:1]
+    x_0 = x[0]
+    x_1 = x[1]
+    x_2 = x[2]
+    u_0 = u[0]
+    u_1 = u[1]
+    p_0 = p[0]
     t3 = p_0 / 6.0
     t6 = jnp.cos(x_2)
     t7 = u_0 * t6
@@ -158,31 +160,40 @@ def step_with_jacobians(x, u, p):
     t92 = u_0 * t91
     t93 = t90 + t92
     t94 = t3 * t93
-    return jnp.concatenate([t24, t38, t46]), jnp.concatenate([jnp.full((1,), 1.0, dtype), jnp.full((1,), 0.0, dtype), t61, jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype), t23, jnp.full((1,), 0.0, dtype), jnp.full((1,), 0.0, dtype), jnp.full((1,), 1.0, dtype)]).reshape(3, 3), jnp.concatenate([t69, t86, t75, t94, jnp.full((1,), 0.0, dtype), p_0]).reshape(3, 2)
+    return _join([t24, t38, t46], (3,), batch, dtype), _join([1.0, 0.0, t61, 0.0, 1.0, t23, 0.0, 0.0, 1.0], (3, 3), batch, dtype), _join([t69, t86, t75, t94, 0.0, p_0], (3, 2), batch, dtype)
 
 
 def position(x, p):
-    """Workspace position [m].  (nx,), (np,) -> (2,)"""
+    """Workspace position [m].  (nx, *b), (np,) -> (2, *b)"""
     dtype = jnp.result_type(x, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:])
     x = jnp.asarray(x, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    return jnp.concatenate([x_0, x_1])
+    x_0 = x[0]
+    x_1 = x[1]
+    return _join([x_0, x_1], (2,), batch, dtype)
 
 
 def position_with_jacobian(x, p):
-    """(position, d position / dx).  (nx,), (np,) -> (2,), (2, nx)"""
+    """(position, d position / dx).  (nx, *b), (np,) -> (2, *b), (2, nx, *b)"""
     dtype = jnp.result_type(x, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(x)[1:])
     x = jnp.asarray(x, dtype)
-    x_0 = x[0:1]
-    x_1 = x[1:2]
-    return jnp.concatenate([x_0, x_1]), jnp.asarray([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], dtype)
+    x_0 = x[0]
+    x_1 = x[1]
+    return _join([x_0, x_1], (2,), batch, dtype), _join([1.0, 0.0, 0.0, 0.0, 1.0, 0.0], (2, 3), batch, dtype)
 
 
 def state_from_position(q, p):
-    """A rest state at position q.  (2,), (np,) -> (nx,)"""
+    """A rest state at position q.  (2, *b), (np,) -> (nx, *b)"""
     dtype = jnp.result_type(q, 0.0)
+    batch = jnp.broadcast_shapes(jnp.shape(q)[1:])
     q = jnp.asarray(q, dtype)
-    q_0 = q[0:1]
-    q_1 = q[1:2]
-    return jnp.concatenate([q_0, q_1, jnp.full((1,), 0.0, dtype)])
+    q_0 = q[0]
+    q_1 = q[1]
+    return _join([q_0, q_1, 0.0], (3,), batch, dtype)
+
+
+def _join(entries, shape, batch, dtype):
+    """Stack entries, each scalar or of shape ``batch``, into ``shape + batch``."""
+    rows = [jnp.broadcast_to(jnp.asarray(e, dtype), batch) for e in entries]
+    return jnp.stack(rows).reshape(shape + batch)

@@ -10,7 +10,7 @@ import pytest
 
 import dynamics
 from dynamics._declare import declare
-from dynamics._translate import _BINARY, _UNARY, function_source
+from dynamics._translate import _BINARY, _UNARY, JOIN_SOURCE, function_source
 from dynamics.builtin import BUILTINS
 
 N = 512
@@ -112,6 +112,29 @@ def test_generated_equals_casadi_float64(cases, name):
     decl, model, p = cases[name]
     with jax.enable_x64(True):
         _check_against_casadi(decl, model, p, np.float64, 1e-12)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_trailing_batch_axes_equal_vmap(cases, name):
+    # The planner calls the functions on (nx, M) states with no vmap (mdoc.feasibility).
+    _, model, _ = cases[name]
+    x, u = _inputs(model, np.float32, seed=2)
+    xt = x.T.reshape(model.nx, 16, N // 16)
+    ut = u.T.reshape(model.nu, 16, N // 16)
+    pairs = [
+        (model.step_with_jacobians, jax.vmap(model.step_with_jacobians), (xt, ut), (x, u)),
+        (model.step, jax.vmap(model.step), (xt, ut), (x, u)),
+        (model.position_with_jacobian, jax.vmap(model.position_with_jacobian), (xt,), (x,)),
+        (model.state_from_position, jax.vmap(model.state_from_position), (xt[:2],), (x[:, :2],)),
+    ]
+    for native, mapped, args_t, args in pairs:
+        got = jax.jit(native)(*args_t)
+        want = jax.jit(mapped)(*args)
+        got, want = (got, want) if isinstance(got, tuple) else ((got,), (want,))
+        for g, w in zip(got, want, strict=True):
+            assert g.shape == w.shape[1:] + (16, N // 16)
+            g = np.moveaxis(np.asarray(g).reshape(w.shape[1:] + (N,)), -1, 0)
+            np.testing.assert_allclose(g, w, rtol=2e-6, atol=2e-6)
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -237,13 +260,16 @@ def test_every_supported_operation_translates_exactly():
     assert {getattr(ca, op) for op in OPS} <= ids
     source = function_source("ops", fn, "ops", ("v",))
     namespace = {"jnp": jnp, "lax": jax.lax}
-    exec(source, namespace)
+    exec(source + JOIN_SOURCE, namespace)
     rng = np.random.default_rng(3)
     v = rng.uniform(0.05, 0.95, size=(N, 2))
     want = np.asarray(fn.map(N)(v.T)).T
     with jax.enable_x64(True):
         got = np.asarray(jax.jit(jax.vmap(namespace["ops"]))(v))
+        # The same function on a trailing batch axis (the planner's layout).
+        trailing = np.asarray(jax.jit(namespace["ops"])(v.T.reshape(2, 16, N // 16)))
     assert got.shape == want.shape
+    np.testing.assert_allclose(trailing.reshape(-1, N).T, got, rtol=1e-15, atol=1e-15)
     # CasADi's own erfinv is off by up to ~3e-6 for arguments in 0.4..0.7; JAX's is exact.
     k = list(OPS).index("OP_ERFINV")
     np.testing.assert_allclose(scipy_free_erf(got[:, k]), v[:, 0], rtol=0, atol=1e-14)
@@ -269,7 +295,7 @@ def test_casadi_expands_small_integer_powers_so_translator_needs_no_special_case
     source = function_source("p", fn, "p", ("v",))
     assert source.count("jnp.power(") == 2
     namespace = {"jnp": jnp}
-    exec(source, namespace)
+    exec(source + JOIN_SOURCE, namespace)
     v = np.linspace(-1.05, 1.05, 64)
     want = np.asarray(fn.map(64)(v[None]))
     with jax.enable_x64(True):

@@ -213,20 +213,22 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
 
 
 def test_prioritized_restarts_with_a_blocked_robot_first():
-    # A dead-end corridor (free for |y| < 0.15 from x = 0.2 to the wall): robot 0 parks at
-    # its entrance within a few steps, so robot 1, whose goal is deeper inside, cannot
-    # reach it while planned after robot 0. With robot 1 first, robot 0 waits for it.
+    # A dead-end corridor (free for |y| < 0.12 from x = 0.2 to the east wall). Robot 0 waits
+    # in it at x = 0.5 (its start is its goal); robot 1 starts deeper inside and must get
+    # out. Planned first, robot 0 keeps its root plan and seals robot 1 in (no solution,
+    # measured for 8 of 8 seeds); with one restart robot 1 goes first and robot 0 has to
+    # step out of the corridor and back (solved for 6 of 8 seeds with 3 rounds; seed 1 here).
     env = Map.create(
         [-1.0, 1.0, -1.0, 1.0],
-        boxes=[[0.6, 0.25, 0.8, 0.2], [0.6, -0.25, 0.8, 0.2]],
+        boxes=[[0.6, 0.22, 0.8, 0.2], [0.6, -0.22, 0.8, 0.2]],
         name="dead_end",
     )
-    starts, goals = np.array([[0.0, 0.5], [-0.8, 0.0]]), np.array([[0.35, 0.0], [0.85, 0.0]])
+    starts, goals = np.array([[0.5, 0.0], [0.9, 0.0]]), np.array([[0.5, 0.0], [-0.8, 0.0]])
     problems = cbs.make_problems(MODEL, env, starts, goals)
-    options = {"time_limit": 120.0, "max_rounds": 2}
-    stuck = _solve(0, cbs.prioritized.solve, problems, env, restarts=0, **options)
+    options = {"time_limit": 120.0, "max_rounds": 3}
+    stuck = _solve(1, cbs.prioritized.solve, problems, env, restarts=0, **options)
     assert stuck.status == "no_solution"
-    result = _solve(0, cbs.prioritized.solve, problems, env, restarts=1, **options)
+    result = _solve(1, cbs.prioritized.solve, problems, env, restarts=1, **options)
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, env, result, goals).success
 

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import dynamics
-from mdoc import planner
+from mdoc import diffusion, planner
 from mdoc.config import MDOCConfig
 from mdoc.constraints import Spheres
 from mdoc.errors import InvalidInputError, UnknownNameError
@@ -115,6 +116,44 @@ def test_candidates_and_history_have_documented_shapes():
     assert result.candidates.controls.shape == (1, 8, 15, 2)
     assert result.history.shape == (1, 5, 8, 16, 2)
     assert int(result.status[0]) in (SOLVED, GOAL_MISSED)
+
+
+def test_noise_blocks_and_their_padding_do_not_change_the_plan(monkeypatch):
+    # With the proposal noise switched off the plan depends on the schedule only, so
+    # drawing the noise in 3 blocks of 4 steps (K + 1 = 11: one padded k = 0 step)
+    # must give exactly the plan, candidates and history of one block.
+    monkeypatch.setattr(diffusion, "standard_normal", lambda key, shape: jnp.zeros(shape))
+    cfg = MDOCConfig.create(num_samples=8, num_steps=10, horizon=16)
+    env = load_map("conveyor")
+    problem = Problem.create(SI, env, (-0.8, 0.6), (0.6, -0.6))
+
+    def run():
+        solve = jax.jit(
+            lambda p: diffusion.solve(
+                SI, env, p, cfg, key=jax.random.key(0), return_candidates=True, record=True
+            )
+        )
+        return solve(problem)
+
+    assert diffusion.noise_blocks(cfg, SI.nu) == (1, 11)
+    one = run()
+    monkeypatch.setattr(diffusion, "NOISE_BLOCK_ENTRIES", 4 * 15 * 2 * 8)
+    assert diffusion.noise_blocks(cfg, SI.nu) == (3, 4)
+    three = run()
+    for a, b in zip(jax.tree.leaves(one), jax.tree.leaves(three), strict=True):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    assert three.history.shape == (10, 8, 16, 2)
+
+
+@pytest.mark.parametrize("steps", [1, 10, 100, 250])
+@pytest.mark.parametrize("samples, horizon", [(64, 64), (256, 196), (4096, 196)])
+def test_noise_blocks_cover_every_step_within_the_budget(steps, samples, horizon):
+    cfg = MDOCConfig.create(num_samples=samples, num_steps=steps, horizon=horizon)
+    blocks, per_block = diffusion.noise_blocks(cfg, 2)
+    per_step = (horizon - 1) * 2 * samples
+    assert blocks * per_block >= steps + 1  # every evaluation gets noise
+    assert blocks * per_block - (steps + 1) < blocks  # less than one padded step per block
+    assert per_block * per_step <= max(diffusion.NOISE_BLOCK_ENTRIES, per_step)
 
 
 def test_bad_input_gives_one_line_errors():
