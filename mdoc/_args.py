@@ -1,4 +1,4 @@
-"""Command-line argument types shared by ``mdoc`` subcommands."""
+"""Command-line arguments shared by ``mdoc`` subcommands."""
 
 from __future__ import annotations
 
@@ -16,3 +16,22 @@ def key_value(text: str) -> tuple[str, float | int | str]:
         except ValueError:
             continue
     return key, raw
+
+
+def add_cpus(parser: argparse.ArgumentParser) -> None:
+    """``--cpus CORE ...``: see :func:`pin_from_args`."""
+    parser.add_argument(
+        "--cpus",
+        type=int,
+        nargs="+",
+        metavar="CORE",
+        help="run on these CPU cores only (one core: ~25%% faster plans on small CPUs)",
+    )
+
+
+def pin_from_args(args: argparse.Namespace) -> None:
+    """Pin the process to ``args.cpus``, if given; call before JAX starts its threads."""
+    if getattr(args, "cpus", None):
+        from mdoc._xla import pin_cores
+
+        pin_cores(args.cpus)

@@ -1,5 +1,14 @@
 """XLA settings that the ``mdoc`` entry points apply before JAX starts.
 
+CPU cores. :func:`pin_cores` restricts the process (and the threads JAX
+starts later) to a set of cores. MDOC's rollout is a long chain of tiny XLA
+kernels that XLA's CPU runtime hands between its threads; on the 2-core
+development VM, pinning a single plan's process to one core made it ~25 %
+faster and steady (M = 64, H = 64: 38-41 ms instead of 45-53 ms, either core),
+and 16 robots in one call 29-34 instead of 39-43 ms per robot. The entry
+points pin only when asked (``--cpus``); benchmark worker processes are
+pinned one per core.
+
 XLA's newer CPU fusion emitters compile MDOC's rollout (many small
 elementwise kernels over a few dozen barriers per step) into slower code than
 the classic emitters. Measured on a quiet 2-core x86-64 CPU, jax 0.10.2, one
@@ -22,6 +31,8 @@ from __future__ import annotations
 import importlib.metadata
 import os
 
+from mdoc.errors import InvalidInputError
+
 CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false", "--xla_cpu_experimental_ynn_fusion_type=")
 _CHECKED_JAXLIB = ("0.10.",)
 
@@ -42,3 +53,22 @@ def apply_cpu_flags() -> bool:
         return False
     os.environ["XLA_FLAGS"] = " ".join(CPU_FLAGS)
     return True
+
+
+def pin_cores(cores) -> None:
+    """Run this process (and the threads it starts later) on ``cores`` only.
+
+    Call before the first JAX computation so that XLA's threads inherit it.
+    Raises :class:`~mdoc.errors.InvalidInputError` for cores that do not exist
+    here or on systems without CPU affinity.
+    """
+    cores = set(cores)
+    if not hasattr(os, "sched_setaffinity"):
+        raise InvalidInputError("pinning to CPU cores is not supported on this system")
+    try:
+        os.sched_setaffinity(0, cores)
+    except (OSError, ValueError) as exc:
+        allowed = sorted(os.sched_getaffinity(0))
+        raise InvalidInputError(
+            f"cannot pin to CPU cores {sorted(cores)} (available: {allowed}): {exc}"
+        ) from None

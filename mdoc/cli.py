@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from dynamics.errors import DynamicsError
-from mdoc._args import key_value
+from mdoc._args import add_cpus, key_value, pin_from_args
 from mdoc._xla import apply_cpu_flags
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
@@ -183,6 +183,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     out.add_argument("--no-verify", action="store_true", help="skip the independent verification")
     out.add_argument("--quiet", action="store_true", help="no progress; a one-line summary")
     out.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_cpus(parser)
 
 
 def _scenario_from_args(args: argparse.Namespace):
@@ -282,6 +283,7 @@ class _Progress:
 
 
 def _run_plan(args: argparse.Namespace) -> int:
+    pin_from_args(args)
     from mdoc.scenario import solve_scenario, to_plan
 
     _load_plugins(args.plugin)

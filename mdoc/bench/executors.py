@@ -20,11 +20,14 @@ from mdoc.errors import MissingDependencyError
 Row = dict[str, object]
 OnRow = Callable[[Row], None]
 
-# one worker per core: XLA's CPU thread pools would otherwise oversubscribe the cores
-_WORKER_ENV = {
-    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
-    "OMP_NUM_THREADS": "1",
-}
+# One worker per core: thread pools would otherwise oversubscribe the cores.
+_WORKER_ENV = {"OMP_NUM_THREADS": "1"}
+
+
+def _worker_env(env: dict[str, str] | None) -> dict[str, str]:
+    """The workers' environment: ours, this process's XLA flags, then the caller's."""
+    flags = {"XLA_FLAGS": os.environ["XLA_FLAGS"]} if "XLA_FLAGS" in os.environ else {}
+    return {**_WORKER_ENV, **flags, **(env or {})}
 
 
 def run_serial(trials: Sequence, on_row: OnRow) -> None:
@@ -35,8 +38,17 @@ def run_serial(trials: Sequence, on_row: OnRow) -> None:
         on_row(run_trial(trial))
 
 
-def _init_worker(env: dict[str, str]) -> None:
-    os.environ.update({**_WORKER_ENV, **env})
+def _init_worker(env: dict[str, str], cores: tuple[int, ...], started) -> None:
+    """Set a spawned worker up before it imports JAX: environment, XLA flags, its core."""
+    from mdoc._xla import apply_cpu_flags, pin_cores
+
+    os.environ.update(env)
+    apply_cpu_flags()  # if this process had none
+    if cores:
+        with started.get_lock():  # worker i takes core i (round robin)
+            index = started.value
+            started.value += 1
+        pin_cores([cores[index % len(cores)]])
 
 
 def _run_in_worker(trial) -> Row:
@@ -50,6 +62,9 @@ def run_local(
 ) -> None:
     """Run the trials on ``workers`` spawned processes (1 = in this process).
 
+    Each worker is pinned to one of this process's cores, round robin (see
+    ``mdoc._xla.pin_cores``).
+
     Args:
       env: extra environment variables of the workers (e.g. a JAX compilation
         cache shared by all of them); ignored when running in this process.
@@ -58,11 +73,12 @@ def run_local(
         run_serial(trials, on_row)
         return
     context = multiprocessing.get_context("spawn")  # JAX is not fork-safe
+    cores = tuple(sorted(os.sched_getaffinity(0))) if hasattr(os, "sched_getaffinity") else ()
     with concurrent.futures.ProcessPoolExecutor(
         max_workers=workers,
         mp_context=context,
         initializer=_init_worker,
-        initargs=(dict(env or {}),),
+        initargs=(_worker_env(env), cores, context.Value("i", 0)),
     ) as pool:
         futures = [pool.submit(_run_in_worker, t) for t in trials]
         try:
@@ -102,7 +118,7 @@ def run_ray(
     try:
         count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         runner = ray.remote(num_cpus=1)(_RayRunner)
-        env_vars = {**_WORKER_ENV, **(env or {})}
+        env_vars = _worker_env(env)
         pool = ActorPool(
             [runner.options(runtime_env={"env_vars": env_vars}).remote() for _ in range(count)]
         )

@@ -6,9 +6,8 @@ For every (M, H) in the grid it plans single-integrator robots on the
 ``conveyor`` map (circle setup starts and goals, K = 100 by default) and
 reports, separately:
 
-* compile: tracing, lowering and XLA compilation of the single-plan call
-  (ahead of time, no run), and the first call's wall time (which compiles
-  again and runs once);
+* compile: tracing, lowering and XLA compilation of the single-plan call,
+  ahead of time (no run; the calls after it reuse the compiled program);
 * per plan: median wall time of a call planning one robot, over ``--repeats``
   calls with fresh keys;
 * per robot in a batch: median wall time of a call planning ``--batch`` robots
@@ -17,10 +16,7 @@ reports, separately:
 Writes ``planning_time.csv`` and ``planning_time.md`` to ``--out``.
 
 ``--cpus 0`` pins the process to CPU core 0 before JAX starts (all its threads
-inherit it). A single plan is sequential work; on the 2-core development VM
-pinning made per-step times steady (median within 3 % of the minimum)
-where unpinned runs varied by up to 1.6x from call to call, as XLA's worker
-threads hand the small kernels of the rollout back and forth between the cores.
+inherit it; see ``mdoc._xla.pin_cores`` for what that changes).
 """
 
 from __future__ import annotations
@@ -39,8 +35,9 @@ import numpy as np
 
 import dynamics
 from mdoc import planner
-from mdoc._xla import apply_cpu_flags
+from mdoc._xla import apply_cpu_flags, pin_cores
 from mdoc.config import MDOCConfig
+from mdoc.errors import InvalidInputError
 from mdoc.maps import load_map
 from mdoc.planner import plan
 from mdoc.problem import Problem, stack_problems
@@ -52,7 +49,6 @@ FIELDS = (
     "K",
     "batch",
     "compile_s",
-    "first_call_s",
     "per_plan_ms",
     "per_robot_batched_ms",
     "solved_single",
@@ -94,7 +90,6 @@ def measure(
     start = time.perf_counter()
     lower(model, env, stack_problems(problems[:1]), config, keys, False, False).compile()
     compile_s = time.perf_counter() - start
-    first_call_s = _timed(lambda: run(problems[:1], 0))
     single = [_timed(lambda s=s: run(problems[:1], s)) for s in range(1, repeats + 1)]
     solved_single = float(np.mean(run(problems[:1], repeats + 1).feasible))
     batched, solved_batch = [float("nan")], float("nan")
@@ -108,7 +103,6 @@ def measure(
         "K": num_steps,
         "batch": batch,
         "compile_s": round(compile_s, 2),
-        "first_call_s": round(first_call_s, 2),
         "per_plan_ms": round(1e3 * statistics.median(single), 1),
         "per_robot_batched_ms": round(1e3 * statistics.median(batched) / max(batch, 1), 1),
         "solved_single": solved_single,
@@ -145,9 +139,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.cpus:
         try:
-            os.sched_setaffinity(0, set(args.cpus))  # before JAX starts its threads
-        except (OSError, ValueError) as e:
-            parser.error(f"cannot pin to CPU cores {args.cpus}: {e}")
+            pin_cores(args.cpus)  # before JAX starts its threads
+        except InvalidInputError as e:
+            parser.error(str(e))
     apply_cpu_flags()
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -156,8 +150,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             row = measure(num_samples, horizon, args.steps, args.batch, args.repeats, args.map)
             rows.append(row)
             print(
-                f"M={row['M']:4d} H={row['H']:4d}: compile {row['compile_s']:6.2f} s "
-                f"(first call {row['first_call_s']:6.2f} s), "
+                f"M={row['M']:4d} H={row['H']:4d}: compile {row['compile_s']:6.2f} s, "
                 f"per plan {row['per_plan_ms']:8.1f} ms, "
                 f"per robot in a batch of {row['batch']} {row['per_robot_batched_ms']:8.1f} ms",
                 flush=True,

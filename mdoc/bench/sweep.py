@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import NamedTuple
 
-from mdoc._args import key_value
+from mdoc._args import add_cpus, key_value, pin_from_args
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -411,10 +411,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     parser.add_argument("--quiet", action="store_true", help="no progress display")
+    add_cpus(parser)  # local workers are pinned round robin to these cores (default: all)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
+    pin_from_args(args)
     from mdoc.bench import executors, plots
     from mdoc.config import MDOCConfig
 

@@ -382,6 +382,7 @@ BAD_ARGS = {
     "missing scenario": (["missing.yaml"], "does not exist"),
     "negative time limit": (["--time-limit", "-1"], "time_limit"),
     "same output twice": (["--png", "same.png", "--gif", "same.png"], "are both same.png"),
+    "no such core": (["--cpus", "4096"], "cannot pin to CPU cores [4096]"),
 }
 
 

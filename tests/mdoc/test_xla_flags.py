@@ -31,3 +31,21 @@ def test_user_flags_opt_out_and_unchecked_versions_are_left_alone(monkeypatch):
     monkeypatch.setattr(importlib.metadata, "version", lambda name: "0.11.2")
     assert not _xla.apply_cpu_flags()
     assert "XLA_FLAGS" not in os.environ
+
+
+def test_pin_cores_pins_and_names_bad_cores():
+    import os
+
+    import pytest
+
+    from mdoc.errors import InvalidInputError
+
+    before = os.sched_getaffinity(0)
+    try:
+        _xla.pin_cores([min(before)])
+        assert os.sched_getaffinity(0) == {min(before)}
+    finally:
+        os.sched_setaffinity(0, before)
+    with pytest.raises(InvalidInputError, match=r"cannot pin to CPU cores \[4096\]"):
+        _xla.pin_cores([4096])
+    assert os.sched_getaffinity(0) == before
