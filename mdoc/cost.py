@@ -57,15 +57,25 @@ def trajectory_cost(
     ``positions (H, 2, *batch)``, controls ``(H-1, nu, *batch)`` in [-1, 1]
     units, ``clearance (*batch,)``; ``*batch`` is empty for one trajectory and
     ``(M,)`` for the candidates of a reverse step (minor axis, as F returns them).
+
+    The running terms are summed over time in one reduction of an ``(H-1, *batch)``
+    array (row h: the step from p_h to p_{h+1}, control h, the goal distance of
+    p_{h+1}, the rate y_h - y_{h-1} with row 0 zero), which XLA evaluates in
+    one kernel instead of one (or two) per term.
     """
     y = normalized_controls
-    effort = jnp.mean(jnp.sum(y * y, axis=1), axis=0)
-    rate = jnp.diff(y, axis=0)
+    horizon = positions.shape[0]
+    dist = _distances(positions, goal)
+    rate = jnp.diff(y, axis=0, prepend=y[:1])
+    running = (
+        config.path_weight * _norm(jnp.diff(positions, axis=0))
+        + (config.progress_weight / horizon) * dist[1:]
+        + (config.effort_weight / (horizon - 1)) * jnp.sum(y * y, axis=1)
+        + (config.smooth_weight / max(horizon - 2, 1)) * jnp.sum(rate * rate, axis=1)
+    )
     return (
-        config.path_weight * path_length(positions)
-        + config.goal_weight * goal_error(positions, goal)
-        + config.progress_weight * jnp.mean(_distances(positions, goal), axis=0)
-        + config.effort_weight * effort
-        + config.smooth_weight * jnp.mean(jnp.sum(rate * rate, axis=1), axis=0)
+        jnp.sum(running, axis=0)
+        + (config.progress_weight / horizon) * dist[0]
+        + config.goal_weight * dist[-1]
         + config.collision_weight * jnp.maximum(-clearance, 0.0)
     )
