@@ -172,11 +172,14 @@ def noise_blocks(config: MDOCConfig, nu: int) -> tuple[int, int]:
     H = 64 when drawn per step; see also ``mdoc.noise``).
     The steps are split into equal blocks of at most
     :data:`NOISE_BLOCK_ENTRIES` entries; the last block is padded with extra
-    ``k = 0`` evaluations, which repeat ``F(Y_0)`` and change nothing.
+    ``k = 0`` evaluations, which repeat ``F(Y_0)`` and change nothing (e.g.
+    M = 256, H = 196: 6 blocks of 17 steps, one padded step in 102).
     """
     total = config.num_steps + 1
     per_step = (config.horizon - 1) * nu * config.num_samples
-    blocks = -(-total // max(1, min(total, NOISE_BLOCK_ENTRIES // per_step)))
+    fewest = -(-total // max(1, min(total, NOISE_BLOCK_ENTRIES // per_step)))
+    # Up to twice as many (smaller) blocks: the count that pads the fewest steps.
+    blocks = min(range(fewest, 2 * fewest + 1), key=lambda b: (-(-total // b) * b - total, b))
     return blocks, -(-total // blocks)
 
 

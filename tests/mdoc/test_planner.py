@@ -154,6 +154,8 @@ def test_noise_blocks_cover_every_step_within_the_budget(steps, samples, horizon
     assert blocks * per_block >= steps + 1  # every evaluation gets noise
     assert blocks * per_block - (steps + 1) < blocks  # less than one padded step per block
     assert per_block * per_step <= max(diffusion.NOISE_BLOCK_ENTRIES, per_step)
+    if (samples, horizon, steps) == (256, 196, 100):
+        assert (blocks, per_block) == (6, 17)  # 1 padded step, not 4 with 5 blocks of 21
 
 
 def test_bad_input_gives_one_line_errors():
