@@ -1,8 +1,8 @@
 """Standard normal noise for the samplers, drawn from a JAX PRNG key.
 
 :func:`standard_normal` is a drop-in for ``jax.random.normal`` on float32
-that is about twice as fast on CPU for the large blocks MDOC draws
-(``(steps, H - 1, nu, M)`` at once, see ``mdoc.diffusion.noise_blocks``).
+for the large blocks MDOC draws (``(steps, H - 1, nu, M)`` at once, see
+``mdoc.diffusion.noise_blocks``), faster on CPU.
 JAX lowers its Threefry-2x32 hash on CPU to a rolled loop that copies the
 whole counter arrays once per round group; here the same hash (Salmon et al.,
 "Parallel random numbers: as easy as 1, 2, 3", SC 2011: 20 rounds, rotation
@@ -11,7 +11,8 @@ straight-line array code that XLA fuses into one kernel. The bits equal
 ``jax.extend.random.threefry_2x32`` on the same key and counters (tested);
 they are turned into normals by the inverse CDF, as ``jax.random.normal``
 does. Measured on the 2-core CI-like CPU for 814,464 values (K = 100,
-M = 64, H = 64): 3.9 ms for the bits vs 9.8 ms with ``jax.random.bits``.
+M = 64, H = 64): 3.9 ms for the bits vs 9.8 ms with ``jax.random.bits``;
+with the inverse CDF, which now dominates, 9.4-9.6 ms vs 10.8-12.4 ms.
 """
 
 from __future__ import annotations

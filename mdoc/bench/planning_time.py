@@ -35,7 +35,8 @@ import numpy as np
 
 import dynamics
 from mdoc import planner
-from mdoc._xla import apply_cpu_flags, pin_cores
+from mdoc._args import add_cpus, pin_from_args
+from mdoc._xla import apply_cpu_flags
 from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
 from mdoc.maps import load_map
@@ -133,15 +134,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=5, help="timed calls per measurement")
     parser.add_argument("--map", default="conveyor", help="built-in map name")
     parser.add_argument("--out", type=Path, default=Path("bench_results/planning_time"))
-    parser.add_argument(
-        "--cpus", type=int, nargs="+", metavar="CORE", help="pin the process to these CPU cores"
-    )
+    add_cpus(parser)
     args = parser.parse_args(argv)
-    if args.cpus:
-        try:
-            pin_cores(args.cpus)  # before JAX starts its threads
-        except InvalidInputError as e:
-            parser.error(str(e))
+    try:
+        pin_from_args(args)  # before JAX starts its threads
+    except InvalidInputError as e:
+        parser.error(str(e))
     apply_cpu_flags()
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
