@@ -2,7 +2,7 @@
 
 Run: ``python examples/paper_benchmark_small.py`` (under two minutes on 2 CPU
 cores, much of it compiling). It runs the trials of ``mdoc bench`` itself
-(:mod:`mdoc.bench.sweep`: same instances, success as SPEC section 7 defines it,
+(:mod:`mdoc.bench.sweep`: same instances, success as docs/design.md defines it,
 a warm-up run per compiled shape so times exclude compilation) for a few team
 sizes and seeds, and prints the summary next to the authors' MDOC-CBS numbers
 from ``reference_results.csv`` (their hardware: compare success, P and G, not

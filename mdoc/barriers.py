@@ -5,7 +5,7 @@ is safe. One function per obstacle kind, broadcast over the obstacles of that
 kind and concatenated, so the feasibility operator sees one flat list of J
 barriers:
 
-* circle (centre c, radius r):  ``b = ||p - c||^2 - (r + rho)^2``   (SPEC 2)
+* circle (centre c, radius r):  ``b = ||p - c||^2 - (r + rho)^2``
 * box: ``b = sd(p) - rho`` with ``sd`` the exact Euclidean signed distance to
   the box (not the per-axis maximum, which under-estimates at corners)
 * workspace walls: four half-planes ``b = p_x - (x_min + rho)``, ...

@@ -28,7 +28,7 @@ def _static(**kw):
 
 @dataclass(frozen=True)
 class MDOCConfig:
-    """MDOC options (paper Alg. 1; SPEC section 3 gives the defaults).
+    """MDOC options (paper Alg. 1; the defaults and their reasons: docs/design.md, "Defaults").
 
     Static (shape or code path):
       num_samples: M, candidate control sequences per reverse step.

@@ -1,4 +1,6 @@
-"""Robot–robot conflicts checked continuously between waypoints (SPEC section 6).
+"""Robot–robot conflicts checked continuously between waypoints.
+
+See docs/design.md, "Multi-robot search".
 
 Robots are disks of one radius R moving linearly between consecutive
 waypoints, all with the same step duration, so the distance of a pair over one

@@ -1,4 +1,4 @@
-"""db-CBS / dynobench interchange (SPEC section 10).
+"""db-CBS / dynobench interchange (docs/design.md, "Interchange formats").
 
 Instance files (``environment`` + ``robots``) become mdoc scenarios::
 

@@ -1,6 +1,7 @@
 """The feasibility operator F: a dynamics rollout with CBF-projected controls.
 
-For ``h = 0 .. H-2`` inside one ``lax.scan`` (paper section IV-A, SPEC 2):
+For ``h = 0 .. H-2`` inside one ``lax.scan`` (paper section IV-A;
+docs/design.md, "Feasibility operator"):
 
 1. ``u_bar`` = the candidate control, clipped to the control box;
 2. ``s_hat = f(s_h, u_bar)``, ``B = df/du (s_h, u_bar)`` from the dynamics model;

@@ -1,6 +1,6 @@
 """Workspaces and static obstacles: the :class:`Map` pytree, the built-in maps, map files.
 
-The built-in maps are data, ``mdoc/data/maps/<name>.yaml`` (SPEC section 4). A map
+The built-in maps are data, ``mdoc/data/maps/<name>.yaml`` (docs/design.md, "Maps"). A map
 file is YAML or JSON in one of two layouts::
 
     name: conveyor                      # optional, defaults to the file stem

@@ -1,4 +1,4 @@
-"""Trajectory quality metrics of SPEC section 7, in NumPy.
+"""Trajectory quality metrics of docs/design.md ("Metrics"), in NumPy.
 
 Every per-robot metric takes positions ``p (..., H, 2)`` [m] (any leading batch
 axes) and returns ``(...,)``. With ``v_t = (p_{t+1} - p_t) / dt`` the velocity

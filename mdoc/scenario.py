@@ -66,7 +66,7 @@ __all__ = [
     "to_plan",
 ]
 
-DEFAULT_RADIUS = 0.05  # [m] robot radius R (SPEC section 3)
+DEFAULT_RADIUS = 0.05  # [m] robot radius R (docs/design.md, "Defaults")
 _SCENARIO_DIR = "data/scenarios"
 
 _TOP_KEYS = (

@@ -1,4 +1,4 @@
-"""Start/goal setups of the experiments (SPEC section 5): circle, weave, random.
+"""Start/goal setups of the experiments (docs/design.md, "Setups"): circle, weave, random.
 
 An instance is a pure function of ``(map name, setup, num_robots, seed)``: the
 random setup draws from ``numpy.random.default_rng`` seeded by a SHA-256 hash of

@@ -1,4 +1,6 @@
-"""PF-yield benchmark: the paper's "Pass & Free"-yield table and its figure (SPEC section 7).
+"""PF-yield benchmark: the paper's "Pass & Free"-yield table and its figure.
+
+See docs/design.md, "Metrics".
 
 PF-yield is the share of a planner's M final candidates that pass the
 bottleneck (final x > 0) and are collision-free under the exact continuous

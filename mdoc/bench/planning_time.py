@@ -1,4 +1,4 @@
-"""Planning time of one MDOC call, after compilation (issue 3's timing table).
+"""Planning time of one MDOC call, after compilation (docs/benchmarks.md).
 
 ``python -m mdoc.bench.planning_time --out bench_results/planning_time``
 

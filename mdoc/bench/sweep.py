@@ -33,7 +33,8 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 logger = logging.getLogger(__name__)
 
 REFERENCE_CSV = Path(__file__).resolve().parents[1] / "data" / "reference" / "reference_results.csv"
-"""The authors' aggregated per-N results (SPEC section 9), shipped with the package;
+"""The authors' aggregated per-N results (docs/design.md, "Reference results"), shipped
+with the package;
 ``--reference`` overrides it."""
 
 DT = 5 / 64  # [s] the paper's step: H = 64 spans 5 s
@@ -92,7 +93,7 @@ PRESETS: dict[str, Preset] = {
     "paper": Preset(
         tuple((name, _SMALL) for name in _PAPER_2X2)
         + (("empty_large-random", _LARGE), ("empty_xlarge-random", _LARGE)),
-        description="every instance set of issue 4 at every N of the authors' results",
+        description="every instance set of the paper at every N of the authors' results",
     ),
     "paper-cpu": Preset(
         tuple((name, (4, 8, 12, 16, 20)) for name in _PAPER_2X2)

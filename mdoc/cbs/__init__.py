@@ -2,7 +2,7 @@
 
 * :func:`solve` -- MDOC-CBS (paper Alg. 2), see ``mdoc.cbs._search``.
 * :func:`mdoc.cbs.prioritized.solve` -- prioritized planning, an alternative.
-* :func:`check_solution` -- success as SPEC section 7 defines it.
+* :func:`check_solution` -- success as docs/design.md defines it.
 
 Both take per-robot problems (:func:`make_problems`), share
 :class:`SearchOptions` and return a :class:`SearchResult`.

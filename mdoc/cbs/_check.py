@@ -1,4 +1,4 @@
-"""Success of a multi-robot result as SPEC section 7 defines it."""
+"""Success of a multi-robot result as docs/design.md defines it."""
 
 from __future__ import annotations
 
@@ -42,7 +42,9 @@ def check_solution(
     radius: float = 0.05,
     goal_tolerance: float | None = None,
 ) -> SolutionCheck:
-    """Success per SPEC 7: solved, collision-free under the continuous check, goals reached.
+    """Success as docs/design.md ("Metrics") defines it.
+
+    Solved, collision-free under the continuous check, goals reached.
 
     Args:
       result: the search result.

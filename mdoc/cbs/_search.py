@@ -1,4 +1,6 @@
-"""MDOC-CBS: conflict-based search over batched MDOC (paper Alg. 2, SPEC section 6).
+"""MDOC-CBS: conflict-based search over batched MDOC (paper Alg. 2).
+
+See docs/design.md, "Multi-robot search".
 
 Plain Python over a ``heapq`` of node records ordered by (conflicting pairs,
 sum of costs, node id). The root plans every robot in one batched call; each

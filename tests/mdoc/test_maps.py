@@ -26,8 +26,9 @@ from mdoc.maps import (
 
 R = 0.05
 
-# SPEC section 4, written out again here so the data files are checked against it.
-SPEC_BOXES = {
+# The paper's maps (docs/design.md, "Maps"), written out again here so the data files are
+# checked against it.
+PAPER_BOXES = {
     "empty": [],
     "empty_large": [],
     "empty_xlarge": [],
@@ -43,7 +44,7 @@ SPEC_BOXES = {
     "narrow": [[0, 0.605, 0.02, 0.79], [0, -0.605, 0.02, 0.79]],
     "narrow_tight": [[0, 0.5625, 0.20, 0.875], [0, -0.5625, 0.20, 0.875]],
 }
-SPEC_CIRCLES = {
+PAPER_CIRCLES = {
     "random": [
         [0.0815, 0.1947, 0.075],
         [0.0548, -0.1643, 0.075],
@@ -52,7 +53,7 @@ SPEC_CIRCLES = {
         [0.3384, -0.3974, 0.075],
     ]
 }
-SPEC_HALF_SIZE = {"empty_large": 2.0, "empty_xlarge": 3.0}
+PAPER_HALF_SIZE = {"empty_large": 2.0, "empty_xlarge": 3.0}
 
 
 def _sorted_rows(a, width):
@@ -61,20 +62,20 @@ def _sorted_rows(a, width):
 
 
 def test_available_maps_are_the_spec_maps():
-    assert set(available_maps()) == set(SPEC_BOXES)
+    assert set(available_maps()) == set(PAPER_BOXES)
 
 
-@pytest.mark.parametrize("name", sorted(SPEC_BOXES))
+@pytest.mark.parametrize("name", sorted(PAPER_BOXES))
 def test_builtin_map_geometry_matches_spec(name):
     m = load_map(name)
     assert m.name == name
-    s = SPEC_HALF_SIZE.get(name, 1.0)
+    s = PAPER_HALF_SIZE.get(name, 1.0)
     np.testing.assert_allclose(m.bounds, [-s, s, -s, s])
-    assert m.boxes.shape == (len(SPEC_BOXES[name]), 4) and m.boxes.dtype == jnp.float32
+    assert m.boxes.shape == (len(PAPER_BOXES[name]), 4) and m.boxes.dtype == jnp.float32
     np.testing.assert_allclose(
-        _sorted_rows(m.boxes, 4), _sorted_rows(SPEC_BOXES[name], 4), atol=1e-7
+        _sorted_rows(m.boxes, 4), _sorted_rows(PAPER_BOXES[name], 4), atol=1e-7
     )
-    circles = SPEC_CIRCLES.get(name, [])
+    circles = PAPER_CIRCLES.get(name, [])
     assert m.circles.shape == (len(circles), 3)
     np.testing.assert_allclose(_sorted_rows(m.circles, 3), _sorted_rows(circles, 3), atol=1e-7)
 
