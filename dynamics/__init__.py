@@ -5,7 +5,8 @@
 >>> x_next, A, B = model.step_with_jacobians(x, u)
 
 ``import dynamics`` never imports CasADi; declaring a new model does. See the
-README section "Dynamics models" and ``docs/architecture.md``.
+README, "A custom model in about 20 lines", docs/design.md, "Dynamics models",
+and ``docs/architecture.md``.
 """
 
 from dynamics._meta import ModelMeta

@@ -1,10 +1,11 @@
 """The declaration of a dynamics model: CasADi SX expressions plus metadata.
 
 A :class:`ModelSpec` is what a model author writes (about 20 lines, see the
-README). It only *holds* the declaration; :func:`dynamics._declare.declare`
-validates it, applies the integrator symbolically, derives the Jacobians and
-the relative degree. This module does not import CasADi, so ``import dynamics``
-stays free of it; building a spec of course needs CasADi expressions.
+README, "A custom model in about 20 lines"). It only *holds* the declaration;
+:func:`dynamics._declare.declare` validates it, applies the integrator
+symbolically, derives the Jacobians and the relative degree. This module does
+not import CasADi, so ``import dynamics`` stays free of it; building a spec of
+course needs CasADi expressions.
 """
 
 from __future__ import annotations

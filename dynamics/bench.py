@@ -134,7 +134,7 @@ def machine() -> str:
 
 
 def markdown(rows: list[dict], command: str, load: tuple[float, float]) -> str:
-    """The README table: one line per model, generated vs hand-written."""
+    """The docs/benchmarks.md table: one line per model, generated vs hand-written."""
     by_model: dict[str, dict[str, dict]] = {}
     for row in rows:
         by_model.setdefault(row["model"], {})[row["impl"]] = row

@@ -2,23 +2,19 @@
 
 CPU cores. :func:`pin_cores` restricts the process (and the threads JAX
 starts later) to a set of cores. MDOC's rollout is a long chain of tiny XLA
-kernels that XLA's CPU runtime hands between its threads; on the 2-core
-development VM, pinning a single plan's process to one core made it ~25 %
-faster and steady (M = 64, H = 64: 38-41 ms instead of 45-53 ms, either core),
-and 16 robots in one call 29-34 instead of 39-43 ms per robot. The entry
-points pin only when asked (``--cpus``); benchmark worker processes are
-pinned one per core.
+kernels that XLA's CPU runtime hands between its threads; on a 2-core machine,
+pinning a plan's process to one core makes it faster and steadier, for single
+plans and for batches. The entry points pin only when asked (``--cpus``);
+benchmark worker processes are pinned one per core.
 
 XLA's newer CPU fusion emitters compile MDOC's rollout (many small
-elementwise kernels over a few dozen barriers per step) into slower code than
-the classic emitters. Measured on a quiet 2-core x86-64 CPU, jax 0.10.2, one
-single-integrator plan (M = 64, K = 100, H = 64, conveyor): 382 ms and 5.3 s
-compile by default, 209 ms and 3.9 s with ``--xla_cpu_use_fusion_emitters=false``.
-XLA's YNNPACK fusions (``--xla_cpu_experimental_ynn_fusion_type``, on by default
-in jaxlib 0.10) turn the small reductions of the per-step costs and weights
-into library calls with a high fixed cost: an empty fusion-type list measured
-72 ms instead of 79 ms for the same plan (the work outside the rollouts: 11
-instead of 17 ms).
+elementwise kernels over a few dozen barriers per step) into slower code, and
+slower to compile, than the classic emitters
+(``--xla_cpu_use_fusion_emitters=false``). XLA's YNNPACK fusions
+(``--xla_cpu_experimental_ynn_fusion_type``, on by default in jaxlib 0.10) turn
+the small reductions of the per-step costs and weights into library calls
+with a high fixed cost; an empty fusion-type list turns them off. Figures for
+all three: docs/benchmarks.md, "XLA and kernel choices".
 
 XLA aborts on flags it does not know, so the flags are only added for jaxlib
 versions on which it was checked, never when the user set ``XLA_FLAGS``

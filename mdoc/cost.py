@@ -4,7 +4,8 @@
 ``  + goal_weight * ||p_H - g||``                 (terminal distance to the goal)
 ``  + progress_weight * mean_h ||p_h - g||``       (running distance to the goal)
 ``  + effort_weight * mean_h ||y_h||^2``           (control effort, normalised units)
-``  + smooth_weight * mean_h ||y_{h+1} - y_h||^2``  (control rate; 0 by default, see README)
+``  + smooth_weight * mean_h ||y_{h+1} - y_h||^2``  (control rate; 0 by default, see
+                                                   docs/design.md, "Defaults")
 ``  + collision_weight * max(0, -clearance)``      (only for candidates F could not
                                                    keep safe; feasible ones pay 0)
 

@@ -199,9 +199,10 @@ def _most_violated(gap: jax.Array, a: jax.Array, inv_norm2: jax.Array):
 
     One variadic reduction over the rows that keeps the row with the larger
     gap: a single kernel per pass on CPU, where an argmax followed by gathers
-    costs several (measured ~40 % slower) and a max followed by masked sums
-    three. All rows unusable (gap -inf) gives ``(-inf, 0, 0)``: no correction;
-    of exactly tied rows one is kept (either is a valid projection).
+    costs several and a max followed by masked sums three (both measured
+    slower: docs/benchmarks.md, "XLA and kernel choices"). All rows unusable
+    (gap -inf) gives ``(-inf, 0, 0)``: no correction; of exactly tied rows one
+    is kept (either is a valid projection).
     """
     nu = a.shape[0]
 

@@ -10,9 +10,9 @@ constants below, key schedule with parity constant 0x1BD11BDA) is written as
 straight-line array code that XLA fuses into one kernel. The bits equal
 ``jax.extend.random.threefry_2x32`` on the same key and counters (tested);
 they are turned into normals by the inverse CDF, as ``jax.random.normal``
-does. Measured on the 2-core CI-like CPU for 814,464 values (K = 100,
-M = 64, H = 64): 3.9 ms for the bits vs 9.8 ms with ``jax.random.bits``;
-with the inverse CDF, which now dominates, 9.4-9.6 ms vs 10.8-12.4 ms.
+does. On CPU the bits then cost well under half of ``jax.random.bits`` and
+the inverse CDF dominates (figures: docs/benchmarks.md, "XLA and kernel
+choices").
 """
 
 from __future__ import annotations

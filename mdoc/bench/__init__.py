@@ -1,4 +1,4 @@
-"""Benchmarks (see README, section Benchmarks).
+"""Benchmarks (results and commands: docs/benchmarks.md).
 
 ``mdoc bench`` / ``python -m mdoc.bench`` is the paper's multi-robot benchmark
 (``sweep``, ``executors``, ``plots``); its CLI pair is :func:`add_arguments` /

@@ -46,7 +46,7 @@ class SearchOptions:
         goes on (0 = give up at once).
       all_conflicts: prioritized planning: a round adds a sphere at every
         conflicting waypoint with an earlier robot (False, the default: only at
-        the first; measured faster, see the README's benchmark section).
+        the first; measured faster, see docs/CHANGELOG.md).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
       avoid_paths: prioritized planning: replan robot k with the paths of

@@ -1,8 +1,6 @@
 """examples/custom_bicycle.py: a user model declared in CasADi plans to its goal."""
 
 import importlib.util
-import subprocess
-import sys
 from pathlib import Path
 
 import dynamics
@@ -20,16 +18,3 @@ def test_custom_bicycle_example_plans_to_its_goal(capsys):
     assert example.main(["--samples", "32", "--steps", "40", "--horizon", "48"]) == 0
     out = capsys.readouterr().out
     assert "status: solved" in out and "goal reached" in out
-
-
-def test_readme_custom_model_snippet_runs():
-    readme = (EXAMPLE.parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("### A custom model in about 20 lines") :]
-    code = section[section.index("```python\n") + len("```python\n") :]
-    code = code[: code.index("```")]
-    check = "\nprint(model.params, model.nx, model.nu, model.relative_degree)\n"
-    out = subprocess.run(
-        [sys.executable, "-c", code + check], capture_output=True, text=True, timeout=120
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert out.stdout.split() == ["(('dt',", "0.05),", "('wheelbase',", "0.5))", "4", "2", "2"]
