@@ -1,7 +1,7 @@
 """The README's commands and snippets keep working (so the user's guide cannot rot).
 
-* every ``python`` block compiles and every ``mdoc ...`` line parses with the real
-  argument parsers;
+* every ``python`` block compiles, every ``mdoc ...`` line parses with the real
+  argument parsers, and the scenario example loads;
 * the test command is the one CI runs;
 * the custom-model walk-through runs end to end, with the tiny planner settings
   appended: the README's plugin file registers the model, ``mdoc plan`` writes a
@@ -20,6 +20,7 @@ import textwrap
 from pathlib import Path
 
 from mdoc.cli import COMMANDS, build_parser
+from mdoc.scenario import load_scenario
 from verify.cli import build_parser as build_verify_parser
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,6 +72,14 @@ def test_every_mdoc_command_parses():
             build_verify_parser("mdoc verify").parse_args(rest)
         else:
             build_parser(argv[0] if argv else None).parse_args(argv or ["plan"])
+
+
+def test_scenario_example_loads(tmp_path):
+    (example,) = _blocks(_section("## Scenario files"), "yaml")
+    path = tmp_path / "two_swap.yaml"
+    path.write_text(example, encoding="utf-8")
+    scenario = load_scenario(path)
+    assert (scenario.name, scenario.num_robots, scenario.model.name) == ("two_swap", 2, "unicycle")
 
 
 def test_test_command_is_what_ci_runs():
