@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from functools import partial
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -31,12 +31,9 @@ from mdoc.cost import trajectory_cost
 from mdoc.errors import InvalidInputError
 from mdoc.feasibility import control_box
 from mdoc.maps import Map
-from mdoc.planner import problem_keys
-from mdoc.problem import Problem, stack_problems
-from mdoc.result import (
-    Candidates,
-    PlanResult,
-)
+from mdoc.planner import plan_with
+from mdoc.problem import Problem
+from mdoc.result import Candidates, PlanResult
 
 
 class Rollouts(NamedTuple):
@@ -110,62 +107,83 @@ def base_config(base: MDOCConfig | None) -> MDOCConfig:
     return base
 
 
-@partial(jax.jit, static_argnames=("solve", "model", "return_candidates"))
-def _run(solve, model, env, problems, config, keys, return_candidates):
-    def one(problem, key):
-        return solve(model, env, problem, config, key=key, return_candidates=return_candidates)
+@dataclass(frozen=True)
+class SamplingMethod:
+    """A sampling baseline as ``init`` / ``step``, planned and checked like MDOC.
 
-    return jax.vmap(one)(problems, keys)
-
-
-def plan_batch(
-    solve: Callable[..., PlanResult],
-    config_type: type,
-    model: Model,
-    env: Map,
-    problems: Problem | Sequence[Problem],
-    config,
-    key: jax.Array,
-    return_candidates: bool,
-) -> PlanResult:
-    """One jitted vmap of ``solve`` over a batch of problems (``mdoc.planner.plan``'s contract).
-
-    Problem i uses the key ``fold_in(key, i)`` unless ``key`` is already ``(B,)`` keys.
+    ``init(model, config, *, key) -> state``; ``step(model, env, problem,
+    config, state) -> (state, Rollouts)``, one iteration of M samples. A state
+    has a ``mean (H-1, nu)``: the current control sequence [normalised units],
+    whose plain rollout is the plan. The object is hashable (its fields are
+    module-level functions and a type), so its :meth:`solve` is a valid static
+    argument of the jitted batch.
     """
-    if not isinstance(config, config_type):
-        raise InvalidInputError(
-            f"config must be a {config_type.__name__}, got {type(config).__name__}"
+
+    name: str
+    config_type: type
+    init: Callable[..., Any]
+    step: Callable[..., tuple[Any, Rollouts]]
+
+    def solve(
+        self,
+        model: Model,
+        env: Map,
+        problem: Problem,
+        config: Any,
+        *,
+        key: jax.Array,
+        return_candidates: bool = False,
+    ) -> PlanResult:
+        """Plan one robot (pure; vmap it, or use :meth:`plan`).
+
+        K iterations: ``init``, K - 1 ``step`` s in one ``lax.scan``, and the
+        last step outside it so that only its M rollouts are kept as the
+        candidates (as in :func:`mdoc.diffusion.solve`). The plan is the plain
+        rollout of the final ``mean``, checked exactly (:func:`assess`).
+
+        Args:
+          model, env, problem, config: dynamics, map, the robot's problem, options.
+          key: PRNG key; the same key gives the same plan.
+          return_candidates: also return the M rollouts of the last iteration.
+
+        Returns:
+          A ``PlanResult`` (``states (H, nx)``, ``controls (H-1, nu)``, status codes of
+          :mod:`mdoc.result`); ``candidates`` leaves are ``(M, ...)`` if requested.
+        """
+        state = self.init(model, config, key=key)
+
+        def body(state, _):
+            state, _ = self.step(model, env, problem, config, state)
+            return state, None
+
+        state, _ = jax.lax.scan(body, state, None, length=config.base.num_steps - 1)
+        state, last = self.step(model, env, problem, config, state)
+        result = assess(model, env, problem, config.base, state.mean)
+        return result._replace(candidates=as_candidates(last)) if return_candidates else result
+
+    def plan(
+        self,
+        model: Model,
+        env: Map,
+        problems: Problem | Sequence[Problem],
+        config: Any = None,
+        *,
+        key: jax.Array,
+        return_candidates: bool = False,
+    ) -> PlanResult:
+        """A batch of problems in one compiled call, as :func:`mdoc.planner.plan_with` defines.
+
+        ``config`` defaults to ``config_type.create()``. Returns a ``PlanResult``
+        whose leaves have leading axis B.
+        """
+        config = self.config_type.create() if config is None else config
+        return plan_with(
+            self.solve,
+            self.config_type,
+            model,
+            env,
+            problems,
+            config,
+            key=key,
+            return_candidates=return_candidates,
         )
-    if not isinstance(problems, Problem):
-        problems = stack_problems(list(problems))
-    if np.ndim(problems.start) != 2:
-        raise InvalidInputError("needs a batch of problems; pass a list for a single one")
-    batch, nx = np.shape(problems.start)
-    if nx != model.nx:
-        raise InvalidInputError(f"start states have {nx} entries but {model.name} has {model.nx}")
-    keys = jnp.asarray(key)
-    single_raw = keys.dtype == jnp.uint32 and keys.shape == (2,)
-    single_typed = jnp.issubdtype(keys.dtype, jax.dtypes.prng_key) and keys.ndim == 0
-    if single_raw or single_typed:
-        keys = problem_keys(keys, batch)
-    if keys.shape[0] != batch:
-        raise InvalidInputError(f"got {keys.shape[0]} keys for {batch} problems")
-    return _run(solve, model, env, problems, config, keys, return_candidates)
-
-
-def iterate(init, step, finalize, model, env, problem, config, key, return_candidates):
-    """Run a baseline's ``init``, K ``step`` s (one ``lax.scan``) and ``finalize``.
-
-    The last step runs outside the scan so that only its M rollouts are kept
-    as the candidates, as in :func:`mdoc.diffusion.solve`.
-    """
-    state = init(model, config, key=key)
-
-    def body(state, _):
-        state, _ = step(model, env, problem, config, state)
-        return state, None
-
-    state, _ = jax.lax.scan(body, state, None, length=config.base.num_steps - 1)
-    state, last = step(model, env, problem, config, state)
-    result = finalize(model, env, problem, config, state)
-    return result._replace(candidates=as_candidates(last)) if return_candidates else result

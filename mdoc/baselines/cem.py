@@ -8,13 +8,13 @@ std to the ``num_elites`` cheapest. M, K, H and the cost weights come from an
 :class:`mdoc.config.MDOCConfig` (``base``), so both planners get the same
 budget and objective. The plan is the plain rollout of the final mean.
 
-The solver is ``init`` / ``step`` / ``finalize`` with the K iterations in one
-``lax.scan``; :func:`solve` plans one problem, :func:`plan` a jitted batch.
+:data:`CEM` is the method (``init`` and ``step``, run by
+:class:`~mdoc.baselines._sampling.SamplingMethod`); :func:`solve` plans one
+problem, :func:`plan` a jitted batch.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -23,19 +23,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from dynamics import Model
-from mdoc.baselines._sampling import (
-    assess,
-    base_config,
-    evaluate,
-    iterate,
-    plan_batch,
-    traced_option,
-)
+from mdoc.baselines._sampling import SamplingMethod, base_config, evaluate, traced_option
 from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
-from mdoc.result import PlanResult
 
 
 @dataclass(frozen=True)
@@ -43,8 +35,8 @@ class CEMConfig:
     """CEM options. Build with :meth:`create`.
 
     Attributes:
-      base: MDOC config giving M (``num_samples``), K (``num_steps``, here
-        iterations), H (``horizon``) and the cost weights.
+      base: the MDOC config CEM shares: M (``num_samples``), K
+        (``num_steps``, here iterations), H (``horizon``), cost weights.
       num_elites: static; candidates the distribution is refitted to.
       init_std: std of the first iteration's Gaussian [normalised control units].
       min_std: floor of the refitted std, keeps the search from collapsing.
@@ -124,46 +116,8 @@ def step(model: Model, env: Map, problem: Problem, config: CEMConfig, state: CEM
     return CEMState(mean=mean, std=jnp.maximum(std, config.min_std), key=key), ev
 
 
-def finalize(model: Model, env: Map, problem: Problem, config: CEMConfig, state: CEMState):
-    """The plain rollout of the final mean, checked exactly."""
-    return assess(model, env, problem, config.base, state.mean)
+CEM = SamplingMethod("cem", CEMConfig, init, step)
+"""CEM as a planner; :func:`solve` and :func:`plan` are its methods."""
 
-
-def solve(
-    model: Model,
-    env: Map,
-    problem: Problem,
-    config: CEMConfig,
-    *,
-    key: jax.Array,
-    return_candidates: bool = False,
-) -> PlanResult:
-    """Plan one robot with CEM (pure; vmap it, or use :func:`plan`).
-
-    Args:
-      model, env, problem, config: dynamics, map, the robot's problem, options.
-      key: PRNG key; the same key gives the same plan.
-      return_candidates: also return the M rollouts of the last iteration.
-
-    Returns:
-      A ``PlanResult`` (``states (H, nx)``, ``controls (H-1, nu)``, status codes of
-      :mod:`mdoc.result`); ``candidates`` leaves are ``(M, ...)`` if requested.
-    """
-    return iterate(init, step, finalize, model, env, problem, config, key, return_candidates)
-
-
-def plan(
-    model: Model,
-    env: Map,
-    problems: Problem | Sequence[Problem],
-    config: CEMConfig | None = None,
-    *,
-    key: jax.Array,
-    return_candidates: bool = False,
-) -> PlanResult:
-    """CEM for a batch of problems in one compiled call (same contract as ``mdoc.planner.plan``).
-
-    Returns a ``PlanResult`` whose leaves have leading axis B.
-    """
-    config = CEMConfig.create() if config is None else config
-    return plan_batch(solve, CEMConfig, model, env, problems, config, key, return_candidates)
+solve = CEM.solve
+plan = CEM.plan

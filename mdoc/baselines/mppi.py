@@ -9,15 +9,13 @@ weights are :func:`mdoc.diffusion.boltzmann_weights` of the z-scored costs
 over all M samples (MDOC additionally drops infeasible candidates; MPPI only
 sees the collision term of the cost). M, K, H and the cost weights come from
 an :class:`mdoc.config.MDOCConfig` (``base``). The plan is the plain rollout
-of the final sequence.
-
-The solver is ``init`` / ``step`` / ``finalize`` with the K iterations in one
-``lax.scan``; :func:`solve` plans one problem, :func:`plan` a jitted batch.
+of the final sequence. :data:`MPPI` is the method, run by
+:class:`~mdoc.baselines._sampling.SamplingMethod`; :func:`solve` plans one
+problem, :func:`plan` a jitted batch.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -25,30 +23,22 @@ import jax
 import jax.numpy as jnp
 
 from dynamics import Model
-from mdoc.baselines._sampling import (
-    assess,
-    base_config,
-    evaluate,
-    iterate,
-    plan_batch,
-    traced_option,
-)
+from mdoc.baselines._sampling import SamplingMethod, base_config, evaluate, traced_option
 from mdoc.config import MDOCConfig
 from mdoc.diffusion import boltzmann_weights
 from mdoc.maps import Map
 from mdoc.problem import Problem
-from mdoc.result import PlanResult
 
 
 @dataclass(frozen=True)
 class MPPIConfig:
-    """MPPI options. Build with :meth:`create`.
+    """Options of MPPI, validated by :meth:`create`.
 
     Attributes:
-      base: MDOC config giving M (``num_samples``), K (``num_steps``, here
-        iterations), H (``horizon``) and the cost weights.
       noise_std: std of the control perturbations [normalised control units].
       temperature: lambda of the weights on z-scored costs (as MDOC's).
+      base: the MDOC config MPPI shares: M (``num_samples``), K
+        (``num_steps``, here iterations), H (``horizon``), cost weights.
     """
 
     base: MDOCConfig
@@ -93,46 +83,8 @@ def step(model: Model, env: Map, problem: Problem, config: MPPIConfig, state: MP
     return MPPIState(mean=jnp.tensordot(w, ev.y, axes=1), key=key), ev
 
 
-def finalize(model: Model, env: Map, problem: Problem, config: MPPIConfig, state: MPPIState):
-    """The plain rollout of the final sequence, checked exactly."""
-    return assess(model, env, problem, config.base, state.mean)
+MPPI = SamplingMethod("mppi", MPPIConfig, init, step)
+"""MPPI as a planner; :func:`solve` and :func:`plan` are its methods."""
 
-
-def solve(
-    model: Model,
-    env: Map,
-    problem: Problem,
-    config: MPPIConfig,
-    *,
-    key: jax.Array,
-    return_candidates: bool = False,
-) -> PlanResult:
-    """Plan one robot with MPPI (pure; vmap it, or use :func:`plan`).
-
-    Args:
-      model, env, problem, config: dynamics, map, the robot's problem, options.
-      key: PRNG key; the same key gives the same plan.
-      return_candidates: also return the M rollouts of the last iteration.
-
-    Returns:
-      A ``PlanResult`` (``states (H, nx)``, ``controls (H-1, nu)``, status codes of
-      :mod:`mdoc.result`); ``candidates`` leaves are ``(M, ...)`` if requested.
-    """
-    return iterate(init, step, finalize, model, env, problem, config, key, return_candidates)
-
-
-def plan(
-    model: Model,
-    env: Map,
-    problems: Problem | Sequence[Problem],
-    config: MPPIConfig | None = None,
-    *,
-    key: jax.Array,
-    return_candidates: bool = False,
-) -> PlanResult:
-    """MPPI for a batch of problems in one compiled call (same contract as ``mdoc.planner.plan``).
-
-    Returns a ``PlanResult`` whose leaves have leading axis B.
-    """
-    config = MPPIConfig.create() if config is None else config
-    return plan_batch(solve, MPPIConfig, model, env, problems, config, key, return_candidates)
+solve = MPPI.solve
+plan = MPPI.plan

@@ -41,7 +41,7 @@ from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
 from mdoc.maps import load_map
 from mdoc.planner import plan
-from mdoc.problem import Problem, stack_problems
+from mdoc.problem import Problem
 from mdoc.setups import make_setup
 
 FIELDS = (
@@ -86,10 +86,8 @@ def measure(
     def run(probs, seed):
         return plan(model, env, probs, config, key=jax.random.key(seed))
 
-    keys = planner.problem_keys(jax.random.key(0), 1)
-    lower = planner._plan_batch.lower  # the jitted function plan() calls
     start = time.perf_counter()
-    lower(model, env, stack_problems(problems[:1]), config, keys, False, False).compile()
+    planner.lower(model, env, problems[:1], config, key=jax.random.key(0)).compile()
     compile_s = time.perf_counter() - start
     single = [_timed(lambda s=s: run(problems[:1], s)) for s in range(1, repeats + 1)]
     solved_single = float(np.mean(run(problems[:1], repeats + 1).feasible))

@@ -80,17 +80,17 @@ def test_new_constraints_do_not_recompile_until_capacity_doubles():
     env = load_map("empty")
     base = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0), spheres=Spheres.empty(4))
     planner.plan(SI, env, [base, base], CONFIG, key=jax.random.key(0))
-    compiled = planner._plan_batch._cache_size()
+    compiled = planner.compiled_programs()
     spheres = Spheres.empty(4)
     for h in range(4):  # fill every slot: same shapes, no new compilation
         spheres = spheres.add((0.1 * h, 0.05), 0.105, h, h + 4)
         problem = base.replace(spheres=spheres)
         planner.plan(SI, env, [problem, base], CONFIG, key=jax.random.key(h))
-    assert planner._plan_batch._cache_size() == compiled
+    assert planner.compiled_programs() == compiled
     spheres = spheres.add((0.5, 0.5), 0.105, 1, 3)  # the fifth doubles the capacity to 8
     assert spheres.capacity == 8
     planner.plan(SI, env, [base.replace(spheres=spheres), base], CONFIG, key=jax.random.key(9))
-    assert planner._plan_batch._cache_size() == compiled + 1
+    assert planner.compiled_programs() == compiled + 1
 
 
 def test_a_time_windowed_sphere_is_respected_by_the_plan():
