@@ -28,7 +28,7 @@ from mdoc.geometry import (
     path_clearance,
 )
 from mdoc.maps import Map
-from mdoc.result import COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED, SOLVED, PlanResult
+from mdoc.result import COLLISION, CONSTRAINT_VIOLATED, FEASIBLE, GOAL_MISSED, PlanResult
 
 
 def static_clearance(p: jax.Array, env: Map, radius) -> jax.Array:
@@ -96,7 +96,7 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
     status = jnp.select(
         [clearance < 0, sphere_clear < 0, err > problem.goal_tolerance],
         [COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED],
-        SOLVED,
+        FEASIBLE,
     ).astype(jnp.int32)
     return PlanResult(
         states=states,
@@ -105,6 +105,6 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
         goal_error=err,
         clearance=clearance,
         sphere_clearance=sphere_clear,
-        feasible=status == SOLVED,
+        feasible=status == FEASIBLE,
         status=status,
     )

@@ -1,6 +1,9 @@
-"""Planner results: pytrees with an int32 status code.
+"""Planner results: pytrees with an int32 status code per robot plan.
 
-Only the Python boundary turns a status into text (:func:`status_name`).
+A plan's status is :data:`FEASIBLE` or the first failure among its exact
+checks. These codes describe one robot's plan; a multi-robot search reports
+its own outcome as text (``mdoc.cbs``: ``"solved"``, ``"time_limit"``, ...).
+Only the Python boundary turns a code into text (:func:`status_name`).
 """
 
 from __future__ import annotations
@@ -9,13 +12,14 @@ from typing import NamedTuple
 
 import jax
 
-SOLVED = 0
+FEASIBLE = 0
+"""Clear of obstacles, CBS spheres and other robots' paths, and the goal within tolerance."""
 COLLISION = 1
 CONSTRAINT_VIOLATED = 2
 GOAL_MISSED = 3
 
 _NAMES = {
-    SOLVED: "solved",
+    FEASIBLE: "feasible",
     COLLISION: "collision with an obstacle or wall",
     CONSTRAINT_VIOLATED: "inside a CBS sphere or too close to another robot's path",
     GOAL_MISSED: "goal not reached",
@@ -50,7 +54,7 @@ class PlanResult(NamedTuple):
         at the states they constrain and outside the disks along the other
         robots' paths (continuous; ``inf`` when there are none).
       feasible: clearance >= 0, sphere_clearance >= 0 and goal within tolerance.
-      status: int32, ``SOLVED`` or the first failure.
+      status: int32, ``FEASIBLE`` or the first failure (``feasible`` is ``status == FEASIBLE``).
       candidates: final-step candidate rollouts, if requested.
       history: ``(S, M, H, 2)`` candidate positions at recorded reverse steps, if requested.
     """

@@ -33,7 +33,7 @@ from mdoc.geometry import path_clearance
 from mdoc.maps import Map
 from mdoc.planner import plan
 from mdoc.problem import Problem, stack_problems
-from mdoc.result import SOLVED
+from mdoc.result import FEASIBLE
 
 
 @dataclass(frozen=True)
@@ -204,5 +204,5 @@ class LowLevel:
             best = int(order[0])
             states[b], controls[b] = all_states[b, best], all_controls[b, best]
             costs[b] = all_costs[b, best]
-            status[b], feasible[b] = SOLVED, True
+            status[b], feasible[b] = FEASIBLE, True
         return states, controls, costs, status, feasible

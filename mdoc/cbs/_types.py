@@ -16,6 +16,8 @@ TIME_LIMIT = "time_limit"
 EXPANSION_LIMIT = "expansion_limit"
 NO_SOLUTION = "no_solution"
 STATUSES = (SOLVED, TIME_LIMIT, EXPANSION_LIMIT, NO_SOLUTION)
+"""Outcomes of a whole search, as text (``SearchResult.status``, plan files, benchmark rows).
+One robot's plan has an int32 code of :mod:`mdoc.result` instead (``FEASIBLE``, ...)."""
 
 
 @dataclass(frozen=True)

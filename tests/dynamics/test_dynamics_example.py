@@ -19,7 +19,7 @@ def test_custom_bicycle_example_plans_to_its_goal(capsys):
     assert (model.nx, model.nu, model.heading_index, model.relative_degree) == (4, 2, 2, 2)
     assert example.main(["--samples", "32", "--steps", "40", "--horizon", "48"]) == 0
     out = capsys.readouterr().out
-    assert "status: solved" in out and "goal reached" in out
+    assert "status: feasible" in out and "goal reached" in out
 
 
 def test_readme_custom_model_snippet_runs():

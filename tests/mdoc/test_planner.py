@@ -15,7 +15,7 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.geometry import path_clearance
 from mdoc.maps import load_map
 from mdoc.problem import Problem, stack_problems
-from mdoc.result import GOAL_MISSED, SOLVED, status_name
+from mdoc.result import FEASIBLE, GOAL_MISSED, status_name
 
 SI = dynamics.get("single_integrator")
 # The defaults (M = 64, K = 100, H = 64): what users get.
@@ -115,7 +115,7 @@ def test_candidates_and_history_have_documented_shapes():
     assert result.candidates.states.shape == (1, 8, 16, 2)
     assert result.candidates.controls.shape == (1, 8, 15, 2)
     assert result.history.shape == (1, 5, 8, 16, 2)
-    assert int(result.status[0]) in (SOLVED, GOAL_MISSED)
+    assert int(result.status[0]) in (FEASIBLE, GOAL_MISSED)
 
 
 def test_noise_blocks_and_their_padding_do_not_change_the_plan(monkeypatch):
