@@ -108,9 +108,26 @@ def _bounds(name, what, lower, upper, n, finite):
     return lo, hi
 
 
-def _check_free_symbols(name: str, what: str, expr: ca.SX, allowed: list[ca.SX]) -> None:
+def _check_free_symbols(
+    name: str,
+    what: str,
+    expr: ca.SX,
+    allowed: list[ca.SX],
+    barred: dict[str, ca.SX] | None = None,
+    of: str = "",
+) -> None:
+    """Refuse symbols of ``expr`` outside ``allowed``.
+
+    ``barred`` maps a label (``"control"``) to declared symbols that ``what``
+    may not use, so the error says which declared quantity is misplaced rather
+    than calling it undeclared; ``of`` says what ``what`` may depend on.
+    """
     known = {s.name() for v in allowed for s in ca.symvar(v)}
     extra = sorted({s.name() for s in ca.symvar(expr)} - known)
+    for label, symbols in (barred or {}).items():
+        misplaced = [n for n in extra if n in {s.name() for s in ca.symvar(symbols)}]
+        if misplaced:
+            raise _fail(name, f"{what} may depend on {of} only, but uses the {label} {misplaced}")
     if extra:
         raise _fail(name, f"{what} uses undeclared symbols {extra}")
 
@@ -252,12 +269,22 @@ def declare(spec: ModelSpec) -> Declaration:
         raise _fail(name, f"time must be 'continuous' or 'discrete', got {spec.time!r}")
 
     pos = _expression(name, "position", spec.position, 2)
-    _check_free_symbols(name, "position", pos, [x, p])
+    # The robot is where its state puts it: a position that moved with u would jump.
+    _check_free_symbols(
+        name, "position", pos, [x, p], {"control": u}, of="the state and parameters"
+    )
 
     q = ca.SX.sym("q", 2)
     if spec.state_from_position is not None:
         rest = _expression(name, "state_from_position(q)", spec.state_from_position(q), nx)
-        _check_free_symbols(name, "state_from_position(q)", rest, [q, p])
+        _check_free_symbols(
+            name,
+            "state_from_position(q)",
+            rest,
+            [q, p],
+            {"state": x, "control": u},
+            of="q and the parameters",
+        )
     else:
         picks = _selection(pos, x)
         if picks is None:

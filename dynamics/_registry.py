@@ -177,8 +177,12 @@ class Registry:
         try:
             return self._entries[name]
         except (KeyError, TypeError):
-            known = ", ".join(sorted(self._entries))
-            raise UnknownModelError(f"unknown dynamics model {name!r}; known: {known}") from None
+            known = ", ".join(sorted(self._entries)) or "none"
+            raise UnknownModelError(
+                f"unknown dynamics model {name!r}; known: {known} (a model of your own is"
+                " registered first: --plugin FILE on the command line, dynamics.load_plugin(FILE)"
+                " in Python)"
+            ) from None
 
     def available(self) -> tuple[str, ...]:
         """Names of all registered models, sorted."""
@@ -226,38 +230,53 @@ class Registry:
             return model
 
     def describe(self) -> tuple[dict[str, Any], ...]:
-        """One display row per model for ``mdoc dynamics``: sizes, names, bounds, dt, source."""
+        """One row per model for ``mdoc dynamics``: what a user needs to build and plan with it.
+
+        Each row holds text (a table printer must not round ``5/64``): ``name``,
+        ``description``, ``source``, ``nx``, ``nu``, ``states`` and ``controls``
+        (name, unit and bounds of each entry, ``"v [m/s] in [-1, 1]"``),
+        ``parameters`` (name, default and, for ``dt``, unit), ``time``
+        (discretisation) and ``relative degree``.
+        """
         rows = []
         for name in self.available():
-            entry = self._entries[name]
             meta = self.meta(name)
-            bounds = ", ".join(
-                f"[{lo:g}, {hi:g}]"
-                for lo, hi in zip(meta.control_lower, meta.control_upper, strict=True)
-            )
-            state_bounds = ", ".join(
-                f"{n} [{lo:g}, {hi:g}]"
-                for n, lo, hi in zip(
-                    meta.state_names, meta.state_lower, meta.state_upper, strict=True
-                )
-                if math.isfinite(lo) or math.isfinite(hi)
-            )
             rows.append(
                 {
                     "name": name,
+                    "description": meta.description,
+                    "source": self._entries[name].source,
                     "nx": meta.nx,
                     "nu": meta.nu,
-                    "states": ", ".join(meta.state_names),
-                    "controls": ", ".join(meta.control_names),
-                    "control bounds": bounds,
-                    "state bounds": state_bounds or "-",
-                    # Text, not a float: a table printer rounding 5/64 would misstate it.
-                    "dt [s]": repr(meta.default_dt),
+                    "states": _entries(
+                        meta.state_names, meta.state_units, meta.state_lower, meta.state_upper
+                    ),
+                    "controls": _entries(
+                        meta.control_names,
+                        meta.control_units,
+                        meta.control_lower,
+                        meta.control_upper,
+                    ),
+                    "parameters": ", ".join(
+                        f"{p} = {v!r}{' s' if p == 'dt' else ''}"
+                        for p, v in zip(meta.param_names, meta.param_defaults, strict=True)
+                    ),
+                    "time": "discrete" if meta.time == "discrete" else f"{meta.integrator} steps",
                     "relative degree": meta.relative_degree,
-                    "source": entry.source,
                 }
             )
         return tuple(rows)
+
+
+def _entries(names, units, lower, upper) -> str:
+    """``"x [m], v [m/s] in [-1, 1]"``: each entry's name, unit (if any) and finite bounds."""
+    out = []
+    for n, unit, lo, hi in zip(names, units, lower, upper, strict=True):
+        text = f"{n} [{unit}]" if unit else n
+        if math.isfinite(lo) or math.isfinite(hi):
+            text += f" in [{lo:g}, {hi:g}]"
+        out.append(text)
+    return ", ".join(out)
 
 
 REGISTRY = Registry()

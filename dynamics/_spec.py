@@ -13,6 +13,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from dynamics.errors import InvalidModelError
+
 DEFAULT_DT = 5.0 / 64.0
 """Default integration step [s] of every built-in model."""
 
@@ -117,10 +119,20 @@ class ModelSpec:
         position: Any,
         control_lower: Sequence[float],
         control_upper: Sequence[float],
-        params: Mapping[str, tuple[Any, float]],
+        params: Mapping[str, tuple[Any, float]] | None = None,
         **metadata: Any,
     ) -> ModelSpec:
-        """A discrete-time model ``x_next = f(x, u; p)``; ``params`` must hold ``dt``."""
+        """A discrete-time model ``x_next = f(x, u; p)``; ``params`` must hold ``dt``.
+
+        ``dt`` [s] is the time one step takes: a discrete map has no integrator to
+        create it, so the author declares its symbol and default,
+        ``params={"dt": (dt, 0.1)}``, and uses ``dt`` in ``next_state`` as the model needs.
+        """
+        if not params or "dt" not in params:
+            raise InvalidModelError(
+                f"model {name!r}: a discrete-time model needs its step in params, e.g."
+                " dt = casadi.SX.sym('dt'); params={'dt': (dt, 0.1)} (symbol, default [s])"
+            )
         return cls(
             name=name,
             state=state,

@@ -75,14 +75,38 @@ def _add_plugin(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_dynamics(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("name", nargs="?", help="show this model only")
+    parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
     _add_plugin(parser)
 
 
 def _run_dynamics(args: argparse.Namespace) -> int:
+    """Each model's states, controls (units, bounds), parameters with defaults, discretisation."""
     import dynamics
 
     _load_plugins(args.plugin)
-    sys.stdout.write(_table(dynamics.describe()) + "\n")
+    if args.name is not None:
+        dynamics.meta(args.name)  # an unknown name: one line listing the known ones
+    rows = [r for r in dynamics.describe() if args.name in (None, r["name"])]
+    if args.json:
+        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
+        return 0
+    blocks = []
+    for r in rows:
+        head = f"{r['name']}: {r['description']}" if r["description"] else r["name"]
+        fields = (
+            (f"states (nx = {r['nx']})", r["states"]),
+            (f"controls (nu = {r['nu']})", r["controls"]),
+            ("parameters", r["parameters"]),
+            ("time", f"{r['time']}, relative degree {r['relative degree']}"),
+            ("source", r["source"]),
+        )
+        blocks.append("\n".join([head] + [f"  {k:<18} {v}" for k, v in fields]))
+    footer = (
+        "Parameters show their defaults: set them with --param NAME=VALUE (mdoc plan)\n"
+        "or dynamics.get(MODEL, NAME=VALUE). Models of your own: --plugin FILE."
+    )
+    sys.stdout.write("\n\n".join([*blocks, footer]) + "\n")
     return 0
 
 

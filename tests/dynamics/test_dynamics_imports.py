@@ -1,9 +1,10 @@
-"""Planning with built-in models never imports CasADi; ``mdoc dynamics`` lists the registry."""
+"""Planning with built-in models never imports CasADi; ``mdoc dynamics`` describes the registry."""
 
 import json
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 from dynamics.generate import GENERATED_DIR
 
@@ -51,18 +52,45 @@ def test_generated_code_has_no_casadi_reference():
         assert "casadi" not in text.replace("CasADi", ""), path.name
 
 
-def test_mdoc_dynamics_prints_the_registry(capsys):
+def test_mdoc_dynamics_lists_parameters_defaults_units_and_bounds(capsys):
     from mdoc.cli import main
 
     assert main(["dynamics"]) == 0
-    lines = capsys.readouterr().out.splitlines()
-    header = lines[0].split()
-    assert header[:3] == ["name", "nx", "nu"] and set(lines[1]) <= {"-", " "}
-    rows = {line.split()[0]: line for line in lines[2:]}
-    assert {"double_integrator", "single_integrator", "unicycle"} <= set(rows)
-    assert rows["unicycle"].split()[1:3] == ["3", "2"]
-    assert "[-1, 1], [-2, 2]" in rows["unicycle"] and "0.078125" in rows["unicycle"]
-    assert "vx [-1, 1], vy [-1, 1]" in rows["double_integrator"]
+    blocks = capsys.readouterr().out.split("\n\n")
+    models = {b.splitlines()[0].split(":")[0]: b for b in blocks[:-1]}
+    assert {"double_integrator", "single_integrator", "unicycle"} <= set(models)
+    unicycle = models["unicycle"].splitlines()
+    assert unicycle[1].split() == [
+        "states",
+        "(nx",
+        "=",
+        "3)",
+        "x",
+        "[m],",
+        "y",
+        "[m],",
+        "theta",
+        "[rad]",
+    ]
+    assert "v [m/s] in [-1, 1], omega [rad/s] in [-2, 2]" in unicycle[2]
+    assert unicycle[3].split() == ["parameters", "dt", "=", "0.078125", "s"]
+    assert "rk4 steps, relative degree 1" in unicycle[4] and "builtin" in unicycle[5]
+    assert "vx [m/s] in [-1, 1], vy [m/s] in [-1, 1]" in models["double_integrator"]
+    assert "--param NAME=VALUE" in blocks[-1]  # how to change a default
+
+
+def test_mdoc_dynamics_shows_a_plugin_models_own_parameters(capsys):
+    from mdoc.cli import main
+
+    plugin = str(Path(__file__).resolve().parents[2] / "examples" / "discrete_drag.py")
+    assert main(["dynamics", "drag_point", "--plugin", plugin, "--json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)
+    assert row["parameters"] == "drag = 1.0, dt = 0.078125 s" and row["time"] == "discrete"
+    assert (row["nx"], row["nu"]) == (4, 2)  # (its source depends on who registered it first)
+    assert main(["dynamics", "no_such_model"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown dynamics model 'no_such_model'" in err
+    assert "--plugin FILE" in err
 
 
 def test_mdoc_dynamics_plugin_option(tmp_path, capsys):
@@ -76,10 +104,8 @@ def test_mdoc_dynamics_plugin_option(tmp_path, capsys):
     )
     assert main(["dynamics", "--plugin", str(good)]) == 0
     out = capsys.readouterr().out
-    assert any(
-        line.startswith("cli_point ") and "plugin cli_plugin.py" in line
-        for line in out.splitlines()
-    )
+    block = next(b for b in out.split("\n\n") if b.startswith("cli_point"))
+    assert block.splitlines()[-1].split() == ["source", "plugin", "cli_plugin.py"]
 
     bad = tmp_path / "cli_bad.py"
     bad.write_text("raise ValueError('no model here')\n", encoding="utf-8")

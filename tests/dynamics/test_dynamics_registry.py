@@ -91,7 +91,8 @@ def test_builtins_and_module_level_functions():
     assert dynamics.get("unicycle").heading_index == 2
     assert dynamics.meta("single_integrator").default_dt == dynamics.DEFAULT_DT == 5 / 64
     rows = {row["name"]: row for row in dynamics.describe()}
-    assert rows["unicycle"]["control bounds"] == "[-1, 1], [-2, 2]"
+    assert rows["unicycle"]["controls"] == "v [m/s] in [-1, 1], omega [rad/s] in [-2, 2]"
+    assert rows["double_integrator"]["parameters"] == "dt = 0.078125 s"
 
 
 def _fake_entry_points(monkeypatch, module_name, *entries):
@@ -242,5 +243,5 @@ def test_unwritable_cache_only_disables_caching(tmp_path, monkeypatch):
 
 def test_private_registry_does_not_see_global_models():
     registry = dynamics.Registry(builtins=False, entry_points=False)
-    with pytest.raises(UnknownModelError, match="unknown dynamics model 'unicycle'; known: $"):
+    with pytest.raises(UnknownModelError, match="unknown dynamics model 'unicycle'; known: none "):
         registry.get("unicycle")

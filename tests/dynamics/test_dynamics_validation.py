@@ -75,7 +75,18 @@ INVALID = {
     "position uses the control": (
         dict(position=x_sym + u_sym),
         InvalidModelError,
-        "position uses undeclared symbols ['u_0', 'u_1']",
+        "position may depend on the state and parameters only, but uses the control ['u_0', 'u_1']",
+    ),
+    "position uses an undeclared symbol": (
+        dict(position=x_sym + ca.SX.sym("offset")),
+        InvalidModelError,
+        "position uses undeclared symbols ['offset']",
+    ),
+    "state_from_position uses the state": (
+        dict(position=2 * x_sym, state_from_position=lambda q: q / 2 + x_sym),
+        InvalidModelError,
+        "state_from_position(q) may depend on q and the parameters only, but uses the state"
+        " ['x_0', 'x_1']",
     ),
     "position not a selection": (
         dict(position=2 * x_sym),
@@ -170,14 +181,37 @@ def test_model_name_must_be_an_identifier():
         registry.register(lambda: ("x", "u"))
 
 
-def test_discrete_model_needs_dt():
-    spec = dynamics.ModelSpec.discrete(
-        "no_dt",
+@pytest.mark.parametrize("params", [None, {}, {"gain": (gain_sym, 1.0)}])
+def test_discrete_model_without_dt_is_one_line_error(params):
+    # Without params (or without dt in them) a discrete map has no time step: say how to add it.
+    given = {} if params is None else {"params": params}
+    with pytest.raises(InvalidModelError) as info:
+        dynamics.ModelSpec.discrete(
+            "no_dt",
+            state=x_sym,
+            control=u_sym,
+            next_state=x_sym + u_sym,
+            position=x_sym,
+            control_lower=(-1, -1),
+            control_upper=(1, 1),
+            **given,
+        )
+    text = str(info.value)
+    assert "\n" not in text and text.startswith("model 'no_dt': a discrete-time model needs")
+    assert "params={'dt': (dt, 0.1)}" in text
+
+
+def test_spec_without_dt_is_refused_at_registration():
+    # The plain constructor skips discrete()'s check; registration still refuses it.
+    spec = dynamics.ModelSpec(
+        name="no_dt",
         state=x_sym,
         control=u_sym,
-        next_state=x_sym + u_sym,
-        position=x_sym,
         params={},
+        time="discrete",
+        rhs=x_sym + u_sym,
+        integrator=None,
+        position=x_sym,
         control_lower=(-1, -1),
         control_upper=(1, 1),
     )
@@ -199,8 +233,9 @@ def test_bad_lookups_name_the_problem():
     with pytest.raises(UnknownModelError) as info:
         dynamics.get("bicycle_that_does_not_exist")
     assert str(info.value).startswith("unknown dynamics model 'bicycle_that_does_not_exist'")
-    known = str(info.value).split("; known: ")[1].split(", ")
+    known = str(info.value).split("; known: ")[1].split(" (")[0].split(", ")
     assert {"double_integrator", "single_integrator", "unicycle"} <= set(known)
+    assert "--plugin FILE" in str(info.value)  # how to make a model of one's own known
     assert isinstance(info.value, KeyError)
     with pytest.raises(UnknownParameterError, match="model 'unicycle' has no parameter 'mass'"):
         dynamics.get("unicycle", mass=2.0)

@@ -27,7 +27,11 @@ def run_example(name: str, argv: list[str]) -> str:
 
 def test_every_example_is_tested():
     tested = {"plan_each_map", "plan_each_dynamics", "batch_verify", "paper_benchmark_small"}
-    tested |= {"diffusion_process", "custom_bicycle"}  # custom_bicycle: tests/dynamics
+    tested |= {
+        "diffusion_process",
+        "custom_bicycle",
+        "discrete_drag",
+    }  # the last two: tests/dynamics
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
