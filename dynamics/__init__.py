@@ -19,6 +19,7 @@ from dynamics._registry import (
     load_plugin,
     meta,
     register,
+    source,
 )
 from dynamics._spec import DEFAULT_DT, INTEGRATORS, ModelSpec
 from dynamics.errors import (
@@ -56,4 +57,5 @@ __all__ = [
     "load_plugin",
     "meta",
     "register",
+    "source",
 ]

@@ -20,8 +20,11 @@ class Model:
 
     The functions take one sample, or a batch on trailing axes ``*b`` (the
     planner's layout: ``x (nx, M)`` for M candidates); they also ``vmap``.
-    Inputs are JAX or NumPy arrays of float32 or float64 and outputs have the
-    input dtype:
+    Inputs are JAX or NumPy arrays of float32 or float64; outputs have the
+    input dtype when 64-bit JAX is enabled (``jax.config.update("jax_enable_x64",
+    True)`` or ``with jax.enable_x64(True)``, as ``verify`` does). Without it,
+    JAX's default, everything is computed and returned in float32, float64
+    input included:
 
     ===============================  ===========================================
     ``step(x, u)``                   ``(nx, *b), (nu, *b) -> (nx, *b)``

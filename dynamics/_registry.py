@@ -229,6 +229,12 @@ class Registry:
                 self._models[key] = model
             return model
 
+    def source(self, name: str) -> str:
+        """Where model ``name`` came from: ``"builtin"``, ``"user"`` (a ``register`` call),
+        ``"plugin <file name>"`` or ``"entry point <name>"``."""
+        with self._lock:
+            return self._entry(name).source
+
     def describe(self) -> tuple[dict[str, Any], ...]:
         """One row per model for ``mdoc dynamics``: what a user needs to build and plan with it.
 
@@ -245,7 +251,7 @@ class Registry:
                 {
                     "name": name,
                     "description": meta.description,
-                    "source": self._entries[name].source,
+                    "source": self.source(name),
                     "nx": meta.nx,
                     "nu": meta.nu,
                     "states": _entries(
@@ -288,3 +294,4 @@ available = REGISTRY.available
 describe = REGISTRY.describe
 load_plugin = REGISTRY.load_plugin
 meta = REGISTRY.meta
+source = REGISTRY.source

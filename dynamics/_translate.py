@@ -16,7 +16,8 @@ layout changes; ``(nx,)`` inputs (and ``vmap`` over leading axes) work as well.
 
 Dtype rule of the emitted code: ``dtype = jnp.result_type(<inputs>, 0.0)``, the
 inputs are cast to it, and constants stay Python floats (weakly typed), so
-float32 in gives float32 out and float64 gives float64.
+float32 in gives float32 out and float64 gives float64 -- the latter only with
+64-bit JAX enabled; otherwise JAX makes every float64 input float32.
 """
 
 from __future__ import annotations

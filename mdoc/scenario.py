@@ -502,7 +502,8 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
 
     The plan carries the map geometry, radii, model, goals and, under
     ``planner``, the search status, conflicts left, expansions, low-level
-    calls, wall time, seeds, per-robot status codes and the planner options.
+    calls, wall time, seeds, per-robot status codes, where the dynamics model
+    came from (``dynamics_source``, docs/plan-format.md) and the planner options.
     A result without plans (``robot_status`` -1: the time ran out before the
     root) has none to convert.
     """
@@ -526,6 +527,7 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         "seed": scenario.seed,
         "setup": list(scenario.setup) if scenario.setup else None,
         "robot_status": [int(s) for s in np.asarray(result.robot_status)],
+        "dynamics_source": dynamics.source(scenario.model.name),
         "config": config,
     }
     states = np.asarray(result.states, np.float64)

@@ -24,7 +24,9 @@ def resolve_model(plan: Plan) -> Any:
     try:
         return dynamics.get(plan.dynamics, **plan.model_params())
     except dynamics.DynamicsError as e:
-        raise VerifyError(f"cannot build the plan's dynamics model: {e}") from None
+        came_from = plan.planner.get("dynamics_source")  # optional, docs/plan-format.md
+        hint = f"; the plan's model came from {came_from}" if isinstance(came_from, str) else ""
+        raise VerifyError(f"cannot build the plan's dynamics model: {e}{hint}") from None
 
 
 def check_dims(plan: Plan, model: Any) -> None:

@@ -29,7 +29,27 @@ def build_parser(prog: str = "python -m verify") -> argparse.ArgumentParser:
         default=8,
         help="kinematic replay samples per plan step (default 8)",
     )
+    parser.add_argument(
+        "--plugin",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="Python file registering the plan's dynamics model, if not built in (repeatable)",
+    )
     return parser
+
+
+def _load_plugins(paths: Sequence[str]) -> None:
+    """Register the models of plugin files; a failure is a one-line :class:`VerifyError`."""
+    if not paths:
+        return
+    import dynamics
+
+    for path in paths:
+        try:
+            dynamics.load_plugin(path)
+        except dynamics.DynamicsError as e:
+            raise VerifyError(str(e)) from None
 
 
 def main(argv: Sequence[str] | None = None, prog: str = "python -m verify") -> int:
@@ -41,6 +61,7 @@ def main(argv: Sequence[str] | None = None, prog: str = "python -m verify") -> i
     from verify._verify import verify_plan
 
     try:
+        _load_plugins(args.plugin)
         verdict = verify_plan(
             args.plan, dynamic=not args.no_dynamic, mjx=args.mjx, substeps=args.substeps
         )
