@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import dynamics
+from mdoc import planner
 from mdoc.baselines import cem, mppi, rrt_star
 from mdoc.baselines._sampling import evaluate
 from mdoc.baselines.cem import CEMConfig
@@ -24,7 +25,7 @@ from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError, MissingDependencyError
 from mdoc.geometry import path_clearance
 from mdoc.maps import load_map, point_clearance
-from mdoc.problem import Problem
+from mdoc.problem import Problem, stack_problems
 
 M, K, H = 16, 8, 16
 METHODS = {"cem": (cem, CEMConfig), "mppi": (mppi, MPPIConfig)}
@@ -136,6 +137,34 @@ def test_plan_input_errors(model, empty, problems, base):
             MPPIConfig.create(base),
             key=jax.random.split(jax.random.key(0), 3),
         )
+
+
+def test_one_batching_path_for_mdoc_and_the_baselines(model, empty, problems, base, results):
+    # The same input checks for all three planners ...
+    bad = stack_problems(problems).replace(start=np.zeros((2, 3), np.float32))
+    for plan, config in (
+        (planner.plan, base),
+        (cem.plan, CEMConfig.create(base)),
+        (mppi.plan, MPPIConfig.create(base)),
+    ):
+        with pytest.raises(InvalidInputError, match="start states have 3 entries but"):
+            plan(model, empty, bad, config, key=jax.random.key(0))
+        with pytest.raises(InvalidInputError, match="got 3 keys for 2 problems"):
+            plan(model, empty, problems, config, key=jax.random.split(jax.random.key(0), 3))
+    # ... the same keys: problem i of a batch planned with key k uses fold_in(k, i) ...
+    compiled = planner.compiled_programs()
+    key = jax.random.fold_in(jax.random.key(0), 1)
+    again = cem.plan(
+        model,
+        empty,
+        [problems[1], problems[1]],
+        CEMConfig.create(base),
+        key=jnp.stack([key, key]),
+        return_candidates=True,
+    )
+    np.testing.assert_array_equal(np.asarray(again.controls[0]), results["cem"].controls[1])
+    # ... and one compiled program per (planner, shapes): a repeated call compiles nothing.
+    assert planner.compiled_programs() == compiled
 
 
 def _line(a, b, n=4):
