@@ -1,8 +1,9 @@
 """Declare a discrete-time model with ``ModelSpec.discrete``, plan with it and check the plan.
 
-Run: ``python examples/discrete_drag.py`` (under a minute on 2 CPU cores, most of it
-compiling). The file is also a plugin: ``mdoc dynamics --plugin examples/discrete_drag.py``
-lists the model with its ``drag`` parameter, and
+Run: ``python examples/discrete_drag.py --drag 0.5 2`` (one plan per drag value, about
+half a minute each on 2 CPU cores, most of it compiling). The file is also a plugin:
+``mdoc dynamics --plugin examples/discrete_drag.py`` lists the model with its ``drag``
+parameter, and
 ``mdoc plan empty --plugin examples/discrete_drag.py --dynamics drag_point`` plans with it.
 
 A continuous-time model gives ``xdot`` and lets an integrator make the step; a
@@ -69,66 +70,69 @@ def exact_step(x: np.ndarray, u: np.ndarray, dt: float, drag: float) -> np.ndarr
     return np.concatenate([x[:2] + g * x[2:] + h * u, e * x[2:] + g * u])
 
 
-def register_drag_point() -> dynamics.Model:
-    """Register ``drag_point`` once (calling again is fine); return it with default parameters."""
+def register() -> None:
+    """Register ``drag_point`` once (calling again is fine)."""
     if "drag_point" not in dynamics.available():
         dynamics.register(drag_point)
-    return dynamics.get("drag_point")
 
 
-def plan_drag_point(
-    *, num_samples: int = 64, num_steps: int = 100, horizon: int = 64, seed: int = 0
-) -> dict[str, float | str]:
+def plan_drag_point(drag: float, budget: tuple[int, int, int], seed: int = 0) -> dict:
     """Plan START -> GOAL on the ``empty`` map with ``mdoc.plan``; check the plan in NumPy.
 
-    The controls are re-integrated with :func:`exact_step` to get the goal error and
-    the largest state mismatch. Returns those numbers and the planner's status.
+    ``budget`` is (M, K, H). Each ``drag`` value is its own model instance
+    (``dynamics.get("drag_point", drag=...)``), so each compiles its own planner. The
+    controls are re-integrated with :func:`exact_step` to get the goal error and the
+    largest state mismatch. Returns those numbers and the planner's status.
     """
-    model = register_drag_point()
+    register()
+    model = dynamics.get("drag_point", drag=drag)
     env = mdoc.load_map("empty")
     problem = mdoc.Problem.create(model, env, START, GOAL, goal_tolerance=GOAL_TOLERANCE)
-    config = mdoc.MDOCConfig.create(num_samples=num_samples, num_steps=num_steps, horizon=horizon)
+    samples, steps, horizon = budget
+    config = mdoc.MDOCConfig.create(num_samples=samples, num_steps=steps, horizon=horizon)
     result = mdoc.plan(model, env, [problem], config, key=jax.random.key(seed))
     states = np.asarray(result.states[0], np.float64)
-    controls = np.asarray(result.controls[0], np.float64)
-    params = dict(model.params)
     rolled = [states[0]]
-    for u in controls:
-        rolled.append(exact_step(rolled[-1], u, params["dt"], params["drag"]))
+    for u in np.asarray(result.controls[0], np.float64):
+        rolled.append(exact_step(rolled[-1], u, model.dt, drag))
     rolled = np.stack(rolled)
+    goal_error = float(np.linalg.norm(rolled[-1, :2] - GOAL))
+    mismatch = float(np.max(np.abs(rolled - states)))
     return {
+        "drag [1/s]": drag,
         "status": mdoc.status_name(int(result.status[0])),
-        "goal_error": float(np.linalg.norm(rolled[-1, :2] - GOAL)),
-        "state_mismatch": float(np.max(np.abs(rolled - states))),
-        "clearance": float(result.clearance[0]),
+        "top speed [m/s]": float(np.max(np.linalg.norm(states[:, 2:], axis=1))),
+        "goal error [m]": goal_error,
+        "state mismatch": mismatch,
+        "ok": goal_error <= GOAL_TOLERANCE and mismatch <= 1e-4 and result.clearance[0] >= 0,
     }
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Plan once per ``--drag`` value; print one row each; 0 if every plan checks out."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--samples", type=int, default=64, help="M, candidates per step")
-    parser.add_argument("--steps", type=int, default=100, help="K, reverse diffusion steps")
-    parser.add_argument("--horizon", type=int, default=64, help="H, states per trajectory")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--drag", type=float, nargs="+", default=[0.5, 2.0], help="c [1/s], > 0")
+    parser.add_argument(
+        "--budget",
+        type=int,
+        nargs=3,
+        default=(64, 100, 64),
+        metavar=("M", "K", "H"),
+        help="candidates per step, reverse diffusion steps, states per trajectory",
+    )
     args = parser.parse_args(argv)
-    model = register_drag_point()
-    print(f"{model.name}: nx={model.nx}, nu={model.nu}, params={model.params}")
-    report = plan_drag_point(
-        num_samples=args.samples, num_steps=args.steps, horizon=args.horizon, seed=args.seed
-    )
-    for key, value in report.items():
-        print(f"{key:>16}: {value}")
-    ok = (
-        report["goal_error"] <= GOAL_TOLERANCE
-        and report["state_mismatch"] <= 1e-4
-        and report["clearance"] >= 0
-    )
-    print("goal reached, plan consistent with the exact step" if ok else "CHECK FAILED")
-    return 0 if ok else 1
+    rows = [plan_drag_point(drag, tuple(args.budget)) for drag in args.drag]
+    for row in rows:
+        print(
+            "  ".join(
+                f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()
+            )
+        )
+    return 0 if all(row["ok"] for row in rows) else 1
 
 
 if __name__ == "__main__":
     raise SystemExit(main())
 else:
     # Loaded as a plugin file (mdoc dynamics --plugin ...): register on import.
-    register_drag_point()
+    register()

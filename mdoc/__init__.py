@@ -49,81 +49,68 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from mdoc.errors import (
-    InfeasibleInstanceError,
-    InvalidInputError,
-    MdocError,
-    MissingDependencyError,
-    UnknownNameError,
-)
+from mdoc.errors import InfeasibleInstanceError as InfeasibleInstanceError
+from mdoc.errors import InvalidInputError as InvalidInputError
+from mdoc.errors import MdocError as MdocError
+from mdoc.errors import MissingDependencyError as MissingDependencyError
+from mdoc.errors import UnknownNameError as UnknownNameError
 
-if TYPE_CHECKING:
-    from mdoc import baselines, cbs, metrics
-    from mdoc.cbs import SearchOptions, SearchResult
-    from mdoc.config import MDOCConfig
-    from mdoc.constraints import Spheres
-    from mdoc.maps import Map, available_maps, load_map
-    from mdoc.planner import plan
-    from mdoc.problem import Problem, stack_problems
-    from mdoc.result import PlanResult, status_name
-    from mdoc.scenario import Scenario, load_scenario, scenario_from_dict, solve_scenario, to_plan
-    from mdoc.setups import available_setups, make_setup
+if TYPE_CHECKING:  # what the lazy names are, for type checkers (``X as X``: a re-export)
+    from mdoc import baselines as baselines
+    from mdoc import cbs as cbs
+    from mdoc import metrics as metrics
+    from mdoc.cbs import SearchOptions as SearchOptions
+    from mdoc.cbs import SearchResult as SearchResult
+    from mdoc.config import MDOCConfig as MDOCConfig
+    from mdoc.constraints import Spheres as Spheres
+    from mdoc.maps import Map as Map
+    from mdoc.maps import available_maps as available_maps
+    from mdoc.maps import load_map as load_map
+    from mdoc.planner import plan as plan
+    from mdoc.problem import Problem as Problem
+    from mdoc.problem import stack_problems as stack_problems
+    from mdoc.result import PlanResult as PlanResult
+    from mdoc.result import status_name as status_name
+    from mdoc.scenario import Scenario as Scenario
+    from mdoc.scenario import load_scenario as load_scenario
+    from mdoc.scenario import scenario_from_dict as scenario_from_dict
+    from mdoc.scenario import solve_scenario as solve_scenario
+    from mdoc.scenario import to_plan as to_plan
+    from mdoc.setups import available_setups as available_setups
+    from mdoc.setups import make_setup as make_setup
 
-_LAZY = {
-    # name: (module, attribute); attribute None for a submodule
-    "plan": ("mdoc.planner", "plan"),
-    "MDOCConfig": ("mdoc.config", "MDOCConfig"),
-    "Problem": ("mdoc.problem", "Problem"),
-    "stack_problems": ("mdoc.problem", "stack_problems"),
-    "Spheres": ("mdoc.constraints", "Spheres"),
-    "PlanResult": ("mdoc.result", "PlanResult"),
-    "status_name": ("mdoc.result", "status_name"),
-    "Map": ("mdoc.maps", "Map"),
-    "load_map": ("mdoc.maps", "load_map"),
-    "available_maps": ("mdoc.maps", "available_maps"),
-    "make_setup": ("mdoc.setups", "make_setup"),
-    "available_setups": ("mdoc.setups", "available_setups"),
-    "cbs": ("mdoc.cbs", None),
-    "SearchOptions": ("mdoc.cbs", "SearchOptions"),
-    "SearchResult": ("mdoc.cbs", "SearchResult"),
-    "Scenario": ("mdoc.scenario", "Scenario"),
-    "load_scenario": ("mdoc.scenario", "load_scenario"),
-    "scenario_from_dict": ("mdoc.scenario", "scenario_from_dict"),
-    "solve_scenario": ("mdoc.scenario", "solve_scenario"),
-    "to_plan": ("mdoc.scenario", "to_plan"),
-    "baselines": ("mdoc.baselines", None),
-    "metrics": ("mdoc.metrics", None),
+_SUBMODULES = ("baselines", "cbs", "metrics")
+_NAMES = {
+    "mdoc.planner": ("plan",),
+    "mdoc.config": ("MDOCConfig",),
+    "mdoc.problem": ("Problem", "stack_problems"),
+    "mdoc.constraints": ("Spheres",),
+    "mdoc.result": ("PlanResult", "status_name"),
+    "mdoc.maps": ("Map", "load_map", "available_maps"),
+    "mdoc.setups": ("make_setup", "available_setups"),
+    "mdoc.cbs": ("SearchOptions", "SearchResult"),
+    "mdoc.scenario": (
+        "Scenario",
+        "load_scenario",
+        "scenario_from_dict",
+        "solve_scenario",
+        "to_plan",
+    ),
 }
+_LAZY = {name: (module, name) for module, names in _NAMES.items() for name in names}
+_LAZY.update({name: (f"mdoc.{name}", None) for name in _SUBMODULES})
+"""name -> (module, attribute), attribute None for a submodule: imported on first use."""
 
-__all__ = [
-    "InfeasibleInstanceError",
-    "InvalidInputError",
-    "MDOCConfig",
-    "Map",
-    "MdocError",
-    "MissingDependencyError",
-    "PlanResult",
-    "Problem",
-    "Scenario",
-    "SearchOptions",
-    "SearchResult",
-    "Spheres",
-    "UnknownNameError",
-    "available_maps",
-    "available_setups",
-    "baselines",
-    "cbs",
-    "load_map",
-    "load_scenario",
-    "make_setup",
-    "metrics",
-    "plan",
-    "scenario_from_dict",
-    "solve_scenario",
-    "stack_problems",
-    "status_name",
-    "to_plan",
-]
+__all__ = sorted(
+    [
+        "InfeasibleInstanceError",
+        "InvalidInputError",
+        "MdocError",
+        "MissingDependencyError",
+        "UnknownNameError",
+        *_LAZY,
+    ]
+)
 
 
 def __getattr__(name: str) -> Any:

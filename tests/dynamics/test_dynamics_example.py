@@ -47,9 +47,9 @@ def test_discrete_model_example_steps_exactly_and_plans_to_its_goal(capsys):
         np.testing.assert_allclose(
             np.asarray(model.step(x, u)), example.exact_step(x, u, 0.1, 3.0), atol=1e-6
         )
-    assert example.main(["--samples", "32", "--steps", "40", "--horizon", "48"]) == 0
-    out = capsys.readouterr().out
-    assert "status: feasible" in out and "goal reached" in out
+    assert example.main(["--drag", "1", "--budget", "32", "40", "48"]) == 0
+    (row,) = capsys.readouterr().out.splitlines()
+    assert row.startswith("drag [1/s] 1  status feasible") and row.endswith("ok True")
 
 
 def test_readme_custom_model_snippet_runs():
