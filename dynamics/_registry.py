@@ -25,6 +25,7 @@ from dynamics._meta import ModelMeta
 from dynamics._model import Model
 from dynamics._spec import ModelSpec
 from dynamics.errors import (
+    REGISTER_HINT,
     DuplicateModelError,
     DynamicsError,
     InvalidModelError,
@@ -179,9 +180,7 @@ class Registry:
         except (KeyError, TypeError):
             known = ", ".join(sorted(self._entries)) or "none"
             raise UnknownModelError(
-                f"unknown dynamics model {name!r}; known: {known} (a model of your own is"
-                " registered first: --plugin FILE on the command line, dynamics.load_plugin(FILE)"
-                " in Python)"
+                f"unknown dynamics model {name!r}; known: {known} ({REGISTER_HINT})"
             ) from None
 
     def available(self) -> tuple[str, ...]:

@@ -7,6 +7,12 @@ the problem. All derive from :class:`DynamicsError`, and also from
 
 from __future__ import annotations
 
+REGISTER_HINT = (
+    "a model of your own is registered first: --plugin FILE on the command line,"
+    " dynamics.load_plugin(FILE) in Python"
+)
+"""How to make a model known; every "unknown dynamics model" message ends with it."""
+
 
 class DynamicsError(Exception):
     """Base class of every error ``dynamics`` raises on purpose."""

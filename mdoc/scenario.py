@@ -239,6 +239,7 @@ def _parse_dynamics(value: Any) -> dynamics.Model:
     if not isinstance(name, str) or name not in known:
         raise UnknownNameError(
             f"dynamics.name: unknown dynamics model {name!r}{_suggest(str(name), known)}"
+            f" ({dynamics.errors.REGISTER_HINT})"
         )
     params = value.get("params") or {}
     if not isinstance(params, Mapping):

@@ -86,6 +86,12 @@ def test_a_bad_plugin_file_is_one_line_in_verify(tmp_path, plugin_plan):
     assert "bad_plugin.py failed: RuntimeError: no model here" in run.stderr
 
 
+def test_mdoc_plan_with_an_unknown_model_says_how_to_load_it():
+    run = _mdoc("plan", "--dynamics", "drag_point", "--no-verify", "--no-pictures")
+    assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
+    assert "unknown dynamics model 'drag_point'" in run.stderr and "--plugin FILE" in run.stderr
+
+
 def test_mdoc_plans_record_where_their_model_came_from(tiny_plan):
     plan = verify.read_plan(tiny_plan["folder"] / "plan.json")
     assert plan.planner["dynamics_source"] == "builtin"

@@ -15,8 +15,7 @@ import pytest
 
 import dynamics
 from mdoc import planner
-from mdoc.baselines import cem, mppi, rrt_star
-from mdoc.baselines._sampling import evaluate
+from mdoc.baselines import cem, evaluate, mppi, rrt_star
 from mdoc.baselines.cem import CEMConfig
 from mdoc.baselines.mppi import MPPIConfig
 from mdoc.baselines.rrt_star import RRTStarConfig
