@@ -119,7 +119,6 @@ class SamplingMethod:
     argument of the jitted batch.
     """
 
-    name: str
     config_type: type
     init: Callable[..., Any]
     step: Callable[..., tuple[Any, Rollouts]]

@@ -116,7 +116,7 @@ def step(model: Model, env: Map, problem: Problem, config: CEMConfig, state: CEM
     return CEMState(mean=mean, std=jnp.maximum(std, config.min_std), key=key), ev
 
 
-CEM = SamplingMethod("cem", CEMConfig, init, step)
+CEM = SamplingMethod(CEMConfig, init, step)
 """CEM as a planner; :func:`solve` and :func:`plan` are its methods."""
 
 solve = CEM.solve

@@ -83,7 +83,7 @@ def step(model: Model, env: Map, problem: Problem, config: MPPIConfig, state: MP
     return MPPIState(mean=jnp.tensordot(w, ev.y, axes=1), key=key), ev
 
 
-MPPI = SamplingMethod("mppi", MPPIConfig, init, step)
+MPPI = SamplingMethod(MPPIConfig, init, step)
 """MPPI as a planner; :func:`solve` and :func:`plan` are its methods."""
 
 solve = MPPI.solve

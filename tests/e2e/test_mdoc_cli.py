@@ -193,12 +193,13 @@ def test_dynamics_lists_plugin_models(run_cli):
     # Another test of this process may have registered the example's model already
     # (as a user model); the plugin then adds nothing new, and the row says who did.
     registered_before = "bicycle" in dynamics.available()
-    code, out, _ = run_cli(["dynamics", "--plugin", "examples/custom_bicycle.py"])
+    code, out, _ = run_cli(["dynamics", "--plugin", "examples/custom_bicycle.py", "--json"])
     assert code == 0
-    rows = {line.split()[0]: line for line in out.splitlines() if line.strip()}
+    rows = {row["name"]: row for row in json.loads(out)}
     assert "single_integrator" in rows and "bicycle" in rows
     expected = "user" if registered_before else "plugin custom_bicycle.py"
-    assert rows["bicycle"].rstrip().endswith(expected)
+    assert rows["bicycle"]["source"] == expected
+    assert rows["bicycle"]["parameters"] == "dt = 0.078125 s, wheelbase = 0.3"
 
 
 def test_dynamics_lists_entry_point_models(tmp_path):
@@ -225,15 +226,15 @@ def test_dynamics_lists_entry_point_models(tmp_path):
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: mdoc-ep-demo\nVersion: 0.1\n")
     (dist / "entry_points.txt").write_text("[mdoc.dynamics]\nhover = mdoc_ep_demo:hover\n")
     proc = subprocess.run(
-        [sys.executable, "-m", "mdoc.cli", "dynamics"],
+        [sys.executable, "-m", "mdoc.cli", "dynamics", "ep_hover", "--json"],
         capture_output=True,
         text=True,
         timeout=300,
         env={**os.environ, "PYTHONPATH": str(tmp_path)},
     )
     assert proc.returncode == 0, proc.stderr
-    rows = [line for line in proc.stdout.splitlines() if line.startswith("ep_hover ")]
-    assert len(rows) == 1 and rows[0].rstrip().endswith("entry point hover")
+    (row,) = json.loads(proc.stdout)
+    assert row["name"] == "ep_hover" and row["source"] == "entry point hover"
 
 
 def test_scenario_file_plans(tmp_path, run_cli):
