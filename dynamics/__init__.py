@@ -20,6 +20,7 @@ from dynamics._registry import (
     load_plugin,
     meta,
     register,
+    source,
 )
 from dynamics._spec import DEFAULT_DT, INTEGRATORS, ModelSpec
 from dynamics.errors import (
@@ -57,4 +58,5 @@ __all__ = [
     "load_plugin",
     "meta",
     "register",
+    "source",
 ]

@@ -239,6 +239,7 @@ def _parse_dynamics(value: Any) -> dynamics.Model:
     if not isinstance(name, str) or name not in known:
         raise UnknownNameError(
             f"dynamics.name: unknown dynamics model {name!r}{_suggest(str(name), known)}"
+            f" ({dynamics.errors.REGISTER_HINT})"
         )
     params = value.get("params") or {}
     if not isinstance(params, Mapping):
@@ -502,7 +503,8 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
 
     The plan carries the map geometry, radii, model, goals and, under
     ``planner``, the search status, conflicts left, expansions, low-level
-    calls, wall time, seeds, per-robot status codes and the planner options.
+    calls, wall time, seeds, per-robot status codes, where the dynamics model
+    came from (``dynamics_source``, docs/plan-format.md) and the planner options.
     A result without plans (``robot_status`` -1: the time ran out before the
     root) has none to convert.
     """
@@ -526,6 +528,7 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         "seed": scenario.seed,
         "setup": list(scenario.setup) if scenario.setup else None,
         "robot_status": [int(s) for s in np.asarray(result.robot_status)],
+        "dynamics_source": dynamics.source(scenario.model.name),
         "config": config,
     }
     states = np.asarray(result.states, np.float64)

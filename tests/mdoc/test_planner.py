@@ -15,7 +15,7 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.geometry import path_clearance
 from mdoc.maps import load_map
 from mdoc.problem import Problem, stack_problems
-from mdoc.result import GOAL_MISSED, SOLVED, status_name
+from mdoc.result import FEASIBLE, GOAL_MISSED, status_name
 
 SI = dynamics.get("single_integrator")
 # The defaults (M = 64, K = 100, H = 64): what users get.
@@ -80,17 +80,17 @@ def test_new_constraints_do_not_recompile_until_capacity_doubles():
     env = load_map("empty")
     base = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0), spheres=Spheres.empty(4))
     planner.plan(SI, env, [base, base], CONFIG, key=jax.random.key(0))
-    compiled = planner._plan_batch._cache_size()
+    compiled = planner.compiled_programs()
     spheres = Spheres.empty(4)
     for h in range(4):  # fill every slot: same shapes, no new compilation
         spheres = spheres.add((0.1 * h, 0.05), 0.105, h, h + 4)
         problem = base.replace(spheres=spheres)
         planner.plan(SI, env, [problem, base], CONFIG, key=jax.random.key(h))
-    assert planner._plan_batch._cache_size() == compiled
+    assert planner.compiled_programs() == compiled
     spheres = spheres.add((0.5, 0.5), 0.105, 1, 3)  # the fifth doubles the capacity to 8
     assert spheres.capacity == 8
     planner.plan(SI, env, [base.replace(spheres=spheres), base], CONFIG, key=jax.random.key(9))
-    assert planner._plan_batch._cache_size() == compiled + 1
+    assert planner.compiled_programs() == compiled + 1
 
 
 def test_a_time_windowed_sphere_is_respected_by_the_plan():
@@ -115,7 +115,7 @@ def test_candidates_and_history_have_documented_shapes():
     assert result.candidates.states.shape == (1, 8, 16, 2)
     assert result.candidates.controls.shape == (1, 8, 15, 2)
     assert result.history.shape == (1, 5, 8, 16, 2)
-    assert int(result.status[0]) in (SOLVED, GOAL_MISSED)
+    assert int(result.status[0]) in (FEASIBLE, GOAL_MISSED)
 
 
 def test_noise_blocks_and_their_padding_do_not_change_the_plan(monkeypatch):
