@@ -48,4 +48,3 @@ def test_discrete_model_example_steps_exactly_and_plans_to_its_goal(capsys):
     assert example.main(["--drag", "1", "--budget", "32", "40", "48"]) == 0
     (row,) = capsys.readouterr().out.splitlines()
     assert row.startswith("drag [1/s] 1  status feasible") and row.endswith("ok True")
-
