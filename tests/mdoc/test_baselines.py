@@ -177,7 +177,7 @@ def test_rrt_star_config_errors():
 
 
 def test_rrt_star_runs_are_clear_and_reach_the_goal():
-    pytest.importorskip("ompl", reason='RRT* needs the optional extra: pip install "mdoc[rrt]"')
+    # OMPL is in the test extra, so this runs on CI instead of skipping
     env = load_map("narrow")
     config = RRTStarConfig.create(time_limit=30.0, max_iterations=400)
     start, goal = (-0.8, 0.0), (0.8, 0.0)
@@ -201,7 +201,7 @@ def test_pf_yield_command_writes_table_and_figures(tmp_path):
     argv = ["--out", str(tmp_path), "--maps", "narrow", "--seeds", "2", "--samples", "4"]
     assert bench.main([*argv, "--steps", "2", "--rrt-time", "0.01"]) == 0
     rows = (tmp_path / "pf_yield.csv").read_text().strip().splitlines()
-    methods = {"MDOC", "CEM", "MPPI"} | ({"RRT*"} if _has_ompl() else set())
+    methods = {"MDOC", "CEM", "MPPI", "RRT*"}  # OMPL is in the test extra
     assert len(rows) == 1 + 2 * len(methods)  # header + one row per method and seed
     for row in rows[1:]:
         name, method, seed, m, value = row.split(",")
@@ -213,11 +213,3 @@ def test_pf_yield_command_writes_table_and_figures(tmp_path):
         assert (tmp_path / png).stat().st_size > 1000
     with pytest.raises(SystemExit):
         bench.main(["--rrt-time", "0"])
-
-
-def _has_ompl() -> bool:
-    try:
-        import ompl  # noqa: F401
-    except ImportError:
-        return False
-    return True
