@@ -13,8 +13,12 @@ Instance files (``environment`` + ``robots``) become mdoc scenarios::
 Robot types map to mdoc models by prefix (:data:`ROBOT_TYPES`); all robots of
 one instance must share a model, since mdoc plans a team of one model. Starts
 are full states in the model's state order (dynobench and mdoc agree for these
-three models); goals keep only their position, the first two entries. Extra
-coordinates of 3-D obstacles (a z centre / height) are dropped. Robot radius,
+three models); goals keep only their position, the first two entries. The
+environment is read by the map parser (:func:`mdoc.maps.map_from_dict`), which
+refuses unknown keys at every level -- the instance, ``environment``, each
+obstacle, each robot entry -- with a suggestion, so a misspelt ``obstacle:``
+never plans through walls; it drops the extra coordinates of 3-D obstacles
+(a z centre / height). Robot radius,
 planner and search options come from the caller (dynobench describes robots by
 type, not by a disk radius).
 
@@ -31,6 +35,7 @@ from typing import Any
 
 from mdoc._output import atomic_output
 from mdoc.errors import InvalidInputError
+from mdoc.maps import map_from_dict
 from mdoc.scenario import DEFAULT_RADIUS, Scenario, read_yaml, scenario_from_dict
 
 __all__ = ["ROBOT_TYPES", "instance_to_scenario", "is_instance", "load_instance", "write_result"]
@@ -96,27 +101,9 @@ def instance_to_scenario(
     Raises:
       InvalidInputError: ``"<source>: <field> <problem>"``.
     """
-    if not isinstance(data, Mapping):
-        raise InvalidInputError(f"{source}: expected a mapping at the top level")
-    unknown = sorted(set(data) - {"name", "environment", "robots"})
-    if unknown:
-        raise InvalidInputError(f"{source}: unknown key {unknown[0]!r} in the instance")
-    env = data["environment"]
-    if not isinstance(env, Mapping) or "min" not in env or "max" not in env:
-        raise InvalidInputError(f"{source}: environment needs 'min' and 'max'")
-    lo = _pair(env["min"], f"{source}: environment.min")
-    hi = _pair(env["max"], f"{source}: environment.max")
-    boxes = []
-    for i, ob in enumerate(env.get("obstacles") or []):
-        where = f"{source}: environment.obstacles[{i}]"
-        if not isinstance(ob, Mapping) or ob.get("type") != "box":
-            raise InvalidInputError(f"{where} must be a box ({{type: box, center, size}})")
-        boxes.append(
-            {
-                "center": _pair(ob.get("center"), f"{where}.center"),
-                "size": _pair(ob.get("size"), f"{where}.size"),
-            }
-        )
+    if not is_instance(data):
+        raise InvalidInputError(f"{source}: expected a mapping with an 'environment'")
+    env = map_from_dict(dict(data), source=source, default_name=name)  # checks every key
     robots = data.get("robots")
     if not isinstance(robots, list) or not robots:
         raise InvalidInputError(f"{source}: robots must be a non-empty list")
@@ -128,7 +115,9 @@ def instance_to_scenario(
             raise InvalidInputError(f"{source}: {where} needs 'start' and 'goal'")
         if dynamics is None:
             models.add(_model_for(robot.get("type"), f"{source}: {where}"))
-        entries.append({"start": robot["start"], "goal": _pair(robot["goal"], f"{where}.goal")})
+        entries.append(
+            {"start": robot["start"], "goal": _pair(robot["goal"], f"{source}: {where}.goal")}
+        )
     if len(models) > 1:
         raise InvalidInputError(
             f"{source}: robots use different models ({', '.join(sorted(models))});"
@@ -136,11 +125,7 @@ def instance_to_scenario(
         )
     scenario = {
         "name": str(data.get("name", name)),
-        "map": {
-            "name": str(data.get("name", name)),
-            "bounds": [lo[0], hi[0], lo[1], hi[1]],
-            "boxes": boxes,
-        },
+        "map": env.to_dict(),
         "robots": entries,
         "radius": radius,
         "dynamics": {

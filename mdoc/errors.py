@@ -6,6 +6,9 @@ problem. The CLI prints ``str(error)`` and exits with status 2.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 
 class MdocError(Exception):
     """Base class of every error mdoc raises on purpose."""
@@ -28,3 +31,10 @@ class InfeasibleInstanceError(InvalidInputError):
 
 class MissingDependencyError(MdocError, ImportError):
     """An optional extra that a feature needs is not installed."""
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """The tail of an unknown-name message: ``"; did you mean 'x'?"`` or the known names."""
+    names = sorted(choices)
+    close = difflib.get_close_matches(word, names, n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(names)}"

@@ -12,8 +12,10 @@ file is YAML or JSON in one of two layouts::
 
 or a db-CBS / dynobench instance, ``environment: {min: [x, y], max: [x, y],
 obstacles: [{type: box, center, size}]}``, whose ``robots`` entry is not part
-of a map and is skipped. Unknown keys are refused, so a misspelt key never
-silently means "no obstacles".
+of a map and is skipped (its entries' keys are still checked). A 3-D instance's
+extra coordinates (a z centre, a height) are dropped. Unknown keys are refused
+at every level with a suggestion, so a misspelt key never silently means "no
+obstacles".
 """
 
 from __future__ import annotations
@@ -32,7 +34,12 @@ import jax.numpy as jnp
 import numpy as np
 import yaml
 
-from mdoc.errors import InfeasibleInstanceError, InvalidInputError, UnknownNameError
+from mdoc.errors import (
+    InfeasibleInstanceError,
+    InvalidInputError,
+    UnknownNameError,
+    did_you_mean,
+)
 
 __all__ = [
     "Map",
@@ -317,9 +324,10 @@ def map_from_dict(
 def _check_keys(entry: Any, allowed: set[str], required: set[str], where: str) -> dict:
     if not isinstance(entry, dict):
         raise InvalidInputError(f"{where} must be a mapping")
-    unknown = sorted(set(entry) - allowed)
+    unknown = sorted(set(entry) - allowed, key=str)
     if unknown:
-        raise InvalidInputError(f"{where} has unknown key {unknown[0]!r}")
+        key = str(unknown[0])
+        raise InvalidInputError(f"{where} has unknown key {key!r}{did_you_mean(key, allowed)}")
     missing = sorted(required - set(entry))
     if missing:
         raise InvalidInputError(f"{where} has no {missing[0]!r}")
@@ -365,20 +373,36 @@ def _parse_native(data: dict, default_name: str) -> dict[str, Any]:
     )
 
 
+DYNOBENCH_ROBOT_KEYS = frozenset({"type", "start", "goal"})
+"""Keys of a robot entry of a dynobench instance."""
+
+
+def _leading_pair(value: Any, where: str) -> list[float]:
+    """The first two of at least two numbers (a 3-D instance's z is dropped)."""
+    if not isinstance(value, list) or len(value) < 2:
+        raise InvalidInputError(f"{where} must be a list of at least 2 numbers, got {value!r}")
+    return _pair(value[:2], where)
+
+
 def _parse_dynobench(data: dict, default_name: str) -> dict[str, Any]:
     _check_keys(data, {"name", "environment", "robots"}, {"environment"}, "the instance")
     env = _check_keys(
         data["environment"], {"min", "max", "obstacles"}, {"min", "max"}, "environment"
     )
-    lo = _pair(env["min"], "environment.min")
-    hi = _pair(env["max"], "environment.max")
+    lo = _leading_pair(env["min"], "environment.min")
+    hi = _leading_pair(env["max"], "environment.max")
     boxes = []
     for i, entry in enumerate(_list_of(env, "obstacles")):
         where = f"environment.obstacles[{i}]"
-        box = _box_entry(entry, {"type", "center", "size"}, where)
+        _check_keys(entry, {"type", "center", "size"}, {"type", "center", "size"}, where)
         if entry["type"] != "box":
             raise InvalidInputError(f"{where} has type {entry['type']!r}; only 'box' is supported")
-        boxes.append(box)
+        boxes.append(
+            _leading_pair(entry["center"], f"{where}.center")
+            + _leading_pair(entry["size"], f"{where}.size")
+        )
+    for i, entry in enumerate(_list_of(data, "robots")):
+        _check_keys(entry, set(DYNOBENCH_ROBOT_KEYS), set(), f"robots[{i}]")
     return dict(
         name=str(data.get("name", default_name)),
         bounds=[lo[0], hi[0], lo[1], hi[1]],
