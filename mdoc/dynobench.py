@@ -110,14 +110,12 @@ def instance_to_scenario(
     models = set()
     entries = []
     for i, robot in enumerate(robots):
-        where = f"robots[{i}]"
+        where = f"{source}: robots[{i}]"
         if not isinstance(robot, Mapping) or not {"start", "goal"} <= set(robot):
-            raise InvalidInputError(f"{source}: {where} needs 'start' and 'goal'")
+            raise InvalidInputError(f"{where} needs 'start' and 'goal'")
         if dynamics is None:
-            models.add(_model_for(robot.get("type"), f"{source}: {where}"))
-        entries.append(
-            {"start": robot["start"], "goal": _pair(robot["goal"], f"{source}: {where}.goal")}
-        )
+            models.add(_model_for(robot.get("type"), where))
+        entries.append({"start": robot["start"], "goal": _pair(robot["goal"], f"{where}.goal")})
     if len(models) > 1:
         raise InvalidInputError(
             f"{source}: robots use different models ({', '.join(sorted(models))});"

@@ -6,8 +6,6 @@ function that fails the test if it is called).
 
 from __future__ import annotations
 
-import textwrap
-
 import pytest
 
 INSTANCE = """\
