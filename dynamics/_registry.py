@@ -108,7 +108,8 @@ class Registry:
             name = getattr(spec, "name", None)
             if name in self._entries:
                 raise DuplicateModelError(
-                    f"model {name!r} is already registered ({self._entries[name].source})"
+                    f"model {name!r} is already registered ({self._entries[name].source});"
+                    " give the new model another name"
                 )
             decl = declare(spec)
             self._entries[name] = _Entry(name, self._source, meta=decl.meta, declaration=decl)
@@ -146,8 +147,8 @@ class Registry:
             with self._registering_as(f"plugin {file.name}") as added:
                 try:
                     spec.loader.exec_module(module)
-                except DynamicsError:
-                    raise
+                except DynamicsError as exc:  # same type, naming the file that caused it
+                    raise type(exc)(f"plugin {path}: {exc}") from None
                 except Exception as exc:
                     raise PluginError(f"plugin {path} failed: {_one_line(exc)}") from exc
             self._plugins[file] = tuple(added)

@@ -63,3 +63,28 @@ def test_misspelt_dynobench_key_is_refused_as_a_map(tmp_path, run_cli):
     instance.write_text(INSTANCE.replace("obstacles:", "obstacle:"))
     code, stdout, err = run_cli(["maps", str(instance)])
     _one_error_line(code, stdout, err, "did you mean 'obstacles'?")
+
+
+# ------------------------------------------------------------------------------- plugins
+
+REDEFINE_UNICYCLE = """\
+import casadi as ca
+
+import dynamics
+
+x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 2)
+dynamics.register(
+    dynamics.ModelSpec.continuous(
+        "unicycle", state=x, control=u, xdot=u, position=x,
+        control_lower=(-1.0, -1.0), control_upper=(1.0, 1.0), integrator="euler",
+    )
+)
+"""
+
+
+def test_plugin_redefining_a_builtin_names_the_plugin_file(tmp_path, run_cli):
+    plugin = tmp_path / "my_models.py"
+    plugin.write_text(REDEFINE_UNICYCLE)
+    code, out, err = run_cli(["dynamics", "--plugin", str(plugin)])
+    _one_error_line(code, out, err, f"plugin {plugin}: model 'unicycle' is already registered")
+    assert "(builtin)" in err
