@@ -8,8 +8,10 @@ the exit status. Only the chosen subcommand's arguments are built, so
 Exit status: 0 success; 1 the command ran but the plan is not solved or not
 verified; 2 bad input — any ``MdocError``, ``DynamicsError`` or ``VerifyError``
 prints one line ``mdoc: error: ...`` (no traceback), as argparse does for bad
-usage. Output files are checked for writability before any planning and are
-written atomically, so a failed run leaves no partial file.
+usage; 130 Ctrl-C and 143 SIGTERM, one line ``mdoc: interrupted`` /
+``mdoc: terminated`` (:mod:`mdoc._signals`). Output files are checked (suffix,
+writability) before any planning and are written atomically, so a failed or
+interrupted run leaves no partial file.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -25,12 +28,15 @@ from typing import Any
 
 from dynamics.errors import DynamicsError
 from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._signals import exit_status, stop_on_signals
 from mdoc._xla import apply_cpu_flags
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
 
 DEFAULT_OUT = Path("mdoc_out")
 """Folder of the default plan file and pictures of ``mdoc plan``."""
+PLAN_FILE = "plan.json"
+"""Name of the plan file that ``mdoc plan --out FOLDER/`` writes in that folder."""
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -99,6 +105,11 @@ def _run_maps(args: argparse.Namespace) -> int:
 
     if args.png and not args.name:
         raise InvalidInputError("--png needs a map NAME")
+    if args.png:
+        from mdoc._output import check_writable
+        from mdoc.pictures import check_suffix
+
+        check_writable(check_suffix(args.png, what="--png"))
     names = [args.name] if args.name else list(available_maps())
     rows = []
     for name in names:
@@ -174,11 +185,19 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     )
     out = parser.add_argument_group("output")
     out.add_argument(
-        "--out", default=str(DEFAULT_OUT / "plan.json"), help="plan file (%(default)s)"
+        "--out",
+        default=str(DEFAULT_OUT / PLAN_FILE),
+        help=f"plan file (%(default)s); a folder (an existing one, or a path ending in /)"
+        f" gets {PLAN_FILE} inside it",
     )
-    out.add_argument("--png", default=str(DEFAULT_OUT / "plan.png"), help="picture (%(default)s)")
-    out.add_argument("--gif", default=str(DEFAULT_OUT / "plan.gif"), help="animation (%(default)s)")
-    out.add_argument("--no-pictures", action="store_true", help="write neither PNG nor GIF")
+    out.add_argument(
+        "--png",
+        help="picture, any matplotlib format by its suffix (default: the plan file with .png)",
+    )
+    out.add_argument("--gif", help="animation, .gif (default: the plan file with .gif)")
+    out.add_argument(
+        "--no-pictures", action="store_true", help="write neither picture (conflicts with both)"
+    )
     out.add_argument("--result-yaml", metavar="PATH", help="also write a dynobench result YAML")
     out.add_argument("--no-verify", action="store_true", help="skip the independent verification")
     out.add_argument("--quiet", action="store_true", help="no progress; a one-line summary")
@@ -316,13 +335,32 @@ def _run_plan(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
-def _plan_outputs(args: argparse.Namespace) -> dict[str, Path]:
-    """Output paths by kind, each checked for writability before planning."""
-    from mdoc._output import check_writable
+def _plan_file(text: str) -> Path:
+    """``--out``: a file, or :data:`PLAN_FILE` in a folder (existing, or named with a slash)."""
+    folder = text.endswith(("/", os.sep)) or Path(text).is_dir()
+    return Path(text) / PLAN_FILE if folder else Path(text)
 
-    paths = {"plan": args.out}
-    if not args.no_pictures:
-        paths.update(png=args.png, gif=args.gif)
+
+def _plan_outputs(args: argparse.Namespace) -> dict[str, Path]:
+    """Output paths by kind, each checked for its suffix and writability before planning."""
+    from mdoc._output import check_writable
+    from mdoc.pictures import ANIMATION_SUFFIX, check_suffix
+
+    plan_file = _plan_file(args.out)
+    paths = {"plan": plan_file}
+    if args.no_pictures:
+        given = [
+            f"--{kind} {path}" for kind, path in (("png", args.png), ("gif", args.gif)) if path
+        ]
+        if given:
+            raise InvalidInputError(f"--no-pictures conflicts with {' and '.join(given)}")
+    else:
+        png = args.png or plan_file.with_suffix(".png")
+        gif = args.gif or plan_file.with_suffix(ANIMATION_SUFFIX)
+        paths.update(
+            png=check_suffix(png, what="--png"),
+            gif=check_suffix(gif, animation=True, what="--gif"),
+        )
     if args.result_yaml:
         paths["result_yaml"] = args.result_yaml
     resolved = {kind: check_writable(path) for kind, path in paths.items()}
@@ -420,8 +458,10 @@ def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> N
 
 def _add_show(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("plan", help="plan file written by mdoc plan")
-    parser.add_argument("--png", metavar="PATH", help="picture (default: PLAN with .png)")
-    parser.add_argument("--gif", metavar="PATH", help="animation of the robots over time")
+    parser.add_argument(
+        "--png", metavar="PATH", help="picture, any matplotlib format (default: PLAN with .png)"
+    )
+    parser.add_argument("--gif", metavar="PATH", help="animation of the robots over time (.gif)")
     parser.add_argument(
         "--video",
         metavar="PATH",
@@ -435,12 +475,13 @@ def _run_show(args: argparse.Namespace) -> int:
     from mdoc._output import check_writable
     from verify.planfile import read_plan
 
-    _load_plugins(args.plugin)
-    plan = read_plan(args.plan)
     png = args.png or (None if args.gif or args.video else str(Path(args.plan).with_suffix(".png")))
-    targets = [p for p in (png, args.gif, args.video) if p]
+    checks = (("--png", png, False), ("--gif", args.gif, True), ("--video", args.video, True))
+    targets = [str(pictures.check_suffix(p, animation=a, what=flag)) for flag, p, a in checks if p]
     for path in targets:
         check_writable(path)
+    _load_plugins(args.plugin)
+    plan = read_plan(args.plan)
     if png:
         pictures.save_png(plan, png)
     if args.gif:
@@ -531,14 +572,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     apply_cpu_flags()
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
-    try:
-        if command is not None and COMMANDS[command][1] is None:  # parses its own arguments
-            return COMMANDS[command][2](argparse.Namespace(args=argv[1:]))
-        args = build_parser(command).parse_args(argv)
-        return args.run(args)
-    except (MdocError, DynamicsError, VerifyError) as exc:
-        sys.stderr.write(f"mdoc: error: {exc}\n")
-        return 2
+    with stop_on_signals():
+        try:
+            if command is not None and COMMANDS[command][1] is None:  # parses its own arguments
+                return COMMANDS[command][2](argparse.Namespace(args=argv[1:]))
+            args = build_parser(command).parse_args(argv)
+            return args.run(args)
+        except (MdocError, DynamicsError, VerifyError) as exc:
+            sys.stderr.write(f"mdoc: error: {exc}\n")
+            return 2
+        except KeyboardInterrupt as exc:  # Ctrl-C, SIGTERM: files and workers are cleaned up
+            status, what = exit_status(exc)
+            sys.stderr.write(f"mdoc: {what}\n")
+            return status
 
 
 if __name__ == "__main__":

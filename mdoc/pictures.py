@@ -32,7 +32,10 @@ from mdoc._output import atomic_output
 from mdoc.errors import InvalidInputError, MdocError
 
 __all__ = [
+    "ANIMATION_SUFFIX",
     "DIFFUSION_FRACTIONS",
+    "FIGURE_SUFFIXES",
+    "check_suffix",
     "diffusion_figure",
     "history_index",
     "map_figure",
@@ -46,6 +49,11 @@ __all__ = [
 
 DIFFUSION_FRACTIONS = (0.9, 0.5, 0.1)
 """Shares of the reverse process still to go in the paper's diffusion figure (early → late)."""
+
+FIGURE_SUFFIXES = tuple(sorted(f".{k}" for k in FigureCanvasAgg.get_supported_filetypes()))
+"""File suffixes of the still-picture formats (matplotlib's Agg writers: .png, .pdf, .svg, ...)."""
+ANIMATION_SUFFIX = ".gif"
+"""The one animation format (GIF, written by Pillow)."""
 
 _OBSTACLE = "#6b6b6b"
 _WALL = "#222222"
@@ -149,11 +157,35 @@ def plan_figure(plan: Any, *, title: str | None = None, size: float = 6.0) -> Fi
     return fig
 
 
+def check_suffix(path: str | os.PathLike, *, animation: bool = False, what: str = "") -> Path:
+    """``path`` if its suffix names the format written there; raises otherwise.
+
+    The format always follows the suffix, so a file's contents match its name: a
+    still picture takes any of :data:`FIGURE_SUFFIXES`, an animation only
+    :data:`ANIMATION_SUFFIX`.
+
+    Args:
+      what: how the message names the path (e.g. a command-line flag).
+
+    Raises:
+      InvalidInputError: an unknown or missing suffix, or one of the other kind.
+    """
+    out = Path(path)
+    allowed = (ANIMATION_SUFFIX,) if animation else FIGURE_SUFFIXES
+    if out.suffix.lower() not in allowed:
+        found = f"suffix {out.suffix!r}" if out.suffix else "no suffix"
+        kind = "an animation" if animation else "a picture"
+        raise InvalidInputError(
+            f"{what or 'picture'} {out} has {found}; {kind} must end in {', '.join(allowed)}"
+        )
+    return out
+
+
 def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: int = 120) -> Path:
     """Write ``fig`` to ``path`` (format from the suffix, e.g. ``.png``, ``.pdf``), atomically."""
-    out = Path(path)
+    out = check_suffix(path)
     with atomic_output(out) as tmp:
-        fig.savefig(tmp, dpi=dpi, format=out.suffix.lstrip(".").lower() or "png")
+        fig.savefig(tmp, dpi=dpi, format=out.suffix[1:].lower())
     return out
 
 
@@ -225,7 +257,7 @@ def _frame_times(horizon: int, max_frames: int) -> tuple[list[int], int]:
 def _write_gif(images: list, frame_time: float, path: str | os.PathLike) -> Path:
     """Write PIL images as a looping GIF, ``frame_time`` [s] per frame, atomically."""
     duration = max(20, round(1000 * frame_time))  # [ms]; GIF players floor tiny delays
-    out = Path(path)
+    out = check_suffix(path, animation=True)
     with atomic_output(out) as tmp:
         images[0].save(
             tmp, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0

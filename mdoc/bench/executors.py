@@ -6,6 +6,12 @@ order; the CSV is keyed, so order does not matter). Workers are long-lived, so
 each compiles a shape once and reuses it for all its later trials of that
 shape. This module imports neither JAX nor Ray at import time: a local worker
 must set its thread options before JAX loads.
+
+Stopping: local workers ignore SIGINT (a terminal's Ctrl-C reaches the whole
+process group), so only the calling process sees it; when anything interrupts
+:func:`run_local` (Ctrl-C, SIGTERM through :mod:`mdoc._signals`, an error), it
+kills every worker and waits for them before re-raising, leaving no orphaned
+worker and no multiprocessing resource tracker behind.
 """
 
 from __future__ import annotations
@@ -13,9 +19,11 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
+from concurrent.futures.process import BrokenProcessPool
 
-from mdoc.errors import MissingDependencyError
+from mdoc.errors import MdocError, MissingDependencyError
 
 Row = dict[str, object]
 OnRow = Callable[[Row], None]
@@ -42,6 +50,7 @@ def _init_worker(env: dict[str, str], cores: tuple[int, ...], started) -> None:
     """Set a spawned worker up before it imports JAX: environment, XLA flags, its core."""
     from mdoc._xla import apply_cpu_flags, pin_cores
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides; it kills us
     os.environ.update(env)
     apply_cpu_flags()  # if this process had none
     if cores:
@@ -74,20 +83,35 @@ def run_local(
         return
     context = multiprocessing.get_context("spawn")  # JAX is not fork-safe
     cores = tuple(sorted(os.sched_getaffinity(0))) if hasattr(os, "sched_getaffinity") else ()
-    with concurrent.futures.ProcessPoolExecutor(
+    pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers,
         mp_context=context,
         initializer=_init_worker,
         initargs=(_worker_env(env), cores, context.Value("i", 0)),
-    ) as pool:
+    )
+    try:
         futures = [pool.submit(_run_in_worker, t) for t in trials]
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                on_row(future.result())
-        except BaseException:
-            for future in futures:
-                future.cancel()
-            raise
+        for future in concurrent.futures.as_completed(futures):
+            on_row(future.result())
+    except BrokenProcessPool:
+        raise MdocError(
+            "a benchmark worker process died (killed, or out of memory); rerun to resume"
+        ) from None
+    except BaseException:
+        _kill_workers(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Kill the pool's workers now, mid-trial (a trial can run for minutes)."""
+    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
+    if kill is not None:
+        kill()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.kill()
 
 
 def run_ray(

@@ -4,8 +4,14 @@ A sweep is the product map × setup × N × seed × planner of a named preset
 (:data:`PRESETS`). Each trial is a pure function of its :class:`Trial` record
 (:func:`run_trial`), so it gives the same row -- timing columns aside --
 whichever executor, worker or machine runs it. Rows are appended to one CSV as
-trials finish; a rerun skips the trials already there (keyed by instance,
-planner, N and seed), so an interrupted sweep resumes where it stopped.
+trials finish; a rerun skips the trials already there, so an interrupted sweep
+resumes where it stopped. Rows are keyed by everything that changes a result
+(:attr:`Trial.key`: instance, planner, N, seed, time limit and the planner
+settings), so a rerun with another ``--time-limit`` or ``--option`` into the
+same folder runs its own trials instead of reusing rows of other settings. Every
+row read back is validated (:func:`read_results`); a malformed one (a row cut
+short by a crash, an edited value) is dropped from the CSV, reported, and its
+trial runs again.
 
 Timing: a worker's first trial of each compiled shape is preceded by a warm-up
 run of the same instance with another key and one expansion; its wall time is
@@ -16,10 +22,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import logging
 import math
 import os
 import platform
+import shutil
 import statistics
 import sys
 import time
@@ -28,6 +36,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._output import atomic_output, check_writable
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -129,8 +138,31 @@ class Trial(NamedTuple):
     dt: float
 
     @property
-    def key(self) -> tuple[str, str, int, int]:
-        return (self.instance, self.planner, self.robots, self.seed)
+    def settings(self) -> str:
+        """The planner settings as CSV text: preset config and options, sorted, and dt."""
+        return " ".join(f"{k}={_setting(v)}" for k, v in sorted(self.config) + [("dt", self.dt)])
+
+    @property
+    def key(self) -> TrialKey:
+        """Everything that changes this trial's result (the CSV's row key)."""
+        return (
+            self.instance,
+            self.planner,
+            self.robots,
+            self.seed,
+            float(self.time_limit),
+            self.settings,
+        )
+
+
+TrialKey = tuple[str, str, int, int, float, str]
+
+
+def _setting(value: object) -> str:
+    """One setting as text; 20 and 20.0 are the same setting."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return str(int(value)) if float(value).is_integer() else repr(float(value))
+    return str(value)
 
 
 COLUMNS = (
@@ -157,6 +189,7 @@ COLUMNS = (
     "num_samples",
     "num_steps",
     "time_limit",
+    "settings",
     "machine",
     "backend",
 )
@@ -236,6 +269,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
         "num_samples": config.num_samples,
         "num_steps": config.num_steps,
         "time_limit": trial.time_limit,
+        "settings": trial.settings,
         "machine": f"{platform.node()} ({os.cpu_count()} cpu)",
         "backend": f"{jax.default_backend()} jax {jax.__version__}",
     }
@@ -253,39 +287,140 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
-def read_rows(path: Path) -> list[dict[str, str]]:
-    """Rows of a results CSV (empty if the file does not exist)."""
-    if not path.exists():
-        return []
+_KEY_COLUMNS = ("instance", "planner", "robots", "seed")
+_COUNT_COLUMNS = {  # integer column -> least valid value
+    "robots": 1,
+    "seed": 0,
+    "expansions": 0,
+    "low_level_calls": 0,
+    "conflicts": 0,
+    "horizon": 2,
+    "num_samples": 1,
+    "num_steps": 1,
+}
+_FLOAT_COLUMNS = ("time_s", "warmup_s", "time_limit", "max_goal_error", "min_clearance")
+_PLAN_COLUMNS = ("path_length", "smoothness_1e4", "mean_acceleration", "mean_jerk")
+"""Metrics of a plan: empty when the search stopped before every robot had one."""
+
+
+def read_results(path: Path) -> tuple[list[dict[str, str]], list[str]]:
+    """The valid rows of a results CSV, and one problem line per row left out.
+
+    A row is left out when it is malformed (:func:`row_problem`) or repeats
+    the key of an earlier row. No file, or an empty one, has no rows.
+
+    Raises:
+      InvalidInputError: the file is not a results CSV of this version (its
+        header differs from :data:`COLUMNS`).
+    """
+    if not path.exists() or path.stat().st_size == 0:
+        return [], []
     with path.open(newline="") as f:
         reader = csv.DictReader(f)
-        if reader.fieldnames is None:
-            return []
-        missing = [
-            c for c in ("instance", "planner", "robots", "seed") if c not in reader.fieldnames
-        ]
+        header = reader.fieldnames or []
+        missing = [c for c in _KEY_COLUMNS if c not in header]
         if missing:
             raise InvalidInputError(f"{path} is not a results CSV (no column {missing[0]!r})")
-        return list(reader)
+        if tuple(header) != COLUMNS:
+            other = sorted(set(COLUMNS) ^ set(header)) or ["their order"]
+            raise InvalidInputError(
+                f"{path} has other columns than this mdoc bench writes ({other[0]!r} differs);"
+                " move it away or choose another --out"
+            )
+        rows, problems, seen = [], [], {}
+        for row in reader:
+            problem = row_problem(row)
+            if problem is None and row_key(row) in seen:
+                problem = f"repeats the trial of line {seen[row_key(row)]}"
+            if problem is not None:
+                problems.append(f"line {reader.line_num}: {problem}")
+                continue
+            seen[row_key(row)] = reader.line_num
+            rows.append(row)
+    return rows, problems
 
 
-def row_key(row: dict[str, str]) -> tuple[str, str, int, int]:
-    return (row["instance"], row["planner"], int(row["robots"]), int(row["seed"]))
+def row_problem(row: dict) -> str | None:
+    """What is wrong with a row read back from the CSV, or None for a valid row."""
+    from mdoc.cbs import STATUSES
+
+    if None in row:
+        return "more fields than columns"
+    missing = [c for c in COLUMNS if row.get(c) is None]
+    if missing:
+        return f"no {missing[0]!r} (the row is cut short)"
+    if row["instance"] not in INSTANCES:
+        return f"unknown instance {row['instance']!r}"
+    if (row["map"], row["setup"]) != INSTANCES[row["instance"]][:2]:
+        return f"map and setup do not match instance {row['instance']!r}"
+    if row["planner"] not in PLANNERS:
+        return f"unknown planner {row['planner']!r}"
+    for column, least in _COUNT_COLUMNS.items():
+        try:
+            value = int(row[column])
+        except ValueError:
+            return f"{column} {row[column]!r} is not an integer"
+        if value < least:
+            return f"{column} {value} is below {least}"
+    for column in _FLOAT_COLUMNS + _PLAN_COLUMNS:
+        if row[column] == "" and column in _PLAN_COLUMNS and row["success"] != "1":
+            continue  # no plan, no metrics
+        try:
+            float(row[column])
+        except ValueError:
+            return f"{column} {row[column]!r} is not a number"
+    if row["status"] not in STATUSES:
+        return f"unknown status {row['status']!r}"
+    if row["success"] not in ("0", "1") or (row["success"] == "1" and row["status"] != "solved"):
+        return f"success {row['success']!r} does not fit status {row['status']!r}"
+    if not float(row["time_limit"]) > 0:
+        return f"time_limit {row['time_limit']} is not positive"
+    return None
+
+
+def row_key(row: dict[str, str]) -> TrialKey:
+    """:attr:`Trial.key` of a valid CSV row."""
+    return (
+        row["instance"],
+        row["planner"],
+        int(row["robots"]),
+        int(row["seed"]),
+        float(row["time_limit"]),
+        row["settings"],
+    )
+
+
+def _rewrite(path: Path, rows: list[dict[str, str]]) -> None:
+    """Replace the CSV by ``rows`` (all or nothing)."""
+    with atomic_output(path) as tmp, tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 class CsvSink:
-    """Appends rows to the results CSV as they arrive, writing the header once."""
+    """Appends rows to the results CSV as they arrive; creates it with the first row.
+
+    Each row goes out in one write, so an interrupted run leaves whole rows (and
+    at worst one cut-short row, which the next run drops and re-runs).
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not path.exists() or path.stat().st_size == 0:
-            with path.open("w", newline="") as f:
-                csv.DictWriter(f, COLUMNS).writeheader()
+        self.written = 0
 
     def write(self, row: dict[str, object]) -> None:
+        text = io.StringIO()
+        writer = csv.DictWriter(text, COLUMNS)
+        if not self.path.exists() or self.path.stat().st_size == 0:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            writer.writeheader()
+        elif self.written == 0 and not self.path.read_bytes().endswith(b"\n"):
+            text.write("\r\n")  # a hand-edited file without a final line break
+        writer.writerow(row)
         with self.path.open("a", newline="") as f:
-            csv.DictWriter(f, COLUMNS).writerow(row)
+            f.write(text.getvalue())
+        self.written += 1
 
 
 def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
@@ -321,15 +456,32 @@ def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
 
 
 def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
-    """The authors' MDOC-CBS rows keyed by (our instance name, N); {} if the file is absent."""
-    if not path.exists():
-        return {}
+    """The authors' MDOC-CBS rows keyed by (our instance name, N).
+
+    Raises:
+      InvalidInputError: the file is missing or not a reference CSV.
+    """
+    if not path.is_file():
+        raise InvalidInputError(f"--reference {path}: no such file")
     ours = {ref: name for name, (_, _, ref) in INSTANCES.items()}
     out = {}
     with path.open(newline="") as f:
-        for row in csv.DictReader(f):
+        reader = csv.DictReader(f)
+        header = reader.fieldnames or []
+        missing = [c for c in ("method", "instance", "robots") if c not in header]
+        if missing:
+            raise InvalidInputError(
+                f"--reference {path} is not a reference CSV (no column {missing[0]!r})"
+            )
+        for row in reader:
             if row["method"] == "MDOC-CBS" and row["instance"] in ours:
-                out[(ours[row["instance"]], int(row["robots"]))] = row
+                try:
+                    out[(ours[row["instance"]], int(row["robots"]))] = row
+                except (TypeError, ValueError):
+                    raise InvalidInputError(
+                        f"--reference {path}, line {reader.line_num}: robots"
+                        f" {row['robots']!r} is not an integer"
+                    ) from None
     return out
 
 
@@ -394,10 +546,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="planner option (mdoc.config.MDOCConfig) over the preset's, e.g. smooth_weight=1;"
-        " use a separate --out per option set (rows are keyed without options)",
+        help="planner option (mdoc.config.MDOCConfig) over the preset's, e.g. smooth_weight=1",
     )
-    parser.add_argument("--out", default="bench_results/cbs", help="output folder")
+    parser.add_argument(
+        "--out",
+        default="bench_results/cbs",
+        help="output folder (default %(default)s). A rerun into it resumes: it reuses the rows"
+        " of results.csv whose instance, planner, N, seed, time limit and planner settings"
+        " (--option values, the preset's config) all match, and runs every other trial, e.g."
+        " all of them after a change of --time-limit; the summary covers this run's trials"
+        " only. Malformed rows (a crash mid-write, an edit) are dropped, reported and re-run.",
+    )
     parser.add_argument(
         "--workers", type=int, default=0, help="worker processes (0 = one per core)"
     )
@@ -442,6 +601,8 @@ def run(args: argparse.Namespace) -> int:
             counts = tuple(int(t) for t in args.robots.split(",") if t)
         except ValueError:
             raise InvalidInputError(f"--robots must be integers, got {args.robots!r}") from None
+        if not counts or min(counts) < 1:
+            raise InvalidInputError(f"--robots must be positive integers, got {args.robots!r}")
         instances = tuple((k, counts) for k, _ in instances)
     config = dict(preset.config)
     config.update(args.option)
@@ -449,32 +610,76 @@ def run(args: argparse.Namespace) -> int:
     preset = preset._replace(instances=instances, config=tuple(sorted(config.items())))
     trials = make_trials(preset, planners, seeds, time_limit)
     out = Path(args.out)
-    csv_path = out / "results.csv"
-    done = {row_key(r) for r in read_rows(csv_path)}
-    todo = [t for t in trials if t.key not in done]
-    sink = CsvSink(csv_path)
+    created = not out.exists()
+    csv_path = _check_out(out)
     cache = args.compile_cache or str(out / "jax_cache")
+    if cache != "none" and Path(cache).exists() and not Path(cache).is_dir():
+        raise InvalidInputError(f"--compile-cache {cache} is a file; it must be a folder")
+    reference = read_reference(Path(args.reference))
+    rows, problems = read_results(csv_path)
+    if problems:
+        _rewrite(csv_path, rows)
+        logger.warning(
+            "%s: dropped %d malformed row(s), whose trials run again (%s%s)",
+            csv_path,
+            len(problems),
+            problems[0],
+            f"; {len(problems) - 1} more" if len(problems) > 1 else "",
+        )
+    done = {row_key(r) for r in rows}
+    todo = [t for t in trials if t.key not in done]
+    _check_setups(todo)
+    sink = CsvSink(csv_path)
     env = {} if cache == "none" else {"JAX_COMPILATION_CACHE_DIR": str(Path(cache).resolve())}
     progress = _Progress(len(trials), len(trials) - len(todo), quiet=args.quiet)
     on_row = _chain(sink.write, progress.update)
-    if todo:
-        if args.ray:
+    try:
+        if todo and args.ray:
             executors.run_ray(todo, args.ray, on_row, env=env)
-        else:
-            workers = args.workers or os.cpu_count() or 1
-            executors.run_local(todo, workers, on_row, env=env)
-    progress.close()
-    rows = [r for r in read_rows(csv_path) if row_key(r) in {t.key for t in trials}]
-    summary = summarize(rows)
-    reference = read_reference(Path(args.reference))
+        elif todo:
+            executors.run_local(todo, args.workers or os.cpu_count() or 1, on_row, env=env)
+    except BaseException:
+        if created and sink.written == 0:  # nothing to resume: leave no folder behind
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    finally:
+        progress.close()
+    keys = {t.key for t in trials}
+    summary = summarize([r for r in read_results(csv_path)[0] if row_key(r) in keys])
     table = markdown_table(summary, reference)
-    (out / "summary.md").write_text(table)
+    with atomic_output(out / "summary.md") as tmp:
+        tmp.write_text(table)
     if not args.no_plots:
         plots.plot_summary(summary, reference, out)
     if not args.quiet:
         sys.stdout.write(table)
         sys.stdout.write(f"results: {csv_path}  summary: {out / 'summary.md'}\n")
     return 0
+
+
+def _check_out(out: Path) -> Path:
+    """The results CSV in folder ``out``, after checking that it can be written."""
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out} is a file; it must be a folder")
+    csv_path = out / "results.csv"
+    check_writable(csv_path)
+    if csv_path.exists() and not os.access(csv_path, os.R_OK | os.W_OK):
+        raise InvalidInputError(f"cannot read and write {csv_path}")
+    return csv_path
+
+
+def _check_setups(trials: list[Trial]) -> None:
+    """Build each instance and robot count's setup once, so that an impossible one
+    (too many robots for the map) fails now in one line, not in a worker."""
+    from mdoc.maps import load_map
+    from mdoc.setups import make_setup
+
+    for instance, robots in sorted({(t.instance, t.robots) for t in trials}):
+        map_name, setup, _ = INSTANCES[instance]
+        try:
+            make_setup(load_map(map_name), setup, robots, seed=0)
+        except InvalidInputError as err:
+            raise InvalidInputError(f"{instance} with {robots} robots: {err}") from None
 
 
 def _chain(*fns: Callable[[dict], None]) -> Callable[[dict], None]:

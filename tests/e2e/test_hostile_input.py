@@ -88,3 +88,96 @@ def test_plugin_redefining_a_builtin_names_the_plugin_file(tmp_path, run_cli):
     code, out, err = run_cli(["dynamics", "--plugin", str(plugin)])
     _one_error_line(code, out, err, f"plugin {plugin}: model 'unicycle' is already registered")
     assert "(builtin)" in err
+
+
+# ------------------------------------------------------------------------ output paths
+
+
+def _plan_file(path):
+    """A small valid plan file (no planning)."""
+    import numpy as np
+
+    from verify.planfile import Plan, write_plan
+
+    t = np.linspace(0, 1, 6)[:, None]
+    states = np.stack([np.hstack([-0.5 + t, 0.3 * i + 0 * t]) for i in range(2)])
+    plan = Plan.create(
+        states=states,
+        controls=np.diff(states, axis=1) / 0.1,
+        starts=states[:, 0],
+        goals=states[:, -1],
+        dt=0.1,
+        dynamics="single_integrator",
+        bounds=[-1, 1, -1, 1],
+        map_name="test",
+    )
+    write_plan(plan, path)
+    return path
+
+
+PICTURE_ARGS = {
+    "plan, unknown suffix": (["plan", "--png", "x.foo"], "--png x.foo has suffix '.foo'"),
+    "plan, no suffix": (["plan", "--png", "picture"], "--png picture has no suffix"),
+    "plan, gif not .gif": (["plan", "--gif", "x.png"], "an animation must end in .gif"),
+    "plan, --no-pictures": (
+        ["plan", "--png", "x.png", "--no-pictures"],
+        "--no-pictures conflicts with --png x.png",
+    ),
+    "show, unknown suffix": (["show", "PLAN", "--png", "x.foo"], "--png x.foo has suffix"),
+    "show, gif not .gif": (["show", "PLAN", "--gif", "x.png"], "--gif x.png has suffix '.png'"),
+    "show, video not .gif": (["show", "PLAN", "--video", "x.mp4"], "--video x.mp4 has suffix"),
+    "maps, unknown suffix": (["maps", "empty", "--png", "x.foo"], "--png x.foo has suffix"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(PICTURE_ARGS))
+def test_bad_picture_path_is_refused_first(case, tmp_path, monkeypatch, run_cli, no_planning):
+    from mdoc import pictures
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(pictures, "plan_figure", lambda *a, **k: pytest.fail("drew"))
+    monkeypatch.setattr(pictures, "map_figure", lambda *a, **k: pytest.fail("drew"))
+    argv, expected = PICTURE_ARGS[case]
+    plan = _plan_file(tmp_path / "p.json")
+    argv = [str(plan) if a == "PLAN" else a for a in argv]
+    code, out, err = run_cli(argv)
+    _one_error_line(code, out, err, expected)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
+
+
+def test_out_folder_gets_plan_json_inside(tmp_path, run_cli, tiny):
+    existing = tmp_path / "existing"
+    existing.mkdir()
+    for out, folder in ((f"{tmp_path / 'newdir'}/", tmp_path / "newdir"), (existing, existing)):
+        argv = ["plan", *tiny, "--no-verify", "--quiet", "--out", str(out)]
+        code, stdout, err = run_cli(argv)
+        assert code in (0, 1), err
+        assert sorted(p.name for p in folder.iterdir()) == ["plan.gif", "plan.json", "plan.png"]
+        assert f"plan {folder / 'plan.json'}" in stdout
+
+
+@pytest.fixture
+def no_trials(monkeypatch):
+    from mdoc.bench import executors
+
+    monkeypatch.setattr(executors, "run_local", lambda *a, **k: pytest.fail("ran trials"))
+
+
+BENCH_ARGS = {
+    "out is a file": (["--out", "FILE"], "--out FILE is a file; it must be a folder"),
+    "out not writable": (["--out", "/proc/mdoc-no-such/bench"], "cannot write"),
+    "zero robots": (["--robots", "0"], "--robots must be positive integers, got '0'"),
+    "too many robots": (["--robots", "60"], "empty-circle with 60 robots: circle setup"),
+    "missing reference": (["--reference", "nofile.csv"], "--reference nofile.csv: no such file"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BENCH_ARGS))
+def test_bad_bench_arguments_leave_nothing(case, tmp_path, monkeypatch, run_cli, no_trials):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "FILE").write_text("")
+    extra, expected = BENCH_ARGS[case]
+    argv = ["bench", "--preset", "smoke", "--workers", "1", "--quiet", "--out", "bench", *extra]
+    code, out, err = run_cli(argv)
+    _one_error_line(code, out, err, expected)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["FILE"]  # no CSV, no cache folder

@@ -381,7 +381,7 @@ BAD_ARGS = {
     "unknown map": (["nowhere"], "unknown map 'nowhere'"),
     "missing scenario": (["missing.yaml"], "does not exist"),
     "negative time limit": (["--time-limit", "-1"], "time_limit"),
-    "same output twice": (["--png", "same.png", "--gif", "same.png"], "are both same.png"),
+    "same output twice": (["--png", "same.gif", "--gif", "same.gif"], "are both same.gif"),
     "no such core": (["--cpus", "4096"], "cannot pin to CPU cores [4096]"),
 }
 
@@ -425,7 +425,7 @@ def test_usage_errors_are_one_line(argv, expected, run_cli):
     assert len(err.strip().splitlines()) == 1 and expected in err, err
 
 
-@pytest.mark.parametrize("where", ["under a file", "a directory", "in /proc"])
+@pytest.mark.parametrize("where", ["under a file", "a file as a folder", "in /proc"])
 def test_unwritable_output_is_refused_before_planning(where, tmp_path, monkeypatch, run_cli, tiny):
     from mdoc import cbs
 
@@ -434,7 +434,7 @@ def test_unwritable_output_is_refused_before_planning(where, tmp_path, monkeypat
     blocker.write_text("")
     target = {
         "under a file": blocker / "plan.json",
-        "a directory": tmp_path,
+        "a file as a folder": f"{blocker}/",  # would be file/plan.json
         "in /proc": "/proc/mdoc-no-such-folder/plan.json",  # not creatable, even by root
     }[where]
     code, _, err = run_cli(["plan", *tiny, "--no-pictures", "--out", str(target)])

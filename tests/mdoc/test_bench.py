@@ -54,6 +54,7 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
             assert float(row["max_goal_error"]) <= 0.05 and float(row["min_clearance"]) >= 0
             assert float(row["path_length"]) > 0 and float(row["smoothness_1e4"]) > 0
         assert row["horizon"] == 16 and row["num_samples"] == 16
+        assert sweep.row_problem({k: str(v) for k, v in row.items()}) is None  # reads back
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
 
 
@@ -87,7 +88,7 @@ def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
     ran = []
     monkeypatch.setattr(executors, "run_local", lambda todo, *a, **k: ran.append(list(todo)))
     assert sweep.run(_args(out, planner="cbs")) == 0
-    assert ran == []  # everything was already in the CSV
+    assert ran == []  # everything was already in the CSV, and every row reads back
     sweep.run(_args(out, planner="cbs", seeds=SMOKE.seeds + 1))
     assert [t.seed for t in ran[0]] == [SMOKE.seeds]  # only the new seed
 
@@ -168,3 +169,116 @@ def test_python_m_mdoc_bench_runs():
     assert done.returncode == 2
     assert done.stderr.startswith("mdoc bench: error: unknown preset 'nope'")
     assert done.stderr.count("\n") == 1
+
+
+# ------------------------------------------------------------------------- resuming
+
+TEMPLATE = dict(
+    zip(
+        sweep.COLUMNS,
+        "empty-circle empty circle cbs 2 0 solved 1 0.5 1.0 1 2 0 1.6 3 0.1 0.2 0.01 0.1"
+        " 16 16 20 120.0 settings host cpu".split(),
+        strict=True,
+    )
+)
+"""A valid row; :func:`_row_for` fills in a trial's key."""
+
+
+def _row_for(trial: sweep.Trial) -> dict[str, str]:
+    return TEMPLATE | {
+        "robots": str(trial.robots),
+        "seed": str(trial.seed),
+        "time_limit": str(trial.time_limit),
+        "settings": trial.settings,
+    }
+
+
+@pytest.fixture
+def fake_runs(monkeypatch):
+    """``executors.run_local`` replaced: records the trials, hands back a valid row for each."""
+    ran = []
+
+    def run_local(todo, workers, on_row, env=None):
+        ran.append(sorted(t.seed for t in todo))
+        for trial in todo:
+            on_row(_row_for(trial))
+
+    monkeypatch.setattr(executors, "run_local", run_local)
+    return ran
+
+
+def test_resume_drops_reports_and_reruns_malformed_rows(tmp_path, fake_runs, caplog):
+    assert sweep.run(_args(tmp_path, seeds=4, no_plots=True)) == 0
+    path = tmp_path / "results.csv"
+    header, *rows = path.read_text().splitlines()
+    fields = [row.split(",") for row in rows]
+    assert [f[sweep.COLUMNS.index("seed")] for f in fields] == ["0", "1", "2", "3"]
+    fields[0][sweep.COLUMNS.index("expansions")] = "1.5x"  # a wrong type
+    planted = [
+        ",".join(fields[0]),
+        ",".join(fields[3]),  # seed 3 stays valid
+        ",".join(fields[1][:5]) + ",",  # cut inside its key: no seed
+        ",".join(fields[2][:12]),  # cut short by a crash: no line break either
+    ]
+    path.write_text("\r\n".join([header, *planted]))
+    caplog.set_level("WARNING", logger=sweep.__name__)
+    assert sweep.run(_args(tmp_path, seeds=4, no_plots=True)) == 0
+    assert fake_runs == [[0, 1, 2, 3], [0, 1, 2]]  # the bad rows' trials, never the good one
+    (record,) = caplog.records  # one line for all three
+    assert "dropped 3 malformed row(s)" in record.getMessage()
+    assert "line 2: expansions '1.5x' is not an integer; 2 more" in record.getMessage()
+    rows, problems = sweep.read_results(path)
+    assert problems == [] and sorted(int(r["seed"]) for r in rows) == [0, 1, 2, 3]
+    caplog.clear()
+    assert sweep.run(_args(tmp_path, seeds=4, no_plots=True)) == 0
+    assert len(fake_runs) == 2 and caplog.records == []  # all done, nothing to report
+
+
+@pytest.mark.parametrize(
+    "line, problem",
+    [
+        ("empty-circle,empty,circle,cbs,2", "no 'seed' (the row is cut short)"),
+        ("empty-circle,empty,circle,cbs,2,0,sol", "no 'success' (the row is cut short)"),
+        (",".join((TEMPLATE | {"robots": "two"}).values()), "robots 'two' is not an integer"),
+        (",".join(TEMPLATE.values()) + ",extra", "more fields than columns"),
+    ],
+)
+def test_row_problems_name_the_line_and_field(tmp_path, line, problem):
+    path = tmp_path / "results.csv"
+    path.write_text(",".join(sweep.COLUMNS) + "\n" + line + "\n")
+    assert sweep.read_results(path) == ([], [f"line 2: {problem}"])
+
+
+def test_every_planted_value_error_is_caught():
+    """Each column replaced by a value of the wrong kind makes the row invalid."""
+    assert sweep.row_problem(TEMPLATE) is None
+    bad = {"instance": "nowhere", "map": "conveyor", "planner": "astar", "status": "done"}
+    bad |= {c: "x" for c in ("robots", "seed", "time_s", "time_limit", "path_length")}
+    bad |= {"robots": "0", "success": "2", "time_limit": "-1", "seed": "-1"}
+    for column, value in bad.items():
+        assert sweep.row_problem(TEMPLATE | {column: value}) is not None, column
+    assert sweep.row_problem(TEMPLATE | {"success": "0", "status": "time_limit"}) is None
+    assert sweep.row_problem(TEMPLATE | {"success": "1", "status": "time_limit"}) is not None
+    assert sweep.row_problem(TEMPLATE | {None: ["extra"]}) == "more fields than columns"
+
+
+def test_rows_are_keyed_by_time_limit_and_options(tmp_path, fake_runs):
+    assert sweep.run(_args(tmp_path, no_plots=True)) == 0
+    sweep.run(_args(tmp_path, no_plots=True, time_limit=60.0))  # another limit: all again
+    sweep.run(_args(tmp_path, no_plots=True, option=[("smooth_weight", 2.0)]))  # same
+    assert fake_runs == [[0, 1, 2]] * 3
+    sweep.run(_args(tmp_path, no_plots=True, time_limit=60.0))  # those rows are there
+    sweep.run(_args(tmp_path, no_plots=True, option=[("num_steps", 20)]))  # the preset's value
+    assert len(fake_runs) == 3
+    rows, _ = sweep.read_results(tmp_path / "results.csv")
+    assert len(rows) == 9
+    summary = (tmp_path / "summary.md").read_text().splitlines()
+    assert len(summary) == 3 and "| empty-circle | cbs | 2 | 3 |" in summary[2]  # this run's
+
+
+def test_a_csv_of_other_columns_is_refused(tmp_path, fake_runs):
+    old = [c for c in sweep.COLUMNS if c != "settings"]
+    (tmp_path / "results.csv").write_text(",".join(old) + "\n")
+    with pytest.raises(InvalidInputError, match="other columns.*'settings'.*another --out"):
+        sweep.run(_args(tmp_path))
+    assert fake_runs == []

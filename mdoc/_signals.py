@@ -1,0 +1,65 @@
+"""Ctrl-C and SIGTERM for the ``mdoc`` commands: stop once, clean up, exit 128 + signal.
+
+Inside :func:`stop_on_signals` the first SIGINT or SIGTERM raises
+:class:`Interrupted` (a ``KeyboardInterrupt``), so every ``finally`` and
+``except BaseException`` on the way out runs: temporary output files are
+deleted (:mod:`mdoc._output`), worker processes are killed
+(:mod:`mdoc.bench.executors`). Later signals are absorbed while that cleanup
+runs, so a second Ctrl-C can neither hang the command nor cut its cleanup
+short. The command then prints one line and exits with status 128 + the
+signal number (130 for Ctrl-C, 143 for SIGTERM), as shells do. A stopped
+command ignores both signals from then on: its process is on its way out, and
+interpreter shutdown (which joins threads, runs ``atexit`` and resets Python
+handlers to the default, killing action) must not be cut short either.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
+
+__all__ = ["Interrupted", "exit_status", "stop_on_signals"]
+
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(KeyboardInterrupt):
+    """The command was stopped by a signal (``signum``)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def exit_status(exc: KeyboardInterrupt) -> tuple[int, str]:
+    """(exit status, one-line message) of a command stopped by ``exc``."""
+    signum = getattr(exc, "signum", signal.SIGINT)
+    return 128 + signum, "terminated" if signum == signal.SIGTERM else "interrupted"
+
+
+@contextlib.contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """Turn the first SIGINT / SIGTERM into :class:`Interrupted`; ignore later ones.
+
+    Outside the main thread (where Python cannot set handlers) this does nothing.
+    The previous handlers are restored on exit unless a signal stopped the block;
+    then both signals are ignored (``SIG_IGN``), as the process is about to exit.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    stopped: list[int] = []
+
+    def handler(signum: int, _frame: object) -> None:
+        if not stopped:  # later signals: cleanup is already under way
+            stopped.append(signum)
+            raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, handler) for s in _SIGNALS}
+    try:
+        yield
+    finally:
+        for s, old in previous.items():
+            signal.signal(s, signal.SIG_IGN if stopped else old)
