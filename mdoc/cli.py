@@ -539,6 +539,13 @@ COMMANDS: dict[
 command that parses its own arguments (``run`` gets them as ``args.args``)."""
 
 
+EXIT_STATUS = (
+    "exit status: 0 done; 1 the plan is not solved or not verified; 2 bad input (one line on"
+    " stderr); 130 Ctrl-C, 143 SIGTERM (one line; no partial file is left, and mdoc bench"
+    " keeps the rows of finished trials, stops its workers and resumes on a rerun)"
+)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line, like every other mdoc error."""
 
@@ -553,12 +560,18 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     bench``), so ``mdoc --help`` and every other subcommand skip them.
     """
     parser = _Parser(
-        prog="mdoc", description="Model-Based Diffusion Optimal Control for multi-robot planning."
+        prog="mdoc",
+        description="Model-Based Diffusion Optimal Control for multi-robot planning.",
+        epilog=EXIT_STATUS,
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (help_text, add_arguments, run) in COMMANDS.items():
         sub_parser = sub.add_parser(
-            name, help=help_text, description=help_text, add_help=add_arguments is not None
+            name,
+            help=help_text,
+            description=help_text,
+            epilog=EXIT_STATUS,
+            add_help=add_arguments is not None,
         )
         if command == name and add_arguments is not None:
             add_arguments(sub_parser)

@@ -154,3 +154,11 @@ def test_sigterm_in_bench_leaves_no_worker_or_resource_tracker(tmp_path):
     cmd, out, kids = _bench(tmp_path)
     os.kill(cmd.proc.pid, signal.SIGTERM)
     _check_stopped(cmd, out, kids, 143, "mdoc: terminated")
+
+
+def test_a_killed_worker_is_one_error_line_and_the_others_stop(tmp_path):
+    cmd, out, kids = _bench(tmp_path)
+    worker = next(pid for pid, line in kids.items() if b"spawn_main" in line)
+    os.kill(worker, signal.SIGKILL)  # as the kernel's out-of-memory killer would
+    message = "mdoc: error: a benchmark worker process died (killed, or out of memory);"
+    _check_stopped(cmd, out, kids, 2, message + " rerun to resume")
