@@ -213,6 +213,7 @@ def save_gif(
     """
     from PIL import Image
 
+    check_suffix(path, animation=True)
     positions = plan_positions(plan)
     goals = _goal_positions(plan)
     colours = _colours(plan.num_robots)
@@ -257,7 +258,7 @@ def _frame_times(horizon: int, max_frames: int) -> tuple[list[int], int]:
 def _write_gif(images: list, frame_time: float, path: str | os.PathLike) -> Path:
     """Write PIL images as a looping GIF, ``frame_time`` [s] per frame, atomically."""
     duration = max(20, round(1000 * frame_time))  # [ms]; GIF players floor tiny delays
-    out = check_suffix(path, animation=True)
+    out = Path(path)
     with atomic_output(out) as tmp:
         images[0].save(
             tmp, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0
@@ -397,6 +398,7 @@ def save_mujoco_video(
     Raises:
       MdocError: one line, when MuJoCo cannot render here.
     """
+    check_suffix(path, animation=True)
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
     from PIL import Image

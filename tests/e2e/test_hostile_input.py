@@ -181,3 +181,24 @@ def test_bad_bench_arguments_leave_nothing(case, tmp_path, monkeypatch, run_cli,
     code, out, err = run_cli(argv)
     _one_error_line(code, out, err, expected)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["FILE"]  # no CSV, no cache folder
+
+
+def test_picture_writers_refuse_a_suffix_of_another_format(tmp_path):
+    """The library checks too: a file's format always follows its suffix."""
+    from matplotlib.figure import Figure
+
+    from mdoc import pictures
+    from mdoc.errors import InvalidInputError
+
+    fig = Figure()
+    for name in ("x.foo", "x"):
+        with pytest.raises(InvalidInputError, match="a picture must end in .*\\.png"):
+            pictures.save_figure(fig, tmp_path / name)
+    from verify.planfile import read_plan
+
+    plan = read_plan(_plan_file(tmp_path / "p.json"))
+    for save in (pictures.save_gif, pictures.save_mujoco_video):
+        with pytest.raises(InvalidInputError, match="an animation must end in .gif"):
+            save(plan, tmp_path / "x.png")
+    assert pictures.save_figure(fig, tmp_path / "x.svg").read_text().lstrip().startswith("<?xml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json", "x.svg"]

@@ -207,7 +207,7 @@ robots:
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("bounds: [-1, 1, -1, 1]\nboxs: []\n", "unknown key 'boxs'"),
+        ("bounds: [-1, 1, -1, 1]\nboxs: []\n", "unknown key 'boxs'; did you mean 'boxes'?"),
         ("boxes: []\n", "no 'bounds'"),
         ("bounds: [-1, 1, -1, 1]\nboxes:\n  - {center: [0, 0]}\n", "boxes[0] has no 'size'"),
         ("bounds: [-1, 1, -1, 1]\nboxes:\n  - {center: [0], size: [1, 1]}\n", "boxes[0].center"),
