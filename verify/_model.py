@@ -36,35 +36,59 @@ def check_dims(plan: Plan, model: Any) -> None:
         )
 
 
+def _step_and_jacobians(model: Any) -> Any:
+    import jax
+
+    def fn(x, u):
+        a, b = jax.jacfwd(model.step, argnums=(0, 1))(x, u)
+        return model.step(x, u), a, b
+
+    return fn
+
+
 def _compiled(model: Any, fn: str) -> Any:
     key = (model, fn)
     if key not in _COMPILED:
         import jax
 
-        _COMPILED[key] = jax.jit(jax.vmap(getattr(model, fn)))
+        f = _step_and_jacobians(model) if fn == "step_and_jacobians" else getattr(model, fn)
+        _COMPILED[key] = jax.jit(jax.vmap(f))
     return _COMPILED[key]
 
 
-def _run(model: Any, fn: str, *args: np.ndarray) -> np.ndarray:
+def _run(model: Any, fn: str, *args: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``fn`` over leading dimensions, in float64; one array per output, ``lead + out shape``."""
     import jax
 
     lead = args[0].shape[:-1]
     flat = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1, a.shape[-1]) for a in args]
     if flat[0].shape[0] == 0:
         raise VerifyError(f"model.{fn}: empty input")
-    with jax.enable_x64(True):
-        out = np.asarray(_compiled(model, fn)(*flat), dtype=np.float64)
-    return out.reshape(*lead, out.shape[-1])
+    with jax.enable_x64(True), np.errstate(all="ignore"):
+        out = jax.tree_util.tree_leaves(_compiled(model, fn)(*flat))
+        return tuple(np.asarray(o, dtype=np.float64).reshape(*lead, *o.shape[1:]) for o in out)
 
 
 def step(model: Any, x: np.ndarray, u: np.ndarray) -> np.ndarray:
     """``model.step`` over leading dimensions: (..., nx), (..., nu) -> (..., nx)."""
-    return _run(model, "step", x, u)
+    return _run(model, "step", x, u)[0]
+
+
+def step_and_jacobians(
+    model: Any, x: np.ndarray, u: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``step(x, u)`` (..., nx) and its Jacobians d/dx (..., nx, nx) and d/du (..., nx, nu).
+
+    The Jacobians are ``jax.jacfwd`` of ``model.step`` itself, so they need
+    nothing of the model beyond ``step``.
+    """
+    pred, a, b = _run(model, "step_and_jacobians", x, u)
+    return pred, a, b
 
 
 def position(model: Any, x: np.ndarray) -> np.ndarray:
     """``model.position`` over leading dimensions: (..., nx) -> (..., 2) [m]."""
-    return _run(model, "position", x)
+    return _run(model, "position", x)[0]
 
 
 def trajectory_positions(plan: Plan, model: Any) -> np.ndarray:
@@ -81,3 +105,8 @@ def headings(plan: Plan, model: Any) -> np.ndarray | None:
     if k is None:
         return None
     return np.unwrap(plan.states[:, :, k], axis=1)
+
+
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles [rad] wrapped to [-pi, pi): the difference of two headings, modulo full turns."""
+    return np.mod(a + np.pi, 2.0 * np.pi) - np.pi

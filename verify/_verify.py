@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 from verify import _model
+from verify.model_check import RESIDUAL_TOL
 from verify.planfile import Plan, read_plan
 from verify.verdict import Verdict
 
@@ -20,7 +21,7 @@ def verify_plan(
     dynamic: bool = True,
     mjx: bool = False,
     substeps: int = 8,
-    residual_tol: float = 1e-5,
+    residual_tol: float = RESIDUAL_TOL,
     tracking_tol: float | None = None,
 ) -> Verdict:
     """Check a plan (or a plan file) independently of the planner that made it.
@@ -32,7 +33,8 @@ def verify_plan(
         dynamic: run the MuJoCo dynamic replay (actuators following the plan).
         mjx: also run the kinematic replay with MJX (a batch of one plan).
         substeps: kinematic replay samples per plan step.
-        residual_tol: re-integration tolerance, relative to ``max(1, max |state|)``.
+        residual_tol: re-integration tolerance, in units of each step's own state
+            and control magnitudes (see :func:`verify.model_check.residual_limits`).
         tracking_tol: dynamic replay tracking limit [m] (default: a quarter radius).
 
     Returns:

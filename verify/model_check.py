@@ -3,8 +3,9 @@
 * ``model.residual`` -- re-integrate every stored control from the stored state
   before it, ``step(states[h], controls[h])``, and compare with ``states[h+1]``.
   Each step is checked from the stored state, so an error never accumulates and
-  a single teleport shows up at its own step. Limit: ``residual_tol * scale``
-  with ``scale = max(1, max |states|)``.
+  a single teleport shows up at its own step. The limit is per robot, step and
+  state component (:func:`residual_limits`); headings (``model.heading_index``)
+  are compared modulo full turns.
 * ``model.control_bounds`` / ``model.state_bounds`` -- the model's boxes, with a
   tolerance ``bound_tol * max(1, |bound|)`` for float32 round-off at a bound.
 * ``model.start`` -- ``states[:, 0]`` equals the instance's start states.
@@ -22,7 +23,12 @@ from verify import _model
 from verify.planfile import Plan
 from verify.verdict import Check, fmt_time
 
-__all__ = ["model_checks"]
+__all__ = ["RESIDUAL_TOL", "model_checks", "residual_limits"]
+
+FLOAT32_EPS = 2.0**-24  # unit roundoff of float32
+# Default ``tol`` of residual_limits: 16 float32 roundings (~1e-6 state units of floor);
+# docs/plan-format.md ("Checks") gives its margin over the planner's own plans.
+RESIDUAL_TOL = 16 * FLOAT32_EPS
 
 
 def _names(model: Any, attr: str, n: int, letter: str) -> tuple[str, ...]:
@@ -34,28 +40,86 @@ def _vec(v: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"
 
 
-def residual_check(plan: Plan, model: Any, tol: float = 1e-5) -> Check:
-    pred = _model.step(model, plan.states[:, :-1], plan.controls)  # (N, H-1, nx)
-    err = np.abs(pred - plan.states[:, 1:])
-    scale = max(1.0, float(np.max(np.abs(plan.states))))
-    value, limit = float(err.max()), tol * scale
-    passed = value <= limit
-    i, h, k = np.unravel_index(int(np.argmax(err)), err.shape)
+def _unit(model: Any, k: int) -> str:
+    units = tuple(getattr(model, "state_units", ()) or ())
+    return units[k] if len(units) > k and units[k] else "state units"
+
+
+def _state_error(model: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| per state component, headings compared modulo full turns; non-finite -> inf."""
+    d = a - b
+    k = getattr(model, "heading_index", None)
+    if k is not None:
+        d[..., k] = _model.wrap_angle(d[..., k])
+    err = np.abs(d)
+    err[~np.isfinite(err)] = np.inf
+    return err
+
+
+def residual_limits(
+    x0: np.ndarray, u: np.ndarray, x1: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float
+) -> np.ndarray:
+    """Per-component re-integration limit of one step each: ``tol * (1 + s)`` (..., nx).
+
+    ``s_k = |x1_k| + sum_j |A_kj| |x0_j| + sum_j |B_kj| |u_j|`` for the stored states
+    ``x0`` (..., nx), ``x1`` (..., nx), controls ``u`` (..., nu) and the step's
+    Jacobians ``A = d x1 / d x0`` (..., nx, nx), ``B = d x1 / d u`` (..., nx, nu).
+
+    Why this is what float32 can produce: a plan stores float32 planner output,
+    which float64 holds exactly, so re-integrating the stored inputs in float64
+    differs from the stored next state only by the planner's own rounding inside
+    that one step. To first order a float32 computation equals the exact step of
+    inputs each perturbed by a few units of roundoff ``u32 = 2^-24`` (relative),
+    rounded once more at the output; the error of component k is then at most a
+    small multiple of ``u32 * s_k``. The Jacobian terms carry a large but harmless
+    value into the components it feeds: a heading wound to 1e4 rad is known to
+    ~1e-3 rad in float32 and moves ``x`` by ``|d x1/d theta| * 1e4 * u32``. The 1 in
+    ``1 + s`` is an absolute floor of ``tol`` state units for what does not scale
+    with the state (model parameters and ``dt`` rounded to float32). Every limit
+    belongs to one robot, one step and one component, so a large value of one
+    robot never loosens another robot's check.
+    """
+    s = (
+        np.abs(x1)
+        + np.einsum("...kj,...j->...k", np.abs(a), np.abs(x0))
+        + np.einsum("...kj,...j->...k", np.abs(b), np.abs(u))
+    )
+    return tol * (1.0 + s)
+
+
+def residual_check(plan: Plan, model: Any, tol: float = RESIDUAL_TOL) -> Check:
+    """``model.residual``: every stored step against ``step(states[h], controls[h])``."""
+    x0, x1, u = plan.states[:, :-1], plan.states[:, 1:], plan.controls
+    with np.errstate(all="ignore"):
+        pred, a, b = _model.step_and_jacobians(model, x0, u)  # (N, H-1, nx), ...
+        err = _state_error(model, pred, np.array(x1))
+        limit = residual_limits(x0, u, x1, a, b, tol)
+        limit[~np.isfinite(limit)] = np.inf
+        ratio = np.where(np.isinf(limit), np.inf, err / limit)
+    ratio[np.isnan(ratio)] = np.inf
+    bad = ratio > 1.0  # (N, H-1, nx)
+    i, h, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    value, lim = float(err[i, h, k]), float(limit[i, h, k])
     reason = ""
-    if not passed:
+    if bad.any():
         names = _names(model, "state_names", plan.nx, "x")
+        cause = (
+            "the states are too large to re-integrate"
+            if np.isinf(lim)
+            else f"residual {value:.3g} > limit {lim:.3g}"
+        )
         where = (
             f"robot {i}, step {h}->{h + 1} ({fmt_time(h * plan.dt)}): state {names[k]!r} is "
-            f"{plan.states[i, h + 1, k]:.6g} but the control gives {pred[i, h, k]:.6g}"
+            f"{x1[i, h, k]:.6g} but the control gives {pred[i, h, k]:.6g} ({cause})"
         )
-        bad = np.argwhere(err.max(axis=2) > limit)
-        robots = sorted({int(r) for r in bad[:, 0]})
+        steps = np.argwhere(bad.any(axis=2))
+        robots = sorted({int(r) for r in steps[:, 0]})
         reason = (
-            f"states the controls cannot produce at {len(bad)} step(s) of robot(s) "
+            f"states the controls cannot produce at {len(steps)} step(s) of robot(s) "
             f"{', '.join(map(str, robots[:8]))}{' ...' if len(robots) > 8 else ''}; "
-            f"worst: {where} (residual {value:.3g})"
+            f"worst: {where}"
         )
-    return Check("model.residual", passed, value, limit, "state units", "<=", reason)
+    return Check("model.residual", not bad.any(), value, lim, _unit(model, k), "<=", reason)
 
 
 def _bound_check(
@@ -95,20 +159,34 @@ def _bound_check(
     return Check(name, passed, value, limit, unit, "<=", reason)
 
 
-def start_check(plan: Plan, tol: float = 1e-6) -> Check:
-    err = np.abs(plan.states[:, 0] - plan.starts).max(axis=1)  # (N,)
-    scale = max(1.0, float(np.max(np.abs(plan.starts))))
-    value, limit = float(err.max()), tol * scale
-    passed = value <= limit
+def start_check(plan: Plan, model: Any, tol: float = 1e-6) -> Check:
+    """``model.start``: ``states[:, 0]`` equals the start, to ``tol * (1 + |start|)`` per component.
+
+    The relative term allows a float64 start stored beside its float32 copy in
+    the states; headings are compared modulo full turns.
+    """
+    with np.errstate(all="ignore"):
+        err = _state_error(model, np.array(plan.states[:, 0]), np.array(plan.starts))
+        limit = tol * (1.0 + np.abs(plan.starts))
+        ratio = err / limit
+    ratio[np.isnan(ratio)] = np.inf
+    i, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    bad = np.flatnonzero((ratio > 1.0).any(axis=1))
     reason = ""
-    if not passed:
-        i = int(np.argmax(err))
-        bad = np.flatnonzero(err > limit)
+    if bad.size:
         reason = (
             f"robot {i} starts at {_vec(plan.states[i, 0])} but its start is "
-            f"{_vec(plan.starts[i])} (error {err[i]:.3g}; {len(bad)} robot(s) off their start)"
+            f"{_vec(plan.starts[i])} (error {err[i, k]:.3g}; {bad.size} robot(s) off their start)"
         )
-    return Check("model.start", passed, value, limit, "state units", "<=", reason)
+    return Check(
+        "model.start",
+        not bad.size,
+        float(err[i, k]),
+        float(limit[i, k]),
+        _unit(model, k),
+        "<=",
+        reason,
+    )
 
 
 def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
@@ -137,7 +215,7 @@ def model_checks(
     model: Any,
     positions: np.ndarray | None = None,
     *,
-    residual_tol: float = 1e-5,
+    residual_tol: float = RESIDUAL_TOL,
     bound_tol: float = 1e-6,
     start_tol: float = 1e-6,
 ) -> tuple[Check, ...]:
@@ -171,6 +249,6 @@ def model_checks(
         residual_check(plan, model, residual_tol),
         controls,
         states,
-        start_check(plan, start_tol),
+        start_check(plan, model, start_tol),
         goal_check(plan, model, positions),
     )
