@@ -28,6 +28,7 @@ circles    (C, 3)        m: cx, cy, r
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import types
@@ -405,6 +406,15 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
 _MISSING = object()
 
 
+def _shown(value: Any, width: int = 40) -> str:
+    """A value as its JSON text (``true``, ``1.0``, ``"1"``), cut to ``width`` characters."""
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
 def _key(d: Any, key: str, where: str, default: Any = _MISSING) -> Any:
     if not isinstance(d, Mapping):
         raise PlanFormatError(f"{where or 'plan'}: expected a JSON object")
@@ -426,10 +436,14 @@ _KEYS = {
 
 def _known(d: Mapping, where: str, known: set[str]) -> None:
     """Refuse unknown keys, so a misspelt optional key is never silently ignored."""
-    unknown = sorted(set(d) - known)
+    unknown = sorted(set(d) - known, key=str)
     if unknown:
+        hints = []
+        for key in unknown:
+            close = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hints.append(f"{key!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
         raise PlanFormatError(
-            f"{where or 'plan'}: unknown key(s) {', '.join(map(repr, unknown))}; "
+            f"{where or 'plan'}: unknown key(s) {', '.join(hints)}; "
             f"known: {', '.join(sorted(known))}"
         )
 
@@ -442,6 +456,8 @@ def plan_from_dict(data: Any) -> Plan:
     if fmt != FORMAT:
         raise PlanFormatError(f"not an mdoc plan: 'format' is {fmt!r}, expected {FORMAT!r}")
     version = _key(data, "version", "")
+    if type(version) is not int:  # true, 1.0 and "1" are not the version 1
+        raise PlanFormatError(f"version: expected the integer {VERSION}, got {_shown(version)}")
     if version != VERSION:
         raise PlanFormatError(f"unsupported plan version {version!r} (this verify reads {VERSION})")
     _known(data, "", _KEYS[""])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -230,3 +231,44 @@ def test_unknown_keys_are_refused(tmp_path):
     data["robots"][1]["control"] = data["robots"][1].pop("controls")
     with pytest.raises(PlanFormatError, match=r"robots\[1\]: unknown key.*'control'"):
         plan_from_dict(data)
+
+
+@pytest.mark.parametrize(
+    "edit, where, key, hint",
+    [
+        (lambda d: d.update(robot_radus=0.1), "plan", "robot_radus", "robot_radius"),
+        (lambda d: d["map"].update(obstacles=[]), "map", "obstacles", None),
+        (lambda d: d["map"].update(box=[[0, 0, 1, 1]]), "map", "box", "boxes"),
+        (lambda d: d["dynamics"].update(parms={}), "dynamics", "parms", "params"),
+        (lambda d: d["robots"][1].update(goals=[0, 0]), r"robots\[1\]", "goals", "goal"),
+        (lambda d: d["robots"][0].update(radious=0.1), r"robots\[0\]", "radious", "radius"),
+    ],
+)
+def test_unknown_keys_at_every_level_suggest_the_known_key(tmp_path, edit, where, key, hint):
+    d = plan_to_dict(_plan())
+    edit(d)
+    path = _write(tmp_path, json.dumps(d))
+    with pytest.raises(PlanFormatError) as e:
+        read_plan(path)
+    message = str(e.value)
+    assert re.search(f"{where}: unknown key\\(s\\) '{key}'", message), message
+    assert (f"(did you mean '{hint}'?)" in message) if hint else ("did you mean" not in message)
+    assert "known: " in message and "\n" not in message
+
+
+def test_planner_statistics_stay_free_form():
+    d = plan_to_dict(_plan())
+    d["planner"] = {"anything": {"nested": [1, "two", None]}, "raidus": 3}
+    assert plan_from_dict(d).planner["raidus"] == 3
+
+
+@pytest.mark.parametrize("version", [True, 1.0, "1", [1], None, 1.5])
+def test_version_must_be_the_integer_1(tmp_path, version):
+    d = plan_to_dict(_plan())
+    d["version"] = version
+    path = _write(tmp_path, json.dumps(d))
+    with pytest.raises(PlanFormatError, match="version: expected the integer 1, got ") as e:
+        read_plan(path)
+    assert str(e.value).endswith(json.dumps(version))
+    d["version"] = 1
+    assert plan_from_dict(d).num_robots == 2
