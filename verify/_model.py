@@ -51,7 +51,12 @@ def _compiled(model: Any, fn: str) -> Any:
     if key not in _COMPILED:
         import jax
 
-        f = _step_and_jacobians(model) if fn == "step_and_jacobians" else getattr(model, fn)
+        if fn == "step_and_jacobians":
+            f = _step_and_jacobians(model)
+        elif fn == "position_jacobian":
+            f = jax.jacfwd(model.position)
+        else:
+            f = getattr(model, fn)
         _COMPILED[key] = jax.jit(jax.vmap(f))
     return _COMPILED[key]
 
@@ -89,6 +94,11 @@ def step_and_jacobians(
 def position(model: Any, x: np.ndarray) -> np.ndarray:
     """``model.position`` over leading dimensions: (..., nx) -> (..., 2) [m]."""
     return _run(model, "position", x)[0]
+
+
+def position_jacobian(model: Any, x: np.ndarray) -> np.ndarray:
+    """``d position / d x`` over leading dimensions: (..., nx) -> (..., 2, nx) [m / state unit]."""
+    return _run(model, "position_jacobian", x)[0]
 
 
 def trajectory_positions(plan: Plan, model: Any) -> np.ndarray:

@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from verify import _model
-from verify.model_check import RESIDUAL_TOL
+from verify.model_check import RESIDUAL_TOL, RESOLUTION
 from verify.planfile import Plan, read_plan
 from verify.verdict import Verdict
 
@@ -22,6 +22,7 @@ def verify_plan(
     mjx: bool = False,
     substeps: int = 8,
     residual_tol: float = RESIDUAL_TOL,
+    resolution: float = RESOLUTION,
     tracking_tol: float | None = None,
 ) -> Verdict:
     """Check a plan (or a plan file) independently of the planner that made it.
@@ -35,6 +36,8 @@ def verify_plan(
         substeps: kinematic replay samples per plan step.
         residual_tol: re-integration tolerance, in units of each step's own state
             and control magnitudes (see :func:`verify.model_check.residual_limits`).
+        resolution: the position accuracy [m] to which ``model.residual`` must check
+            every step; steps whose values are too large for that fail.
         tracking_tol: dynamic replay tracking limit [m] (default: a quarter radius).
 
     Returns:
@@ -54,7 +57,7 @@ def verify_plan(
     _model.check_dims(plan, model)
     positions = _model.trajectory_positions(plan, model)
     yaw = _model.headings(plan, model)
-    checks += model_checks(plan, model, positions, residual_tol=residual_tol)
+    checks += model_checks(plan, model, positions, residual_tol=residual_tol, resolution=resolution)
     timings["model"] = time.perf_counter() - t0
     if fcl:
         from verify.fcl_check import fcl_check

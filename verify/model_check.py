@@ -23,12 +23,15 @@ from verify import _model
 from verify.planfile import Plan
 from verify.verdict import Check, fmt_time
 
-__all__ = ["RESIDUAL_TOL", "model_checks", "residual_limits"]
+__all__ = ["RESIDUAL_TOL", "RESOLUTION", "model_checks", "residual_check", "residual_limits"]
 
 FLOAT32_EPS = 2.0**-24  # unit roundoff of float32
-# Default ``tol`` of residual_limits: 16 float32 roundings (~1e-6 state units of floor);
+# Default ``tol`` of residual_limits: 8 float32 roundings (~5e-7 state units of floor);
 # docs/plan-format.md ("Checks") gives its margin over the planner's own plans.
-RESIDUAL_TOL = 16 * FLOAT32_EPS
+RESIDUAL_TOL = 8 * FLOAT32_EPS
+# Default ``resolution`` of residual_check [m]: a PASS of model.residual means every stored
+# step is re-integrated to this; a planted teleport larger than it is always caught.
+RESOLUTION = 1e-3
 
 
 def _names(model: Any, attr: str, n: int, letter: str) -> tuple[str, ...]:
@@ -87,8 +90,18 @@ def residual_limits(
     return tol * (1.0 + s)
 
 
-def residual_check(plan: Plan, model: Any, tol: float = RESIDUAL_TOL) -> Check:
-    """``model.residual``: every stored step against ``step(states[h], controls[h])``."""
+def residual_check(
+    plan: Plan, model: Any, tol: float = RESIDUAL_TOL, resolution: float = RESOLUTION
+) -> Check:
+    """``model.residual``: every stored step against ``step(states[h], controls[h])``.
+
+    A step fails when a component's residual exceeds its limit
+    (:func:`residual_limits`), or when its limits, mapped to the position by
+    ``|d position / d x|``, exceed ``resolution`` [m]: values so large that
+    float32 rounding alone could hide a teleport of that size (a coordinate of
+    ~1e3 m, a heading wound ~3e4 rad while driving at 1 m/s) cannot be checked,
+    so a PASS means every stored step is re-integrated to within ``resolution``.
+    """
     x0, x1, u = plan.states[:, :-1], plan.states[:, 1:], plan.controls
     with np.errstate(all="ignore"):
         pred, a, b = _model.step_and_jacobians(model, x0, u)  # (N, H-1, nx), ...
@@ -96,30 +109,43 @@ def residual_check(plan: Plan, model: Any, tol: float = RESIDUAL_TOL) -> Check:
         limit = residual_limits(x0, u, x1, a, b, tol)
         limit[~np.isfinite(limit)] = np.inf
         ratio = np.where(np.isinf(limit), np.inf, err / limit)
+        p_jac = np.abs(_model.position_jacobian(model, x1))  # (N, H-1, 2, nx)
+        coarse = np.einsum("...pk,...k->...p", p_jac, limit).max(axis=-1)  # (N, H-1) [m]
     ratio[np.isnan(ratio)] = np.inf
-    bad = ratio > 1.0  # (N, H-1, nx)
+    coarse[np.isnan(coarse)] = np.inf
+    wrong = (ratio > 1.0).any(axis=2)  # (N, H-1)
+    unresolved = coarse > resolution
     i, h, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    value, lim = float(err[i, h, k]), float(limit[i, h, k])
-    reason = ""
-    if bad.any():
-        names = _names(model, "state_names", plan.nx, "x")
-        cause = (
-            "the states are too large to re-integrate"
-            if np.isinf(lim)
-            else f"residual {value:.3g} > limit {lim:.3g}"
-        )
+    value, lim, unit = float(err[i, h, k]), float(limit[i, h, k]), _unit(model, k)
+    names = _names(model, "state_names", plan.nx, "x")
+    parts = []
+    if wrong.any():
         where = (
             f"robot {i}, step {h}->{h + 1} ({fmt_time(h * plan.dt)}): state {names[k]!r} is "
-            f"{x1[i, h, k]:.6g} but the control gives {pred[i, h, k]:.6g} ({cause})"
+            f"{x1[i, h, k]:.6g} but the control gives {pred[i, h, k]:.6g} "
+            f"(residual {value:.3g} > limit {lim:.3g})"
         )
-        steps = np.argwhere(bad.any(axis=2))
-        robots = sorted({int(r) for r in steps[:, 0]})
-        reason = (
-            f"states the controls cannot produce at {len(steps)} step(s) of robot(s) "
-            f"{', '.join(map(str, robots[:8]))}{' ...' if len(robots) > 8 else ''}; "
-            f"worst: {where}"
+        parts.append(
+            f"states the controls cannot produce at {int(wrong.sum())} step(s) of robot(s) "
+            f"{_robots(wrong)}; worst: {where}"
         )
-    return Check("model.residual", not bad.any(), value, lim, _unit(model, k), "<=", reason)
+    if unresolved.any():
+        ci, ch = np.unravel_index(int(np.argmax(coarse)), coarse.shape)
+        if not parts:  # the value and limit the failure is about
+            value, lim, unit = float(coarse[ci, ch]), resolution, "m"
+        parts.append(
+            f"values too large to check in float32 at {int(unresolved.sum())} step(s) of "
+            f"robot(s) {_robots(unresolved)}; worst: robot {ci}, step {ch}->{ch + 1}, where "
+            f"rounding alone allows {coarse[ci, ch]:.3g} m (resolution {resolution:g} m; "
+            f"largest |state| {np.max(np.abs(plan.states[ci, ch : ch + 2])):.3g})"
+        )
+    return Check("model.residual", not parts, value, lim, unit, "<=", "; ".join(parts))
+
+
+def _robots(bad: np.ndarray) -> str:
+    """``"0, 3, 5"`` (at most 8, then ``...``): the robots (rows) with a True entry."""
+    robots = np.flatnonzero(bad.any(axis=tuple(range(1, bad.ndim))))
+    return ", ".join(map(str, robots[:8])) + (" ..." if len(robots) > 8 else "")
 
 
 def _bound_check(
@@ -216,6 +242,7 @@ def model_checks(
     positions: np.ndarray | None = None,
     *,
     residual_tol: float = RESIDUAL_TOL,
+    resolution: float = RESOLUTION,
     bound_tol: float = 1e-6,
     start_tol: float = 1e-6,
 ) -> tuple[Check, ...]:
@@ -246,7 +273,7 @@ def model_checks(
         "state units",
     )
     return (
-        residual_check(plan, model, residual_tol),
+        residual_check(plan, model, residual_tol, resolution),
         controls,
         states,
         start_check(plan, model, start_tol),

@@ -58,7 +58,7 @@ def wound_heading() -> Plan:
 
 @pytest.fixture(scope="module")
 def large_coordinate() -> Plan:
-    """Single integrators on a 40 km corridor: robot 0 near x = 3e4 m, robot 1 near the origin."""
+    """Single integrators on a 1 km corridor: robot 0 near x = 400 m, robot 1 near the origin."""
     k = np.arange(H - 1)
     controls = np.stack(
         [
@@ -66,7 +66,7 @@ def large_coordinate() -> Plan:
             np.stack([0.7 + 0 * k, -0.4 + 0 * k], axis=1),
         ]
     )
-    return _plan("single_integrator", [[3e4, 0.0], [2.0, 0.5]], controls, [0, 4e4, -1, 1])
+    return _plan("single_integrator", [[400.0, 0.0], [2.0, 0.5]], controls, [0, 1e3, -1, 1])
 
 
 def _teleported(plan: Plan, robot: int, step: int, dx: float) -> Plan:
@@ -78,7 +78,7 @@ def _teleported(plan: Plan, robot: int, step: int, dx: float) -> Plan:
 @pytest.mark.parametrize("name", ["wound_heading", "large_coordinate"])
 def test_large_harmless_value_passes_everything(request, name):
     plan = request.getfixturevalue(name)
-    assert np.max(np.abs(plan.states)) >= 2e4
+    assert np.max(np.abs(plan.states)) >= 400
     v = verify.verify_plan(plan)
     assert v.passed, v.table()
 
@@ -93,7 +93,7 @@ def test_teleport_of_another_robot_fails(request, name, jump):
     assert "robot(s) 1;" in check.reason and "worst: robot 1, step 8->9" in check.reason
     assert "state 'x'" in check.reason
     assert check.value == pytest.approx(jump, abs=1e-6) and check.unit == "m"
-    assert check.limit < 1e-5  # robot 1's own limit, not one scaled by robot 0's 2e4
+    assert check.limit < 1e-5  # robot 1's own limit, not one scaled by robot 0's values
 
 
 def test_teleport_of_the_large_robot_itself_fails(wound_heading):
@@ -139,5 +139,26 @@ def test_limits_follow_each_component():
 def test_residual_tol_is_tunable(large_coordinate):
     plan = _teleported(large_coordinate, 1, 9, 1e-3)
     assert not verify.verify_plan(plan, fcl=False, mujoco=False).passed
-    loose = verify.verify_plan(plan, fcl=False, mujoco=False, residual_tol=1e-3)
+    loose = verify.verify_plan(plan, fcl=False, mujoco=False, residual_tol=1e-3, resolution=1.0)
     assert loose["model.residual"].passed
+    coarse = verify.verify_plan(plan, fcl=False, mujoco=False, residual_tol=1e-3)
+    assert "values too large to check in float32" in coarse["model.residual"].reason
+
+
+@pytest.mark.parametrize(
+    ("model_name", "start", "bounds", "what"),
+    [
+        ("single_integrator", [3e4, 0.0], [0, 4e4, -1, 1], "3e4 m coordinate"),
+        ("unicycle", [0.0, 0.0, 1e6], [-1, 1, -1, 1], "heading wound 1e6 rad"),
+    ],
+)
+def test_values_too_large_to_resolve_fail(model_name, start, bounds, what):
+    """Float32 rounding alone moves these robots by more than 1 mm a step: not checkable."""
+    controls = np.tile([0.5, 0.3], (1, H - 1, 1))
+    plan = _plan(model_name, [start], controls, bounds)
+    check = verify.verify_plan(plan, fcl=False, mujoco=False)["model.residual"]
+    assert not check.passed, what
+    assert "values too large to check in float32" in check.reason
+    assert "states the controls cannot produce" not in check.reason  # its rollout is exact
+    assert f"at {H - 1} step(s) of robot(s) 0;" in check.reason
+    assert check.value > check.limit == 1e-3 and check.unit == "m"
