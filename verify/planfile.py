@@ -44,9 +44,14 @@ from verify.errors import PlanFormatError
 FORMAT = "mdoc-plan"
 VERSION = 1
 DEFAULT_RADIUS = 0.05
+# Largest map coordinate, obstacle size or radius [m]: a thousand kilometres is beyond
+# any robot map, and it keeps the collision engines far from the values they fail on
+# (FCL's broad phase crashes on 1e200).
+MAX_COORD = 1e6
 
 __all__ = [
     "FORMAT",
+    "MAX_COORD",
     "VERSION",
     "Plan",
     "plan_from_dict",
@@ -64,11 +69,40 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _has_bool(value: Any) -> bool:
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    return isinstance(value, (list, tuple)) and any(_has_bool(v) for v in value)
+
+
+def _big_ints(a: np.ndarray) -> np.ndarray | None:
+    """An object array of Python ints (JSON integers beyond int64) as float64, else None."""
+    items = a.ravel().tolist()
+    if not all(type(v) is int for v in items):
+        return None
+    out = np.empty(len(items))
+    for k, v in enumerate(items):
+        try:
+            out[k] = float(v)
+        except OverflowError:
+            out[k] = math.inf if v > 0 else -math.inf
+    return out.reshape(a.shape)
+
+
 def _array(value: Any, name: str, ndim: int) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions; numbers only (no bools or strings)."""
+    bad = PlanFormatError(f"{name}: expected a rectangular array of numbers")
     try:
-        a = np.asarray(value, dtype=np.float64)
+        a = np.asarray(value)
     except (TypeError, ValueError):
-        raise PlanFormatError(f"{name}: expected a rectangular array of numbers") from None
+        raise bad from None
+    if a.dtype.kind == "O":
+        a = _big_ints(a)
+        if a is None:
+            raise bad
+    if a.dtype.kind not in "iuf" or (isinstance(value, (list, tuple)) and _has_bool(value)):
+        raise bad
+    a = a.astype(np.float64)
     if a.ndim != ndim:
         raise PlanFormatError(f"{name}: expected {ndim} dimensions, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
@@ -76,8 +110,27 @@ def _array(value: Any, name: str, ndim: int) -> np.ndarray:
     return a
 
 
+def _number(value: Any, name: str) -> float:
+    """A finite number (a bool or a numeric string is not one)."""
+    bad = PlanFormatError(f"{name}: expected a number, got {_shown(value)}")
+    if isinstance(value, (bool, np.bool_, str, bytes, list, tuple, Mapping)) or value is None:
+        raise bad
+    try:
+        a = np.asarray(value)
+        if a.ndim != 0 or a.dtype.kind not in "iufO":
+            raise bad
+        v = float(a)
+    except OverflowError:  # a JSON integer beyond float64
+        v = math.inf
+    except (TypeError, ValueError):
+        raise bad from None
+    if not math.isfinite(v):
+        raise PlanFormatError(f"{name}: must be finite, got {_shown(value)}")
+    return v
+
+
 def _rows(value: Any, name: str, width: int) -> np.ndarray:
-    if value is None or (isinstance(value, Sequence) and len(value) == 0):
+    if value is None or (isinstance(value, (list, tuple)) and len(value) == 0):
         return np.zeros((0, width))
     a = _array(value, name, 2)
     if a.shape[1] != width:
@@ -86,13 +139,19 @@ def _rows(value: Any, name: str, width: int) -> np.ndarray:
 
 
 def _positive(value: Any, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PlanFormatError(f"{name}: expected a number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0.0):
+    v = _number(value, name)
+    if not v > 0.0:
         raise PlanFormatError(f"{name}: must be a positive finite number, got {v}")
     return v
+
+
+def _within(values: np.ndarray, name: str) -> None:
+    """Refuse map geometry beyond ``MAX_COORD`` metres."""
+    if values.size and float(np.max(np.abs(values))) > MAX_COORD:
+        raise PlanFormatError(
+            f"{name}: {float(np.max(np.abs(values))):g} m is beyond the {MAX_COORD:g} m "
+            f"that plan maps may span"
+        )
 
 
 def _json_value(value: Any, name: str) -> Any:
@@ -209,7 +268,7 @@ class Plan:
         elif hasattr(dynamics, "name") and hasattr(dynamics, "params"):
             name, model_params = dynamics.name, tuple(dynamics.params)
         else:
-            raise PlanFormatError(f"dynamics: expected a model name, got {dynamics!r}")
+            raise PlanFormatError(f"dynamics: expected a model name, got {_shown(dynamics)}")
         if not isinstance(name, str) or not name:
             raise PlanFormatError("dynamics: the model name must be a non-empty string")
         params: dict[str, float] = {}
@@ -221,14 +280,7 @@ class Plan:
         for key, value in (*model_params, *given):
             if not isinstance(key, str):
                 raise PlanFormatError(f"dynamics.params: names must be strings, got {key!r}")
-            try:
-                v = float(value)
-            except (TypeError, ValueError):
-                raise PlanFormatError(
-                    f"dynamics.params.{key}: expected a number, got {value!r}"
-                ) from None
-            if not math.isfinite(v):
-                raise PlanFormatError(f"dynamics.params.{key}: must be finite, got {v}")
+            v = _number(value, f"dynamics.params.{key}")
             if key in params and params[key] != v:
                 raise PlanFormatError(f"dynamics.params.{key}: given twice ({params[key]}, {v})")
             params[key] = v
@@ -280,6 +332,9 @@ class Plan:
         if np.any(c[:, 2] <= 0):
             raise PlanFormatError("map.circles: radii must be positive")
 
+        for where, values in (("map.bounds", b), ("map.boxes", bx), ("map.circles", c)):
+            _within(values, where)
+        _within(r, "robot_radius")
         tol = None if goal_tolerance is None else _positive(goal_tolerance, "goal_tolerance")
         if not isinstance(map_name, str):
             raise PlanFormatError(f"map.name: expected a string, got {map_name!r}")
@@ -468,7 +523,7 @@ def plan_from_dict(data: Any) -> Plan:
     robots = _key(data, "robots", "")
     if not isinstance(robots, list) or not robots:
         raise PlanFormatError("robots: expected a non-empty list")
-    default_radius = _key(data, "robot_radius", "", DEFAULT_RADIUS)
+    default_radius = _positive(_key(data, "robot_radius", "", DEFAULT_RADIUS), "robot_radius")
     cols: dict[str, list[Any]] = {k: [] for k in ("start", "goal", "states", "controls", "radius")}
     for i, robot in enumerate(robots):
         where = f"robots[{i}]"
@@ -476,15 +531,13 @@ def plan_from_dict(data: Any) -> Plan:
             _known(robot, where, _KEYS["robots[*]"])
         for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
             cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
-        cols["radius"].append(_key(robot, "radius", where, default_radius))
+        cols["radius"].append(
+            _positive(robot["radius"], f"{where}.radius") if "radius" in robot else default_radius
+        )
     for k in ("states", "controls", "goal"):
         shapes = {a.shape for a in cols[k]}
         if len(shapes) > 1:
             raise PlanFormatError(f"robots[*].{k}: robots differ in shape {sorted(shapes)}")
-    try:
-        radius: Any = [float(r) for r in cols["radius"]]
-    except (TypeError, ValueError):
-        raise PlanFormatError("robot radius: expected numbers") from None
     params = _key(dyn, "params", "dynamics", {})
     if not isinstance(params, Mapping):
         raise PlanFormatError("dynamics.params: expected a JSON object")
@@ -502,7 +555,7 @@ def plan_from_dict(data: Any) -> Plan:
         bounds=_key(map_, "bounds", "map"),
         boxes=_key(map_, "boxes", "map", None),
         circles=_key(map_, "circles", "map", None),
-        robot_radius=radius,
+        robot_radius=cols["radius"],
         map_name=_key(map_, "name", "map", ""),
         goal_tolerance=_key(data, "goal_tolerance", "", None),
         planner=planner,
