@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from verify import _model
 from verify.model_check import RESIDUAL_TOL, RESOLUTION
 from verify.planfile import Plan, read_plan
@@ -48,37 +50,42 @@ def verify_plan(
     """
     if not isinstance(plan, Plan):
         plan = read_plan(plan)
-    timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    model = _model.resolve_model(plan)
-    from verify.model_check import model_checks
-
-    checks = []
-    _model.check_dims(plan, model)
-    positions = _model.trajectory_positions(plan, model)
-    yaw = _model.headings(plan, model)
-    checks += model_checks(plan, model, positions, residual_tol=residual_tol, resolution=resolution)
-    timings["model"] = time.perf_counter() - t0
-    if fcl:
-        from verify.fcl_check import fcl_check
-
+    # Huge values overflow in places (distances, velocities); every check handles
+    # non-finite results itself, so NumPy's warnings would only be noise on stderr.
+    with np.errstate(all="ignore"):
+        timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        checks += fcl_check(plan, positions)[0]
-        timings["fcl"] = time.perf_counter() - t0
-    if mujoco:
-        from verify.mujoco_replay import mujoco_checks
+        model = _model.resolve_model(plan)
+        from verify.model_check import model_checks
 
-        t0 = time.perf_counter()
-        checks += mujoco_checks(
-            plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+        checks = []
+        _model.check_dims(plan, model)
+        positions = _model.trajectory_positions(plan, model)
+        yaw = _model.headings(plan, model)
+        checks += model_checks(
+            plan, model, positions, residual_tol=residual_tol, resolution=resolution
         )
-        timings["mujoco"] = time.perf_counter() - t0
-    if mjx:
-        from verify.mjx_replay import mjx_check
+        timings["model"] = time.perf_counter() - t0
+        if fcl:
+            from verify.fcl_check import fcl_check
 
-        t0 = time.perf_counter()
-        checks.append(mjx_check(plan, positions, yaw))
-        timings["mjx"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            checks += fcl_check(plan, positions)[0]
+            timings["fcl"] = time.perf_counter() - t0
+        if mujoco:
+            from verify.mujoco_replay import mujoco_checks
+
+            t0 = time.perf_counter()
+            checks += mujoco_checks(
+                plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+            )
+            timings["mujoco"] = time.perf_counter() - t0
+        if mjx:
+            from verify.mjx_replay import mjx_check
+
+            t0 = time.perf_counter()
+            checks.append(mjx_check(plan, positions, yaw))
+            timings["mjx"] = time.perf_counter() - t0
     summary = {
         "robots": plan.num_robots,
         "H": plan.horizon,

@@ -44,6 +44,7 @@ import fcl
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify._reach import far_outside, mark_skipped
 from verify.planfile import Plan
 from verify.verdict import Check
 
@@ -113,8 +114,9 @@ def _signed_distance(
 class _Scene:
     """True FCL geometry of one plan plus broad-phase helpers."""
 
-    def __init__(self, plan: Plan, positions: np.ndarray, margin: float):
+    def __init__(self, plan: Plan, positions: np.ndarray, margin: float, checked: np.ndarray):
         self.plan, self.p, self.margin = plan, positions, margin
+        self.checked = [int(i) for i in checked]  # the robots given to FCL
         n, h = positions.shape[:2]
         b = plan.bounds
         extent = max(b[1] - b[0], b[3] - b[2]) + 2 * float(plan.radii.max())
@@ -189,6 +191,7 @@ def _workspace(plan: Plan, p: np.ndarray) -> tuple[np.ndarray, list[Contact]]:
     r = plan.radii[:, None]
     gaps = np.stack([p[..., 0] - b[0], b[1] - p[..., 0], p[..., 1] - b[2], b[3] - p[..., 1]], -1)
     gaps = gaps - r[..., None]  # (N, H, 4)
+    gaps[np.isnan(gaps)] = -np.inf  # a non-finite position is outside
     contacts = []
     for i, h, w in np.argwhere(gaps < -CONTACT_TOL):
         contacts.append(
@@ -202,7 +205,7 @@ def _discrete(scene: _Scene) -> tuple[np.ndarray, np.ndarray, list[Contact]]:
     n, h = scene.n, scene.h
     labels = obstacle_labels(plan)
     geoms, objs, index = [], [], {}
-    for i in range(n):
+    for i in scene.checked:
         for t in range(h):
             geoms.append(fcl.Sphere(float(plan.radii[i]) + 0.5 * m))
             objs.append(fcl.CollisionObject(geoms[-1], _tf(p[i, t], t * scene.layer)))
@@ -252,12 +255,11 @@ def _deepest(a, ra, pa0, pa1, b, rb, pb0=None, pb1=None, toc: float = 0.0) -> fl
 
 
 def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
-    plan, p = scene.plan, scene.p
-    n, h = scene.n, scene.h
+    plan, p, h = scene.plan, scene.p, scene.h
     labels = obstacle_labels(plan)
     eps = 1e-6  # candidate boxes are padded so touching AABBs are still paired
     geoms, objs, index = [], [], {}
-    for i in range(n):
+    for i in scene.checked:
         r = float(plan.radii[i])
         for t in range(h - 1):
             lo, hi = np.minimum(p[i, t], p[i, t + 1]), np.maximum(p[i, t], p[i, t + 1])
@@ -309,9 +311,15 @@ def _min_info(values: np.ndarray, what: str, margin: float) -> tuple[float | Non
 def fcl_check(
     plan: Plan, positions: np.ndarray, *, margin: float = 0.25
 ) -> tuple[tuple[Check, ...], FclReport]:
-    """Run the FCL checks on (N, H, 2) robot positions [m]. Returns (checks, report)."""
-    scene = _Scene(plan, positions, margin)
-    wall, wall_contacts = _workspace(plan, positions)
+    """Run the FCL checks on (N, H, 2) robot positions [m]. Returns (checks, report).
+
+    Robots far outside the workspace (:func:`verify._reach.far_outside`) fail
+    ``fcl.workspace`` and are left out of the FCL pair checks, which then fail too.
+    """
+    far = far_outside(plan, positions)
+    scene = _Scene(plan, positions, margin, np.flatnonzero(~far))
+    with np.errstate(invalid="ignore", over="ignore"):
+        wall, wall_contacts = _workspace(plan, positions)
     rr, ro, contacts = _discrete(scene)
     cont_rr, cont_ro = _continuous(scene)
     discrete = first_per_pair([*contacts, *wall_contacts])
@@ -374,4 +382,5 @@ def fcl_check(
             summarise(report.continuous_obstacle),
         ),
     )
-    return checks, report
+    pair_checks = mark_skipped(checks[:2] + checks[3:], plan, positions, far)
+    return (*pair_checks[:2], checks[2], *pair_checks[2:]), report

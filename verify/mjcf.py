@@ -20,6 +20,7 @@ overlaps. :class:`Scene` maps MuJoCo's geom ids back to robots and obstacles.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +57,7 @@ def mjcf_xml(
     margin: float = 0.0,
     timestep: float = 0.002,
     bandwidth: float | None = None,
+    robots: Sequence[int] | None = None,
 ) -> str:
     """MJCF text of the plan's scene (see the module docstring).
 
@@ -69,7 +71,10 @@ def mjcf_xml(
             ``I w^2`` and ``2 I w`` for the joint inertia I and ``w = bandwidth``
             [rad/s]: a critically damped tracking controller whose velocity
             reference is the feed-forward term.
+        robots: the robots to put in the scene, in qpos order (default: all); each
+            keeps its plan index in its names.
     """
+    robots = range(plan.num_robots) if robots is None else [int(i) for i in robots]
     b = plan.bounds
     extent = float(max(b[1] - b[0], b[3] - b[2]))
     half_z = extent + 1.0  # taller than any sphere, so a box's z faces are never nearest
@@ -95,7 +100,8 @@ def mjcf_xml(
             f'    <geom name="{name}" type="box" pos="{_f(cx)} {_f(cy)} 0" '
             f'size="{_f(hx)} {_f(hy)} {_f(half_z)}" contype="2" conaffinity="1" margin="{m}"/>'
         )
-    for i, r in enumerate(plan.radii):
+    for i in robots:
+        r = plan.radii[i]
         inertia = _f(0.4 * ROBOT_MASS * r * r)
         lines += [
             f'    <body name="robot {i}">',
@@ -114,7 +120,8 @@ def mjcf_xml(
     lines.append("  </worldbody>")
     if bandwidth is not None:
         lines.append("  <actuator>")
-        for i, r in enumerate(plan.radii):
+        for i in robots:
+            r = plan.radii[i]
             joints = [("x", ROBOT_MASS), ("y", ROBOT_MASS)]
             if heading:
                 joints.append(("yaw", 0.4 * ROBOT_MASS * r * r))
@@ -148,7 +155,8 @@ class Scene:
     def qpos(self, positions: np.ndarray, yaw: np.ndarray | None) -> np.ndarray:
         """Joint positions for robot positions (..., N, 2) [m] and yaws (..., N) [rad].
 
-        Returns (..., N * dofs), robot-major, the model's qpos layout.
+        N counts the scene's robots. Returns (..., N * dofs), robot-major, the
+        model's qpos layout.
         """
         parts = [positions]
         if self.dofs == 3:
@@ -175,13 +183,15 @@ def build_scene(
     margin: float = 0.0,
     timestep: float = 0.002,
     bandwidth: float | None = None,
+    robots: Sequence[int] | None = None,
 ) -> Scene:
     """Compile :func:`mjcf_xml` (same arguments) with MuJoCo and label its geoms."""
     import mujoco
 
-    model = mujoco.MjModel.from_xml_string(
-        mjcf_xml(plan, heading, margin=margin, timestep=timestep, bandwidth=bandwidth)
+    xml = mjcf_xml(
+        plan, heading, margin=margin, timestep=timestep, bandwidth=bandwidth, robots=robots
     )
+    model = mujoco.MjModel.from_xml_string(xml)
     labels = tuple(
         mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(model.ngeom)
     )

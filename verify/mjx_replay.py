@@ -15,12 +15,14 @@ default.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, summarise
+from verify._reach import far_outside, mark_skipped, nothing_checked
 from verify.errors import VerifyError
 from verify.mjcf import Scene, build_scene, mjcf_xml
 from verify.mujoco_replay import substep_path
@@ -82,6 +84,7 @@ def mjx_contacts(
     yaws: np.ndarray | None,
     *,
     substeps: int = 4,
+    robots: Sequence[int] | None = None,
 ) -> list[MjxReport]:
     """Kinematic replay of B plans that share ``plan``'s map, robots and dt.
 
@@ -90,6 +93,7 @@ def mjx_contacts(
         positions: (B, N, H, 2) robot positions [m].
         yaws: (B, N, H) unwrapped yaw [rad], or None for models without heading.
         substeps: samples per step.
+        robots: the robots to replay (default all); the others are left out of the scene.
 
     Returns:
         One :class:`MjxReport` per plan.
@@ -103,12 +107,15 @@ def mjx_contacts(
             f"got {positions.shape}"
         )
     heading = yaws is not None
-    scene = build_scene(plan, heading)
+    ids = list(range(plan.num_robots)) if robots is None else [int(i) for i in robots]
+    positions = positions[:, ids]
+    yaws = None if yaws is None else np.asarray(yaws)[:, ids]
+    scene = build_scene(plan, heading, robots=ids)
     qs, s = [], None
     for b in range(positions.shape[0]):
         p, y, s = substep_path(positions[b], None if yaws is None else yaws[b], substeps)
         qs.append(scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T))
-    fn, geoms = _compiled(scene, mjcf_xml(plan, heading))
+    fn, geoms = _compiled(scene, mjcf_xml(plan, heading, robots=ids))
     first, hit, depth = (np.asarray(a) for a in fn(jnp.asarray(np.stack(qs), jnp.float32)))
     reports = []
     for b in range(positions.shape[0]):
@@ -128,12 +135,20 @@ def mjx_contacts(
 def mjx_check(
     plan: Plan, positions: np.ndarray, yaw: np.ndarray | None, *, substeps: int = 4
 ) -> Check:
-    """``mjx.kinematic_contacts`` for one plan (a batch of one)."""
+    """``mjx.kinematic_contacts`` for one plan (a batch of one).
+
+    Robots far outside the workspace (:func:`verify._reach.far_outside`) are left
+    out of the replay, which then fails, naming them.
+    """
+    far = far_outside(plan, positions)
+    ids = np.flatnonzero(~far)
+    if ids.size == 0:
+        return nothing_checked(("mjx.kinematic_contacts",), plan, positions, far)[0]
     report = mjx_contacts(
-        plan, positions[None], None if yaw is None else yaw[None], substeps=substeps
+        plan, positions[None], None if yaw is None else yaw[None], substeps=substeps, robots=ids
     )[0]
     deepest = min((c.clearance for c in report.contacts), default=None)
-    return Check(
+    check = Check(
         "mjx.kinematic_contacts",
         not report.contacts,
         float(len(report.contacts)),
@@ -144,3 +159,4 @@ def mjx_check(
         f"{report.configurations} configurations"
         + ("" if deepest is None else f"; deepest {deepest:.3g} m"),
     )
+    return mark_skipped((check,), plan, positions, far)[0]

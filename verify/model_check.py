@@ -225,7 +225,7 @@ def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
         value, limit, unit = float(dist.max()), float(tol[0]), "m"
     else:
         value, limit, unit = float(np.max(dist / tol)), 1.0, "x tolerance"
-    bad = np.flatnonzero(dist > tol)
+    bad = np.flatnonzero(~(dist <= tol))  # a non-finite distance misses too
     reason = ""
     if bad.size:
         i = int(bad[np.argmax(dist[bad] - tol[bad])])

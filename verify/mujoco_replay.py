@@ -21,11 +21,14 @@ samples that motion ``substeps`` times per step.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify._reach import far_outside, mark_skipped, nothing_checked
 from verify.mjcf import build_scene
 from verify.planfile import Plan
 from verify.verdict import Check
@@ -55,6 +58,27 @@ def substep_path(
     return p, y, s
 
 
+@contextlib.contextmanager
+def _caught_warnings() -> Iterator[list[str]]:
+    """Collect MuJoCo's warnings instead of printing them and writing ``MUJOCO_LOG.TXT``."""
+    import mujoco
+
+    caught: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(caught.append)
+    try:
+        yield caught
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _subset(
+    positions: np.ndarray, yaw: np.ndarray | None, robots: Sequence[int] | None
+) -> tuple[list[int], np.ndarray, np.ndarray | None]:
+    ids = list(range(positions.shape[0])) if robots is None else [int(i) for i in robots]
+    return ids, positions[ids], None if yaw is None else yaw[ids]
+
+
 @dataclass(frozen=True)
 class KinematicReport:
     """Kinematic replay results.
@@ -65,12 +89,14 @@ class KinematicReport:
         closest: ``(robot, other)`` of that pair.
         contacts: first contact of each pair (distance below ``-CONTACT_TOL``).
         configurations: number of configurations checked.
+        warnings: MuJoCo's warnings (none for a sound replay).
     """
 
     min_clearance: float | None
     closest: tuple[int, int | str] | None
     contacts: tuple[Contact, ...]
     configurations: int
+    warnings: tuple[str, ...] = ()
 
 
 def kinematic_replay(
@@ -80,14 +106,35 @@ def kinematic_replay(
     *,
     substeps: int = 8,
     margin: float = 0.05,
+    robots: Sequence[int] | None = None,
 ) -> KinematicReport:
-    """Set qpos at every sample, ``mj_kinematics`` + ``mj_collision``, read contact distances."""
+    """Set qpos at every sample, ``mj_kinematics`` + ``mj_collision``, read contact distances.
+
+    ``robots``: the robots to replay (default all); the others are left out of the scene.
+    """
     import mujoco
 
-    scene = build_scene(plan, yaw is not None, margin=margin)
-    model, data = scene.model, mujoco.MjData(scene.model)
+    ids, positions, yaw = _subset(positions, yaw, robots)
+    scene = build_scene(plan, yaw is not None, margin=margin, robots=ids)
+    data = mujoco.MjData(scene.model)
     p, y, s = substep_path(positions, yaw, substeps)
     q = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
+    with _caught_warnings() as caught:
+        best, closest, events = _kinematic_samples(plan, scene, data, q, s)
+    return KinematicReport(
+        None if closest is None else best,
+        closest,
+        first_per_pair(events),
+        q.shape[0],
+        tuple(caught),
+    )
+
+
+def _kinematic_samples(plan: Plan, scene, data, q: np.ndarray, s: np.ndarray) -> tuple:
+    """(smallest distance, its pair, contact events) over the qpos samples ``q`` (T, nq)."""
+    import mujoco
+
+    model = scene.model
     best, closest, events = np.inf, None, []
     for t in range(q.shape[0]):
         data.qpos[:] = q[t]
@@ -108,9 +155,7 @@ def kinematic_replay(
             events.append(
                 Contact(robot, other, float(s[t]) * plan.dt, step, between, float(dist[c]))
             )
-    return KinematicReport(
-        None if closest is None else best, closest, first_per_pair(events), q.shape[0]
-    )
+    return best, closest, events
 
 
 @dataclass(frozen=True)
@@ -123,12 +168,14 @@ class DynamicReport:
         worst: ``(robot, time_s)`` where it occurred.
         contacts: first contact of each pair deeper than the tolerance.
         steps: physics steps simulated.
+        warnings: MuJoCo's warnings (none for a sound replay).
     """
 
     max_tracking_error: float
     worst: tuple[int, float]
     contacts: tuple[Contact, ...]
     steps: int
+    warnings: tuple[str, ...] = ()
 
 
 def dynamic_replay(
@@ -139,20 +186,39 @@ def dynamic_replay(
     substeps: int = 32,
     bandwidth: float = 200.0,
     contact_tol: float = 1e-3,
+    robots: Sequence[int] | None = None,
 ) -> DynamicReport:
-    """Simulate actuators that follow the plan (see the module docstring)."""
+    """Simulate actuators that follow the plan (see the module docstring).
+
+    ``robots``: the robots to replay (default all); the others are left out of the scene.
+    """
     import mujoco
 
+    ids, positions, yaw = _subset(positions, yaw, robots)
     h_phys = plan.dt / substeps
-    scene = build_scene(plan, yaw is not None, timestep=h_phys, bandwidth=bandwidth)
+    scene = build_scene(plan, yaw is not None, timestep=h_phys, bandwidth=bandwidth, robots=ids)
     model, data = scene.model, mujoco.MjData(scene.model)
     p, y, s = substep_path(positions, yaw, substeps)
     ref = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
-    # Per-step velocity (the feed-forward term), repeated over the step's samples.
-    vel = np.diff(ref[::substeps], axis=0) / plan.dt  # (H-1, nq)
-    data.qpos[:] = ref[0]
-    data.qvel[:] = vel[0]
-    mujoco.mj_forward(model, data)
+    with np.errstate(all="ignore"):  # a huge step gives a huge velocity: MuJoCo warns
+        # Per-step velocity (the feed-forward term), repeated over the step's samples.
+        vel = np.diff(ref[::substeps], axis=0) / plan.dt  # (H-1, nq)
+    with _caught_warnings() as caught:
+        data.qpos[:] = ref[0]
+        data.qvel[:] = vel[0]
+        mujoco.mj_forward(model, data)
+        worst_err, worst, events = _dynamic_steps(
+            plan, scene, data, ref, vel, s, substeps, contact_tol
+        )
+    worst = (ids[worst[0]], worst[1])
+    return DynamicReport(worst_err, worst, first_per_pair(events), ref.shape[0] - 1, tuple(caught))
+
+
+def _dynamic_steps(plan: Plan, scene, data, ref, vel, s, substeps: int, contact_tol: float):
+    """(largest tracking error, (scene robot, time), contact events) of the physics steps."""
+    import mujoco
+
+    model = scene.model
     nq, dofs = ref.shape[1], scene.dofs
     worst_err, worst, events = 0.0, (0, 0.0), []
     for t in range(1, ref.shape[0]):
@@ -166,6 +232,7 @@ def dynamic_replay(
         err = np.linalg.norm(
             (data.qpos - ref[t]).reshape(-1, dofs)[:, :2], axis=1
         )  # (N,) position error [m]
+        err[~np.isfinite(err)] = np.inf
         i = int(np.argmax(err))
         if err[i] > worst_err:
             worst_err, worst = float(err[i]), (i, float(s[t]) * plan.dt)
@@ -176,7 +243,15 @@ def dynamic_replay(
                 robot, other = scene.pair(*data.contact.geom[c])
                 t_s = float(s[t - 1]) * plan.dt  # contacts are found before the step
                 events.append(Contact(robot, other, t_s, step, True, float(dist[c])))
-    return DynamicReport(worst_err, worst, first_per_pair(events), ref.shape[0] - 1)
+    return worst_err, worst, events
+
+
+def _warned(checks: list[Check], warnings: tuple[str, ...]) -> list[Check]:
+    """Fail ``checks`` if their replay made MuJoCo warn (it went unstable: nothing to trust)."""
+    if not warnings:
+        return checks
+    more = f" (and {len(warnings) - 1} more)" if len(warnings) > 1 else ""
+    return [c.failed_with(f"MuJoCo warned: {warnings[0]}{more}") for c in checks]
 
 
 def mujoco_checks(
@@ -188,53 +263,69 @@ def mujoco_checks(
     substeps: int = 8,
     tracking_tol: float | None = None,
 ) -> tuple[Check, ...]:
-    """The MuJoCo checks. ``tracking_tol`` [m] defaults to a quarter of the smallest radius."""
-    kin = kinematic_replay(plan, positions, yaw, substeps=substeps)
+    """The MuJoCo checks. ``tracking_tol`` [m] defaults to a quarter of the smallest radius.
+
+    Robots far outside the workspace (:func:`verify._reach.far_outside`) are left
+    out of the replays, which then fail, naming them.
+    """
+    far = far_outside(plan, positions)
+    ids = np.flatnonzero(~far)
+    names = ("mujoco.kinematic_contacts",)
+    names += ("mujoco.dynamic_contacts", "mujoco.tracking") if dynamic else ()
+    if ids.size == 0:
+        return nothing_checked(names, plan, positions, far)
+    kin = kinematic_replay(plan, positions, yaw, substeps=substeps, robots=ids)
     info = (
         f"{kin.configurations} configurations; no pair within the margin"
         if kin.min_clearance is None
         else f"{kin.configurations} configurations; closest: robot {kin.closest[0]} and "
         f"{'robot ' if isinstance(kin.closest[1], int) else ''}{kin.closest[1]}"
     )
-    checks = [
-        Check(
-            "mujoco.kinematic_contacts",
-            not kin.contacts,
-            kin.min_clearance,
-            0.0,
-            "m",
-            ">=",
-            summarise(kin.contacts),
-            info,
-        )
-    ]
+    checks = _warned(
+        [
+            Check(
+                names[0],
+                not kin.contacts,
+                kin.min_clearance,
+                0.0,
+                "m",
+                ">=",
+                summarise(kin.contacts),
+                info,
+            )
+        ],
+        kin.warnings,
+    )
     if dynamic:
-        dyn = dynamic_replay(plan, positions, yaw)
+        dyn = dynamic_replay(plan, positions, yaw, robots=ids)
         tol = 0.25 * float(plan.radii.min()) if tracking_tol is None else tracking_tol
         robot, t_s = dyn.worst
-        checks += [
-            Check(
-                "mujoco.dynamic_contacts",
-                not dyn.contacts,
-                float(len(dyn.contacts)),
-                0.0,
-                "pairs",
-                "<=",
-                summarise(dyn.contacts),
-                f"{dyn.steps} physics steps",
-            ),
-            Check(
-                "mujoco.tracking",
-                dyn.max_tracking_error <= tol,
-                dyn.max_tracking_error,
-                tol,
-                "m",
-                "<=",
-                ""
-                if dyn.max_tracking_error <= tol
-                else f"robot {robot} is {dyn.max_tracking_error:.3g} m off its plan at "
-                f"t={t_s:.3f} s: the actuators cannot follow it",
-                f"worst: robot {robot} at t={t_s:.3f} s",
-            ),
-        ]
-    return tuple(checks)
+        checks += _warned(
+            [
+                Check(
+                    names[1],
+                    not dyn.contacts,
+                    float(len(dyn.contacts)),
+                    0.0,
+                    "pairs",
+                    "<=",
+                    summarise(dyn.contacts),
+                    f"{dyn.steps} physics steps",
+                ),
+                Check(
+                    names[2],
+                    dyn.max_tracking_error <= tol,
+                    dyn.max_tracking_error,
+                    tol,
+                    "m",
+                    "<=",
+                    ""
+                    if dyn.max_tracking_error <= tol
+                    else f"robot {robot} is {dyn.max_tracking_error:.3g} m off its plan at "
+                    f"t={t_s:.3f} s: the actuators cannot follow it",
+                    f"worst: robot {robot} at t={t_s:.3f} s",
+                ),
+            ],
+            dyn.warnings,
+        )
+    return mark_skipped(tuple(checks), plan, positions, far)

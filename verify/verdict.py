@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -52,6 +53,11 @@ class Check:
     relation: str = "<="
     reason: str = ""
     info: str = ""
+
+    def failed_with(self, note: str) -> Check:
+        """A failed copy whose reason ends with ``note`` (why the check cannot pass)."""
+        reason = f"{self.reason}; {note}" if self.reason else note
+        return dataclasses.replace(self, passed=False, reason=reason)
 
     def to_dict(self) -> dict[str, Any]:
         def clean(v: float | None) -> float | None:
