@@ -11,6 +11,9 @@
 * ``model.start`` -- ``states[:, 0]`` equals the instance's start states.
 * ``model.goal`` -- the final position is within the goal tolerance of the goal
   position (the goal state's position, for state goals).
+* ``model.goal_state`` -- every constrained component of a robot's full goal
+  state (``Plan.goal_states``) is reached within its tolerance
+  (:func:`goal_state_tolerances`); passes trivially when no robot has one.
 """
 
 from __future__ import annotations
@@ -23,7 +26,16 @@ from verify import _model
 from verify.planfile import Plan
 from verify.verdict import Check, fmt_time
 
-__all__ = ["RESIDUAL_TOL", "RESOLUTION", "model_checks", "residual_check", "residual_limits"]
+__all__ = [
+    "DEFAULT_GOAL_STATE_TOL",
+    "RESIDUAL_TOL",
+    "RESOLUTION",
+    "goal_state_check",
+    "goal_state_tolerances",
+    "model_checks",
+    "residual_check",
+    "residual_limits",
+]
 
 FLOAT32_EPS = 2.0**-24  # unit roundoff of float32
 # Default ``tol`` of residual_limits: 8 float32 roundings (~5e-7 state units of floor);
@@ -32,6 +44,9 @@ RESIDUAL_TOL = 8 * FLOAT32_EPS
 # Default ``resolution`` of residual_check [m]: a PASS of model.residual means every stored
 # step is re-integrated to this; a planted teleport larger than it is always caught.
 RESOLUTION = 1e-3
+# Goal-state tolerance by state unit where the plan gives none (positions in m take the
+# goal tolerance instead; "" is every other unit). Why these: docs/plan-format.md.
+DEFAULT_GOAL_STATE_TOL = {"rad": 0.1, "m/s": 0.1, "rad/s": 0.1, "": 0.1}
 
 
 def _names(model: Any, attr: str, n: int, letter: str) -> tuple[str, ...]:
@@ -236,6 +251,53 @@ def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
     return Check("model.goal", not bad.size, value, limit, unit, "<=", reason)
 
 
+def goal_state_tolerances(plan: Plan, model: Any) -> np.ndarray:
+    """(N, nx) tolerance of every goal-state component: the plan's, else by unit.
+
+    Defaults, for a robot whose plan gives none: a position in ``m`` takes the
+    goal distance tolerance of ``model.goal`` (the robot's radius unless the plan
+    sets ``goal_tolerance``), so a goal state is never stricter about position
+    than the goal; every other component (``rad``: a heading, compared modulo
+    full turns; ``m/s``, ``rad/s``: velocities; any other unit) takes
+    ``DEFAULT_GOAL_STATE_TOL`` of its unit (docs/plan-format.md gives the why).
+    """
+    units = [_unit(model, k) for k in range(plan.nx)]
+    default = np.array([DEFAULT_GOAL_STATE_TOL.get(u, DEFAULT_GOAL_STATE_TOL[""]) for u in units])
+    tol = np.broadcast_to(default, (plan.num_robots, plan.nx)).copy()
+    metres = np.array([u == "m" for u in units])
+    tol[:, metres] = plan.goal_tolerances[:, None]
+    given = ~np.isnan(plan.goal_state_tolerance)
+    tol[given] = plan.goal_state_tolerance[given]
+    return tol
+
+
+def goal_state_check(plan: Plan, model: Any) -> Check:
+    """``model.goal_state``: each constrained final state component within its tolerance."""
+    if not plan.has_goal_states:
+        return Check("model.goal_state", True, None, None, "", info="no robot has a goal state")
+    final = np.array(plan.states[:, -1])
+    constrained = ~np.isnan(plan.goal_states)
+    tol = goal_state_tolerances(plan, model)
+    with np.errstate(all="ignore"):
+        err = _state_error(model, final, np.where(constrained, plan.goal_states, final))
+        ratio = np.where(constrained, err / tol, 0.0)
+    ratio[np.isnan(ratio)] = np.inf
+    i, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    bad = np.flatnonzero((ratio > 1.0).any(axis=1))
+    reason = ""
+    if bad.size:
+        names = _names(model, "state_names", plan.nx, "x")
+        unit = _unit(model, k)
+        reason = (
+            f"robot {i} ends with {names[k]!r} = {final[i, k]:.6g}, {err[i, k]:.4g} {unit} from "
+            f"its goal {plan.goal_states[i, k]:.6g} (tolerance {tol[i, k]:.4g} {unit}; "
+            f"{bad.size} robot(s) miss their goal state)"
+        )
+    return Check(
+        "model.goal_state", not bad.size, float(ratio[i, k]), 1.0, "x tolerance", "<=", reason
+    )
+
+
 def model_checks(
     plan: Plan,
     model: Any,
@@ -278,4 +340,5 @@ def model_checks(
         states,
         start_check(plan, model, start_tol),
         goal_check(plan, model, positions),
+        goal_state_check(plan, model),
     )

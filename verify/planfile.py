@@ -19,6 +19,8 @@ states     (N, H, nx)    the model's state units
 controls   (N, H-1, nu)  the model's control units
 starts     (N, nx)       state units
 goals      (N, nx|2)     a goal state, or a goal position [m]
+goal_states (N, nx)      full goal states, NaN = a free component
+goal_state_tolerance     (N, nx): per component, NaN = free or default
 radii      (N,)          m
 bounds     (4,)          m: xmin, xmax, ymin, ymax
 boxes      (B, 4)        m: cx, cy, sx, sy (full side lengths)
@@ -89,8 +91,11 @@ def _big_ints(a: np.ndarray) -> np.ndarray | None:
     return out.reshape(a.shape)
 
 
-def _array(value: Any, name: str, ndim: int) -> np.ndarray:
-    """``value`` as a float64 array of ``ndim`` dimensions; numbers only (no bools or strings)."""
+def _array(value: Any, name: str, ndim: int, nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions; numbers only (no bools or strings).
+
+    With ``nan`` NaN entries (free components) are allowed; infinities never are.
+    """
     bad = PlanFormatError(f"{name}: expected a rectangular array of numbers")
     try:
         a = np.asarray(value)
@@ -105,7 +110,7 @@ def _array(value: Any, name: str, ndim: int) -> np.ndarray:
     a = a.astype(np.float64)
     if a.ndim != ndim:
         raise PlanFormatError(f"{name}: expected {ndim} dimensions, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not np.all(np.isfinite(a) | (nan & np.isnan(a))):
         raise PlanFormatError(f"{name}: contains non-finite values")
     return a
 
@@ -152,6 +157,34 @@ def _within(values: np.ndarray, name: str) -> None:
             f"{name}: {float(np.max(np.abs(values))):g} m is beyond the {MAX_COORD:g} m "
             f"that plan maps may span"
         )
+
+
+def _goal_states(goal_states: Any, tolerance: Any, n: int, nx: int) -> tuple:
+    """Validated (N, nx) goal states and tolerances; NaN = free (tolerance: or default)."""
+    shape = (n, nx)
+    g = (
+        np.full(shape, np.nan)
+        if goal_states is None
+        else _array(goal_states, "goal_states", 2, nan=True)
+    )
+    t = (
+        np.full(shape, np.nan)
+        if tolerance is None
+        else _array(tolerance, "goal_state_tolerance", 2, nan=True)
+    )
+    for name, a in (("goal_states", g), ("goal_state_tolerance", t)):
+        if a.shape != shape:
+            raise PlanFormatError(f"{name}: expected shape {shape}, got {a.shape}")
+    free, untold = np.isnan(g), np.isnan(t)
+    for i in range(n):
+        where = f"robots[{i}].goal_state_tolerance"
+        if np.any(~untold[i] & free[i]):
+            raise PlanFormatError(f"{where}: a tolerance for a free (null) goal component")
+        if np.any(~untold[i]) and np.any(untold[i] & ~free[i]):
+            raise PlanFormatError(f"{where}: null where robots[{i}].goal_state is a number")
+        if np.any(t[i][~untold[i]] <= 0):
+            raise PlanFormatError(f"{where}: tolerances must be positive")
+    return g, t
 
 
 def _json_value(value: Any, name: str) -> Any:
@@ -218,6 +251,12 @@ class Plan:
         goal_tolerance: goal distance tolerance [m]; ``None`` means each robot's radius.
         planner: read-only free-form planner statistics (JSON values).
         created: optional creation timestamp (ISO 8601 text).
+        goal_states: (N, nx) full goal states the final states must reach, in state
+            units; NaN marks a free component (all NaN: no goal state).
+        goal_state_tolerance: (N, nx) tolerance of each constrained component, in
+            state units (headings in rad, compared modulo full turns); NaN where the
+            component is free, or everywhere on a robot that takes the defaults of
+            ``verify.model_check.goal_state_tolerances``.
     """
 
     states: np.ndarray
@@ -235,6 +274,8 @@ class Plan:
     goal_tolerance: float | None
     planner: Mapping[str, Any]
     created: str | None
+    goal_states: np.ndarray
+    goal_state_tolerance: np.ndarray
 
     @classmethod
     def create(
@@ -255,12 +296,16 @@ class Plan:
         goal_tolerance: float | None = None,
         planner: Mapping[str, Any] | None = None,
         created: str | None = None,
+        goal_states: Any = None,
+        goal_state_tolerance: Any = None,
     ) -> Plan:
         """Validate and build a plan. Raises :class:`PlanFormatError` (one line) on bad input.
 
         ``dynamics`` is a registry name, or a model object with ``name`` and
         ``params`` (a ``dynamics.Model``); its ``dt`` parameter must equal ``dt``.
         ``robot_radius`` is one radius for all robots or one per robot.
+        ``goal_states`` and ``goal_state_tolerance`` are (N, nx) with NaN for free
+        (and, in the tolerance, for defaulted) components; None means all NaN.
         """
         dt = _positive(dt, "dt")
         if isinstance(dynamics, str):
@@ -340,6 +385,7 @@ class Plan:
             raise PlanFormatError(f"map.name: expected a string, got {map_name!r}")
         if created is not None and not isinstance(created, str):
             raise PlanFormatError(f"created: expected a string, got {created!r}")
+        gs, gt = _goal_states(goal_states, goal_state_tolerance, n, nx)
         stats = _json_value(dict(planner or {}), "planner")
 
         return cls(
@@ -358,6 +404,8 @@ class Plan:
             goal_tolerance=tol,
             planner=_freeze_json(stats),
             created=created,
+            goal_states=_frozen(gs),
+            goal_state_tolerance=_frozen(gt),
         )
 
     def replace(self, **changes: Any) -> Plan:
@@ -378,6 +426,10 @@ class Plan:
             goal_tolerance=self.goal_tolerance,
             planner=_thaw_json(self.planner),
             created=self.created,
+            goal_states=None if not self.has_goal_states else self.goal_states,
+            goal_state_tolerance=(
+                None if np.all(np.isnan(self.goal_state_tolerance)) else self.goal_state_tolerance
+            ),
         )
         unknown = set(changes) - set(kwargs)
         if unknown:
@@ -408,6 +460,11 @@ class Plan:
         return self.goals.shape[1] == 2 and self.nx != 2
 
     @property
+    def has_goal_states(self) -> bool:
+        """True when some robot constrains some component of its final state."""
+        return bool(np.any(~np.isnan(self.goal_states)))
+
+    @property
     def goal_tolerances(self) -> np.ndarray:
         """(N,) goal tolerance per robot [m]."""
         if self.goal_tolerance is None:
@@ -424,6 +481,19 @@ class Plan:
         return {**dict(self.dynamics_params), "dt": self.dt}
 
 
+def _nulls(row: np.ndarray) -> list[float | None]:
+    return [None if math.isnan(v) else v for v in row.tolist()]
+
+
+def _from_nulls(value: Any, name: str) -> Any:
+    """A file's list of numbers and nulls with NaN for null (a NaN token is refused)."""
+    if not isinstance(value, list):
+        return value  # _array names the problem
+    if any(isinstance(v, float) and math.isnan(v) for v in value):
+        raise PlanFormatError(f"{name}: NaN is not JSON; write null for a free component")
+    return [math.nan if v is None else v for v in value]
+
+
 def plan_to_dict(plan: Plan) -> dict[str, Any]:
     """The plan as plain JSON values (the file's content)."""
     uniform = bool(np.all(plan.radii == plan.radii[0]))
@@ -434,6 +504,10 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             robot["radius"] = float(plan.radii[i])
         robot["start"] = plan.starts[i].tolist()
         robot["goal"] = plan.goals[i].tolist()
+        if not np.all(np.isnan(plan.goal_states[i])):
+            robot["goal_state"] = _nulls(plan.goal_states[i])
+        if not np.all(np.isnan(plan.goal_state_tolerance[i])):
+            robot["goal_state_tolerance"] = _nulls(plan.goal_state_tolerance[i])
         robot["states"] = plan.states[i].tolist()
         robot["controls"] = plan.controls[i].tolist()
         robots.append(robot)
@@ -485,7 +559,8 @@ _KEYS = {
     | {"robots", "planner", "created"},
     "map": {"name", "bounds", "boxes", "circles"},
     "dynamics": {"name", "params"},
-    "robots[*]": {"radius", "start", "goal", "states", "controls"},
+    "robots[*]": {"radius", "start", "goal", "goal_state", "goal_state_tolerance"}
+    | {"states", "controls"},
 }
 
 
@@ -524,7 +599,9 @@ def plan_from_dict(data: Any) -> Plan:
     if not isinstance(robots, list) or not robots:
         raise PlanFormatError("robots: expected a non-empty list")
     default_radius = _positive(_key(data, "robot_radius", "", DEFAULT_RADIUS), "robot_radius")
-    cols: dict[str, list[Any]] = {k: [] for k in ("start", "goal", "states", "controls", "radius")}
+    cols: dict[str, list[Any]] = {
+        k: [] for k in ("start", "goal", "states", "controls", "radius")
+    } | {"goal_state": [], "goal_state_tolerance": []}
     for i, robot in enumerate(robots):
         where = f"robots[{i}]"
         if isinstance(robot, Mapping):
@@ -534,6 +611,13 @@ def plan_from_dict(data: Any) -> Plan:
         cols["radius"].append(
             _positive(robot["radius"], f"{where}.radius") if "radius" in robot else default_radius
         )
+        for k in ("goal_state", "goal_state_tolerance"):
+            nx = cols["states"][-1].shape[1]
+            given = _from_nulls(robot.get(k, [None] * nx), f"{where}.{k}")
+            row = _array(given, f"{where}.{k}", 1, nan=True)
+            if row.shape != (nx,):
+                raise PlanFormatError(f"{where}.{k}: expected {nx} entries (nx), got {row.size}")
+            cols[k].append(row)
     for k in ("states", "controls", "goal"):
         shapes = {a.shape for a in cols[k]}
         if len(shapes) > 1:
@@ -560,6 +644,8 @@ def plan_from_dict(data: Any) -> Plan:
         goal_tolerance=_key(data, "goal_tolerance", "", None),
         planner=planner,
         created=_key(data, "created", "", None),
+        goal_states=np.stack(cols["goal_state"]),
+        goal_state_tolerance=np.stack(cols["goal_state_tolerance"]),
     )
 
 
@@ -573,7 +659,8 @@ def _dumps(data: dict[str, Any]) -> str:
             return {k: compact(v) for k, v in value.items()}
         if isinstance(value, list):
             if value and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+                v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+                for v in value
             ):
                 flat.append(json.dumps(value, allow_nan=False))
                 return token.format(len(flat) - 1)

@@ -42,7 +42,7 @@ def test_planner_plan_passes_every_check(model, map_name):
     assert plan.dynamics == model and plan.planner["name"] == "mdoc"
     verdict = verify.verify_plan(plan)
     assert verdict.passed, verdict.table()
-    assert len(verdict.checks) == 13
+    assert len(verdict.checks) == 14
 
 
 def test_live_planner_plan_passes(tmp_path):
