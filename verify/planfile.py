@@ -566,6 +566,8 @@ _KEYS = {
 
 def _known(d: Mapping, where: str, known: set[str]) -> None:
     """Refuse unknown keys, so a misspelt optional key is never silently ignored."""
+    if not isinstance(d, Mapping):
+        raise PlanFormatError(f"{where or 'plan'}: expected a JSON object, got {_shown(d)}")
     unknown = sorted(set(d) - known, key=str)
     if unknown:
         hints = []
@@ -604,8 +606,7 @@ def plan_from_dict(data: Any) -> Plan:
     } | {"goal_state": [], "goal_state_tolerance": []}
     for i, robot in enumerate(robots):
         where = f"robots[{i}]"
-        if isinstance(robot, Mapping):
-            _known(robot, where, _KEYS["robots[*]"])
+        _known(robot, where, _KEYS["robots[*]"])
         for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
             cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
         cols["radius"].append(
