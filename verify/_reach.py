@@ -1,10 +1,12 @@
 """Which robots the geometric engines (FCL, MuJoCo, MJX) are given.
 
 A robot whose position is not finite, or lies farther outside the workspace
-than the workspace is wide, at any state is out of reach of every obstacle and
-wall: such positions are a failed ``fcl.workspace`` (measured in closed form),
-and nothing a collision engine could add is worth its failure modes there (FCL's
-broad phase crashes on coordinates of 1e200; MuJoCo warns on ~1e8 velocities).
+than the workspace is wide, at any state, or whose radius is at least the
+workspace's smaller side, fails ``fcl.workspace`` (measured in closed form, at
+any magnitude), and nothing a collision engine could add is worth its failure
+modes there (FCL's broad phase crashes on coordinates of 1e200, its
+penetration solver crawls through the deep overlaps of a robot wider than the
+map; MuJoCo warns on ~1e8 velocities).
 The engines skip those robots, and every check they feed then fails, naming the
 skipped robots, so a skip is never a PASS.
 """
@@ -19,12 +21,7 @@ from verify.verdict import Check
 __all__ = ["far_outside", "mark_skipped", "nothing_checked"]
 
 
-def far_outside(plan: Plan, positions: np.ndarray) -> np.ndarray:
-    """(N,) True for robots with a non-finite position, or one farther out than the map's width.
-
-    Args:
-        positions: (N, H, 2) robot positions [m].
-    """
+def _out_of_reach(plan: Plan, positions: np.ndarray) -> np.ndarray:
     b = plan.bounds
     reach = max(b[1] - b[0], b[3] - b[2])
     with np.errstate(invalid="ignore"):
@@ -37,27 +34,49 @@ def far_outside(plan: Plan, positions: np.ndarray) -> np.ndarray:
     return ~inside.all(axis=1)
 
 
-def mark_skipped(
-    checks: tuple[Check, ...], plan: Plan, positions: np.ndarray, far: np.ndarray
-) -> tuple[Check, ...]:
-    """``checks`` with each failed for the robots ``far`` that its engine did not check."""
-    if not far.any():
+def _too_wide(plan: Plan) -> np.ndarray:
+    b = plan.bounds
+    return plan.radii >= min(b[1] - b[0], b[3] - b[2])
+
+
+def far_outside(plan: Plan, positions: np.ndarray) -> np.ndarray:
+    """(N,) True for the robots the engines skip (see the module docstring).
+
+    Args:
+        positions: (N, H, 2) robot positions [m].
+    """
+    return _out_of_reach(plan, positions) | _too_wide(plan)
+
+
+def _listed(robots: np.ndarray) -> str:
+    return ", ".join(map(str, robots[:8])) + (" ..." if len(robots) > 8 else "")
+
+
+def mark_skipped(checks: tuple[Check, ...], plan: Plan, positions: np.ndarray) -> tuple[Check, ...]:
+    """``checks``, each failed for the robots :func:`far_outside` its engine did not check."""
+    notes = []
+    far = np.flatnonzero(_out_of_reach(plan, positions))
+    if far.size:
+        magnitude = np.abs(positions[far])
+        worst = float(np.max(np.where(np.isnan(magnitude), np.inf, magnitude)))
+        size = f"up to {worst:.3g} m" if np.isfinite(worst) else "non-finite"
+        notes.append(
+            f"robot(s) {_listed(far)} not checked: positions far outside the workspace "
+            f"(|coordinate| {size})"
+        )
+    wide = np.flatnonzero(_too_wide(plan) & ~_out_of_reach(plan, positions))
+    if wide.size:
+        notes.append(
+            f"robot(s) {_listed(wide)} not checked: radius up to "
+            f"{np.max(plan.radii[wide]):.3g} m, as wide as the workspace"
+        )
+    if not notes:
         return checks
-    robots = np.flatnonzero(far)
-    with np.errstate(invalid="ignore"):
-        worst = np.nanmax(np.abs(positions[robots]))
-    worst_text = f"{worst:.3g} m" if np.isfinite(worst) else "non-finite"
-    note = (
-        f"robot(s) {', '.join(map(str, robots[:8]))}{' ...' if len(robots) > 8 else ''} "
-        f"not checked: positions far outside the workspace (|coordinate| up to {worst_text}; "
-        "see fcl.workspace)"
-    )
+    note = "; ".join(notes) + "; see fcl.workspace"
     return tuple(c.failed_with(note) for c in checks)
 
 
-def nothing_checked(
-    names: tuple[str, ...], plan: Plan, positions: np.ndarray, far: np.ndarray
-) -> tuple[Check, ...]:
-    """Failed checks ``names`` for an engine left without robots: every one is ``far``."""
+def nothing_checked(names: tuple[str, ...], plan: Plan, positions: np.ndarray) -> tuple[Check, ...]:
+    """Failed checks ``names`` for an engine left without robots: every one is skipped."""
     empty = tuple(Check(n, True, None, None, "", info="no robot to replay") for n in names)
-    return mark_skipped(empty, plan, positions, far)
+    return mark_skipped(empty, plan, positions)

@@ -96,18 +96,30 @@ def _signed_distance(
     a: fcl.CollisionObject,
     b: fcl.CollisionObject,
     ra: float | None = None,
-    rb: float | None = None,
+    rb: float | tuple[float, float] | None = None,
 ) -> float:
-    """FCL's signed distance of two objects [m]; ``ra``, ``rb`` are radii if both are spheres.
+    """FCL's signed distance of two objects [m].
 
-    FCL 0.7's penetration solver never returns for two spheres whose centres
-    (nearly) coincide, so for such a pair -- already a deep overlap -- the exact
-    closed form ``|ca - cb| - ra - rb`` is used instead.
+    ``ra``: the radius of sphere ``a``; ``rb``: the radius of sphere ``b``, or the
+    half sides ``(hx, hy)`` of box ``b``. FCL 0.7's penetration solver never
+    returns for two spheres whose centres (nearly) coincide, nor for a shape deep
+    inside another of a very different size (a 1e6 m robot around a 0.1 m box), so
+    for such pairs -- deep overlaps anyway -- the exact planar closed form is used:
+    ``|ca - cb| - ra - rb`` for two spheres, the centre's signed distance to the
+    rectangle minus ``ra`` for a sphere and a box.
     """
     if ra is not None and rb is not None:
-        gap = float(np.linalg.norm(a.getTranslation() - b.getTranslation()))
-        if gap < _COINCIDENT * min(ra, rb):
-            return gap - ra - rb
+        offset = a.getTranslation()[:2] - b.getTranslation()[:2]
+        if isinstance(rb, tuple):
+            q = np.abs(offset) - rb  # > 0 outside the box, per axis
+            to_box = float(np.linalg.norm(np.maximum(q, 0.0)) + min(max(q[0], q[1]), 0.0))
+            corner = float(np.linalg.norm(np.abs(offset) + rb))  # farthest box corner
+            if corner <= ra or max(q[0], q[1]) <= -ra:  # one shape contains the other
+                return to_box - ra
+        else:
+            gap = float(np.linalg.norm(offset))
+            if gap < _COINCIDENT * min(ra, rb) or gap + min(ra, rb) <= max(ra, rb):
+                return gap - ra - rb
     return float(fcl.distance(a, b, _DIST_REQUEST, fcl.DistanceResult()))
 
 
@@ -128,8 +140,9 @@ class _Scene:
             fcl.CollisionObject(fcl.Box(sx, sy, self.tall), _tf((cx, cy)))
             for cx, cy, sx, sy in plan.boxes
         ] + [fcl.CollisionObject(fcl.Sphere(r), _tf((cx, cy))) for cx, cy, r in plan.circles]
-        # Sphere radius of each obstacle (None for boxes), for _signed_distance.
-        self.obstacle_radii = [None] * len(plan.boxes) + [float(r) for r in plan.circles[:, 2]]
+        # Sphere radius or box half sides of each obstacle, for _signed_distance.
+        self.obstacle_sizes = [(0.5 * float(sx), 0.5 * float(sy)) for sx, sy in plan.boxes[:, 2:]]
+        self.obstacle_sizes += [float(r) for r in plan.circles[:, 2]]
         self.n, self.h = n, h
 
     def obstacle_manager(self, inflate: float) -> tuple:
@@ -230,7 +243,7 @@ def _discrete(scene: _Scene) -> tuple[np.ndarray, np.ndarray, list[Contact]]:
             a = scene.robots[i]
             a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
             d = _signed_distance(
-                a, scene.obstacles[k], float(plan.radii[i]), scene.obstacle_radii[k]
+                a, scene.obstacles[k], float(plan.radii[i]), scene.obstacle_sizes[k]
             )
             ro[i, k] = np.fmin(ro[i, k], d)
             if d < -CONTACT_TOL:
@@ -241,7 +254,7 @@ def _discrete(scene: _Scene) -> tuple[np.ndarray, np.ndarray, list[Contact]]:
 def _deepest(a, ra, pa0, pa1, b, rb, pb0=None, pb1=None, toc: float = 0.0) -> float:
     """Smallest signed distance sampled along a straight contact segment (for reporting).
 
-    ``ra``, ``rb``: sphere radii for :func:`_signed_distance` (``rb`` None for a box).
+    ``ra``, ``rb``: sizes for :func:`_signed_distance` (``rb``: a box's half sides).
     """
     best = np.inf
     for s in np.unique(np.append(np.linspace(0.0, 1.0, _SAMPLES + 1), toc)):
@@ -293,7 +306,7 @@ def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
             fcl.continuousCollide(a, _tf(p[i, t + 1]), ob, ob.getTransform(), request, result)
             if result.is_collide:
                 toc = float(result.time_of_contact)
-                ra, rb = float(plan.radii[i]), scene.obstacle_radii[k]
+                ra, rb = float(plan.radii[i]), scene.obstacle_sizes[k]
                 depth = _deepest(a, ra, p[i, t], p[i, t + 1], ob, rb, toc=toc)
                 if depth < -CONTACT_TOL:
                     obstacle_contacts.append(
@@ -382,5 +395,5 @@ def fcl_check(
             summarise(report.continuous_obstacle),
         ),
     )
-    pair_checks = mark_skipped(checks[:2] + checks[3:], plan, positions, far)
+    pair_checks = mark_skipped(checks[:2] + checks[3:], plan, positions)
     return (*pair_checks[:2], checks[2], *pair_checks[2:]), report

@@ -31,6 +31,14 @@ __all__ = ["Scene", "build_scene", "mjcf_xml"]
 
 _WALLS = ("wall x_min", "wall x_max", "wall y_min", "wall y_max")
 ROBOT_MASS = 1.0  # kg; the dynamic replay scales its gains by the joint inertia
+# The yaw inertia is that of a sphere of at least this radius [m]: MuJoCo refuses
+# inertias below 1e-15 kg m^2 (a robot of radius 5e-8 m), and the yaw never collides.
+MIN_INERTIA_RADIUS = 1e-3
+
+
+def _yaw_inertia(r: float) -> float:
+    """Yaw inertia [kg m^2] of robot of radius ``r``: a solid sphere, radius floored."""
+    return 0.4 * ROBOT_MASS * max(float(r), MIN_INERTIA_RADIUS) ** 2
 
 
 def _f(v: float) -> str:
@@ -102,7 +110,7 @@ def mjcf_xml(
         )
     for i in robots:
         r = plan.radii[i]
-        inertia = _f(0.4 * ROBOT_MASS * r * r)
+        inertia = _f(_yaw_inertia(r))
         lines += [
             f'    <body name="robot {i}">',
             f'      <inertial pos="0 0 0" mass="{_f(ROBOT_MASS)}" '
@@ -124,7 +132,7 @@ def mjcf_xml(
             r = plan.radii[i]
             joints = [("x", ROBOT_MASS), ("y", ROBOT_MASS)]
             if heading:
-                joints.append(("yaw", 0.4 * ROBOT_MASS * r * r))
+                joints.append(("yaw", _yaw_inertia(r)))
             for joint, inertia in joints:
                 kp, kv = inertia * bandwidth**2, 2.0 * inertia * bandwidth
                 lines += [

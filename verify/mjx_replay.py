@@ -143,7 +143,7 @@ def mjx_check(
     far = far_outside(plan, positions)
     ids = np.flatnonzero(~far)
     if ids.size == 0:
-        return nothing_checked(("mjx.kinematic_contacts",), plan, positions, far)[0]
+        return nothing_checked(("mjx.kinematic_contacts",), plan, positions)[0]
     report = mjx_contacts(
         plan, positions[None], None if yaw is None else yaw[None], substeps=substeps, robots=ids
     )[0]
@@ -159,4 +159,4 @@ def mjx_check(
         f"{report.configurations} configurations"
         + ("" if deepest is None else f"; deepest {deepest:.3g} m"),
     )
-    return mark_skipped((check,), plan, positions, far)[0]
+    return mark_skipped((check,), plan, positions)[0]

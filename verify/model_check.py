@@ -39,7 +39,7 @@ __all__ = [
 
 FLOAT32_EPS = 2.0**-24  # unit roundoff of float32
 # Default ``tol`` of residual_limits: 8 float32 roundings (~5e-7 state units of floor);
-# docs/plan-format.md ("Checks") gives its margin over the planner's own plans.
+# docs/plan-format.md ("What verify checks") gives its margin over the planner's plans.
 RESIDUAL_TOL = 8 * FLOAT32_EPS
 # Default ``resolution`` of residual_check [m]: a PASS of model.residual means every stored
 # step is re-integrated to this; a planted teleport larger than it is always caught.
@@ -138,7 +138,11 @@ def residual_check(
         where = (
             f"robot {i}, step {h}->{h + 1} ({fmt_time(h * plan.dt)}): state {names[k]!r} is "
             f"{x1[i, h, k]:.6g} but the control gives {pred[i, h, k]:.6g} "
-            f"(residual {value:.3g} > limit {lim:.3g})"
+            + (
+                "(values too large to re-integrate)"
+                if np.isinf(lim)
+                else f"(residual {value:.3g} > limit {lim:.3g})"
+            )
         )
         parts.append(
             f"states the controls cannot produce at {int(wrong.sum())} step(s) of robot(s) "

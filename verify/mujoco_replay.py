@@ -273,7 +273,7 @@ def mujoco_checks(
     names = ("mujoco.kinematic_contacts",)
     names += ("mujoco.dynamic_contacts", "mujoco.tracking") if dynamic else ()
     if ids.size == 0:
-        return nothing_checked(names, plan, positions, far)
+        return nothing_checked(names, plan, positions)
     kin = kinematic_replay(plan, positions, yaw, substeps=substeps, robots=ids)
     info = (
         f"{kin.configurations} configurations; no pair within the margin"
@@ -328,4 +328,4 @@ def mujoco_checks(
             ],
             dyn.warnings,
         )
-    return mark_skipped(tuple(checks), plan, positions, far)
+    return mark_skipped(tuple(checks), plan, positions)

@@ -1,4 +1,4 @@
-"""Finite but huge state values: a FAIL with a reason, never a crash, a hang or a log file.
+"""Finite but huge values: a FAIL with a reason, never a crash, a hang or a log file.
 
 The plans run in a subprocess, so a segfault (FCL's broad phase on 1e200 once
 did that) is a failed test with its exit status, not a dead test session.
@@ -57,6 +57,19 @@ def _cases() -> dict[str, dict]:
             for row in (*shifted["robots"][1]["states"], shifted["robots"][1]["start"]):
                 row[k] += v
             cases[f"{model}-x{k}-{v:g}-whole-robot"] = shifted
+    base = json.loads((DATA / "single_integrator-conveyor.json").read_text(encoding="utf-8"))
+    wide = json.loads(json.dumps(base))
+    wide["robot_radius"] = 3.0  # wider than the 2 m map: left out of the engines
+    cases["radius-wider-than-map"] = wide
+    # Robots of radius 1 km around 0.1 m boxes on a 10 km map: FCL's penetration solver
+    # never returned for such nested pairs; the closed form answers them.
+    nested = json.loads(json.dumps(base))
+    nested["robot_radius"] = 1e3
+    nested["map"]["bounds"] = [-5e3, 5e3, -5e3, 5e3]
+    cases["radius-1km-around-boxes"] = nested
+    tiny = json.loads(json.dumps(base))
+    tiny["robot_radius"] = 5e-324  # MuJoCo refused the inertia of such a robot
+    cases["radius-5e-324"] = tiny
     return cases
 
 
@@ -97,6 +110,16 @@ def test_huge_value_is_a_fail_with_a_reason(verdicts, name):
     checks = {c["name"]: c for c in report["checks"]}
     assert all(c["reason"] for c in checks.values() if not c["passed"])
     robot = 0 if name.endswith("one-state") else 1
+    if name == "radius-wider-than-map":
+        for geometric in GEOMETRIC:
+            reason = checks[geometric]["reason"]
+            assert "robot(s) 0, 1 not checked: radius up to 3 m" in reason, geometric
+        assert not checks["fcl.workspace"]["passed"]
+    if name == "radius-5e-324":  # a point robot: misses its goal (tolerance = radius)
+        assert not checks["model.goal"]["passed"] and checks["fcl.workspace"]["passed"]
+    if name == "radius-1km-around-boxes":
+        assert "robot 0 touches box 0" in checks["fcl.obstacle_clearance"]["reason"]
+        assert not checks["fcl.continuous_obstacle"]["passed"]
     if "-x0-" in name:  # a position: outside the workspace, left out of the engines
         assert not checks["fcl.workspace"]["passed"]
         assert f"robot {robot} touches wall" in checks["fcl.workspace"]["reason"]
@@ -105,7 +128,7 @@ def test_huge_value_is_a_fail_with_a_reason(verdicts, name):
     if name.endswith("one-state"):  # a jump there and back: states no control produces
         assert not checks["model.residual"]["passed"]
         assert "worst: robot 0, step " in checks["model.residual"]["reason"]
-    else:  # the whole robot moved: it starts and ends elsewhere, or its heading is unusable
+    elif name.endswith("whole-robot"):  # moved: starts and ends elsewhere, or heading unusable
         failed = {n for n, c in checks.items() if not c["passed"]}
         assert failed & {"model.start", "model.goal", "model.residual"}, failed
 
