@@ -31,14 +31,11 @@ __all__ = ["Scene", "build_scene", "mjcf_xml"]
 
 _WALLS = ("wall x_min", "wall x_max", "wall y_min", "wall y_max")
 ROBOT_MASS = 1.0  # kg; the dynamic replay scales its gains by the joint inertia
-# The yaw inertia is that of a sphere of at least this radius [m]: MuJoCo refuses
-# inertias below 1e-15 kg m^2 (a robot of radius 5e-8 m), and the yaw never collides.
-MIN_INERTIA_RADIUS = 1e-3
 
 
 def _yaw_inertia(r: float) -> float:
-    """Yaw inertia [kg m^2] of robot of radius ``r``: a solid sphere, radius floored."""
-    return 0.4 * ROBOT_MASS * max(float(r), MIN_INERTIA_RADIUS) ** 2
+    """Yaw inertia [kg m^2] of a robot of radius ``r`` [m]: a solid sphere."""
+    return 0.4 * ROBOT_MASS * float(r) ** 2
 
 
 def _f(v: float) -> str:

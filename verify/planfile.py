@@ -50,10 +50,14 @@ DEFAULT_RADIUS = 0.05
 # any robot map, and it keeps the collision engines far from the values they fail on
 # (FCL's broad phase crashes on 1e200).
 MAX_COORD = 1e6
+# Smallest robot radius, box side or circle radius [m]: a micrometre is below any robot or
+# obstacle, and keeps the engines' sizes positive (half of 5e-324 is 0, which MuJoCo refuses).
+MIN_SIZE = 1e-6
 
 __all__ = [
     "FORMAT",
     "MAX_COORD",
+    "MIN_SIZE",
     "VERSION",
     "Plan",
     "plan_from_dict",
@@ -143,10 +147,12 @@ def _rows(value: Any, name: str, width: int) -> np.ndarray:
     return a
 
 
-def _positive(value: Any, name: str) -> float:
+def _positive(value: Any, name: str, least: float = 0.0) -> float:
+    """A finite number > 0 (and >= ``least``)."""
     v = _number(value, name)
-    if not v > 0.0:
-        raise PlanFormatError(f"{name}: must be a positive finite number, got {v}")
+    if not (v > 0.0 and v >= least):
+        at_least = f", at least {least:g}" if least else ""
+        raise PlanFormatError(f"{name}: must be a positive finite number{at_least}, got {v:g}")
     return v
 
 
@@ -362,8 +368,8 @@ class Plan:
             r = _array(robot_radius, "robot_radius", 1)
             if r.shape != (n,):
                 raise PlanFormatError(f"robot_radius: expected {n} radii, got {r.shape[0]}")
-            if np.any(r <= 0):
-                raise PlanFormatError("robot_radius: radii must be positive")
+        if np.any(r < MIN_SIZE):
+            raise PlanFormatError(f"robot_radius: radii must be positive, at least {MIN_SIZE:g} m")
 
         b = _array(bounds, "map.bounds", 1)
         if b.shape != (4,):
@@ -371,11 +377,13 @@ class Plan:
         if not (b[0] < b[1] and b[2] < b[3]):
             raise PlanFormatError(f"map.bounds: need xmin < xmax and ymin < ymax, got {b.tolist()}")
         bx = _rows(boxes, "map.boxes", 4)
-        if np.any(bx[:, 2:] <= 0):
-            raise PlanFormatError("map.boxes: side lengths must be positive")
+        if np.any(bx[:, 2:] < MIN_SIZE):
+            raise PlanFormatError(
+                f"map.boxes: side lengths must be positive, at least {MIN_SIZE:g} m"
+            )
         c = _rows(circles, "map.circles", 3)
-        if np.any(c[:, 2] <= 0):
-            raise PlanFormatError("map.circles: radii must be positive")
+        if np.any(c[:, 2] < MIN_SIZE):
+            raise PlanFormatError(f"map.circles: radii must be positive, at least {MIN_SIZE:g} m")
 
         for where, values in (("map.bounds", b), ("map.boxes", bx), ("map.circles", c)):
             _within(values, where)
@@ -600,7 +608,9 @@ def plan_from_dict(data: Any) -> Plan:
     robots = _key(data, "robots", "")
     if not isinstance(robots, list) or not robots:
         raise PlanFormatError("robots: expected a non-empty list")
-    default_radius = _positive(_key(data, "robot_radius", "", DEFAULT_RADIUS), "robot_radius")
+    default_radius = _positive(
+        _key(data, "robot_radius", "", DEFAULT_RADIUS), "robot_radius", MIN_SIZE
+    )
     cols: dict[str, list[Any]] = {
         k: [] for k in ("start", "goal", "states", "controls", "radius")
     } | {"goal_state": [], "goal_state_tolerance": []}
@@ -610,7 +620,9 @@ def plan_from_dict(data: Any) -> Plan:
         for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
             cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
         cols["radius"].append(
-            _positive(robot["radius"], f"{where}.radius") if "radius" in robot else default_radius
+            _positive(robot["radius"], f"{where}.radius", MIN_SIZE)
+            if "radius" in robot
+            else default_radius
         )
         for k in ("goal_state", "goal_state_tolerance"):
             nx = cols["states"][-1].shape[1]

@@ -67,9 +67,6 @@ def _cases() -> dict[str, dict]:
     nested["robot_radius"] = 1e3
     nested["map"]["bounds"] = [-5e3, 5e3, -5e3, 5e3]
     cases["radius-1km-around-boxes"] = nested
-    tiny = json.loads(json.dumps(base))
-    tiny["robot_radius"] = 5e-324  # MuJoCo refused the inertia of such a robot
-    cases["radius-5e-324"] = tiny
     return cases
 
 
@@ -115,8 +112,6 @@ def test_huge_value_is_a_fail_with_a_reason(verdicts, name):
             reason = checks[geometric]["reason"]
             assert "robot(s) 0, 1 not checked: radius up to 3 m" in reason, geometric
         assert not checks["fcl.workspace"]["passed"]
-    if name == "radius-5e-324":  # a point robot: misses its goal (tolerance = radius)
-        assert not checks["model.goal"]["passed"] and checks["fcl.workspace"]["passed"]
     if name == "radius-1km-around-boxes":
         assert "robot 0 touches box 0" in checks["fcl.obstacle_clearance"]["reason"]
         assert not checks["fcl.continuous_obstacle"]["passed"]
@@ -170,9 +165,14 @@ def test_far_outside_flags_only_that_robot():
         (lambda d: d["map"].update(boxes=[[1e7, 0, 1, 1]]), "map.boxes: 1e+07 m is beyond"),
         (lambda d: d["map"].update(circles=[[0, 0, 1e30]]), "map.circles: 1e+30 m is beyond"),
         (lambda d: d.update(robot_radius=1e8), "robot_radius: 1e+08 m is beyond"),
+        # Too small for the engines (MuJoCo refused a box of side 5e-324, a robot of 1e-9 m).
+        (lambda d: d.update(robot_radius=5e-324), "robot_radius: .* at least 1e-06, got 4.9"),
+        (lambda d: d["robots"][1].update(radius=1e-9), r"robots\[1\].radius: .* at least 1e-06"),
+        (lambda d: d["map"].update(boxes=[[0, 0, 5e-324, 1]]), "map.boxes: .* at least 1e-06 m"),
+        (lambda d: d["map"].update(circles=[[0, 0, 1e-300]]), "map.circles: .* at least 1e-06"),
     ],
 )
-def test_huge_map_geometry_is_a_format_error(edit, message):
+def test_extreme_map_geometry_is_a_format_error(edit, message):
     data = json.loads((DATA / "single_integrator-conveyor.json").read_text(encoding="utf-8"))
     edit(data)
     with pytest.raises(PlanFormatError, match=message.replace("+", r"\+")) as e:
