@@ -548,7 +548,7 @@ def _shown(value: Any, width: int = 40) -> str:
     try:
         text = json.dumps(value)
     except (TypeError, ValueError):
-        text = repr(value)
+        text = " ".join(repr(value).split())  # one line, whatever the object
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
