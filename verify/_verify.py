@@ -5,7 +5,10 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from verify import _model
+from verify.model_check import RESIDUAL_TOL, RESOLUTION
 from verify.planfile import Plan, read_plan
 from verify.verdict import Verdict
 
@@ -20,7 +23,8 @@ def verify_plan(
     dynamic: bool = True,
     mjx: bool = False,
     substeps: int = 8,
-    residual_tol: float = 1e-5,
+    residual_tol: float = RESIDUAL_TOL,
+    resolution: float = RESOLUTION,
     tracking_tol: float | None = None,
 ) -> Verdict:
     """Check a plan (or a plan file) independently of the planner that made it.
@@ -32,7 +36,10 @@ def verify_plan(
         dynamic: run the MuJoCo dynamic replay (actuators following the plan).
         mjx: also run the kinematic replay with MJX (a batch of one plan).
         substeps: kinematic replay samples per plan step.
-        residual_tol: re-integration tolerance, relative to ``max(1, max |state|)``.
+        residual_tol: re-integration tolerance, in units of each step's own state
+            and control magnitudes (see :func:`verify.model_check.residual_limits`).
+        resolution: the position accuracy [m] to which ``model.residual`` must check
+            every step; steps whose values are too large for that fail.
         tracking_tol: dynamic replay tracking limit [m] (default: a quarter radius).
 
     Returns:
@@ -43,37 +50,42 @@ def verify_plan(
     """
     if not isinstance(plan, Plan):
         plan = read_plan(plan)
-    timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    model = _model.resolve_model(plan)
-    from verify.model_check import model_checks
-
-    checks = []
-    _model.check_dims(plan, model)
-    positions = _model.trajectory_positions(plan, model)
-    yaw = _model.headings(plan, model)
-    checks += model_checks(plan, model, positions, residual_tol=residual_tol)
-    timings["model"] = time.perf_counter() - t0
-    if fcl:
-        from verify.fcl_check import fcl_check
-
+    # Huge values overflow in places (distances, velocities); every check handles
+    # non-finite results itself, so NumPy's warnings would only be noise on stderr.
+    with np.errstate(all="ignore"):
+        timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        checks += fcl_check(plan, positions)[0]
-        timings["fcl"] = time.perf_counter() - t0
-    if mujoco:
-        from verify.mujoco_replay import mujoco_checks
+        model = _model.resolve_model(plan)
+        from verify.model_check import model_checks
 
-        t0 = time.perf_counter()
-        checks += mujoco_checks(
-            plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+        checks = []
+        _model.check_dims(plan, model)
+        positions = _model.trajectory_positions(plan, model)
+        yaw = _model.headings(plan, model)
+        checks += model_checks(
+            plan, model, positions, residual_tol=residual_tol, resolution=resolution
         )
-        timings["mujoco"] = time.perf_counter() - t0
-    if mjx:
-        from verify.mjx_replay import mjx_check
+        timings["model"] = time.perf_counter() - t0
+        if fcl:
+            from verify.fcl_check import fcl_check
 
-        t0 = time.perf_counter()
-        checks.append(mjx_check(plan, positions, yaw))
-        timings["mjx"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            checks += fcl_check(plan, positions)[0]
+            timings["fcl"] = time.perf_counter() - t0
+        if mujoco:
+            from verify.mujoco_replay import mujoco_checks
+
+            t0 = time.perf_counter()
+            checks += mujoco_checks(
+                plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+            )
+            timings["mujoco"] = time.perf_counter() - t0
+        if mjx:
+            from verify.mjx_replay import mjx_check
+
+            t0 = time.perf_counter()
+            checks.append(mjx_check(plan, positions, yaw))
+            timings["mjx"] = time.perf_counter() - t0
     summary = {
         "robots": plan.num_robots,
         "H": plan.horizon,

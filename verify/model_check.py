@@ -3,13 +3,17 @@
 * ``model.residual`` -- re-integrate every stored control from the stored state
   before it, ``step(states[h], controls[h])``, and compare with ``states[h+1]``.
   Each step is checked from the stored state, so an error never accumulates and
-  a single teleport shows up at its own step. Limit: ``residual_tol * scale``
-  with ``scale = max(1, max |states|)``.
+  a single teleport shows up at its own step. The limit is per robot, step and
+  state component (:func:`residual_limits`); headings (``model.heading_index``)
+  are compared modulo full turns.
 * ``model.control_bounds`` / ``model.state_bounds`` -- the model's boxes, with a
   tolerance ``bound_tol * max(1, |bound|)`` for float32 round-off at a bound.
 * ``model.start`` -- ``states[:, 0]`` equals the instance's start states.
 * ``model.goal`` -- the final position is within the goal tolerance of the goal
   position (the goal state's position, for state goals).
+* ``model.goal_state`` -- every constrained component of a robot's full goal
+  state (``Plan.goal_states``) is reached within its tolerance
+  (:func:`goal_state_tolerances`); passes trivially when no robot has one.
 """
 
 from __future__ import annotations
@@ -22,7 +26,27 @@ from verify import _model
 from verify.planfile import Plan
 from verify.verdict import Check, fmt_time
 
-__all__ = ["model_checks"]
+__all__ = [
+    "DEFAULT_GOAL_STATE_TOL",
+    "RESIDUAL_TOL",
+    "RESOLUTION",
+    "goal_state_check",
+    "goal_state_tolerances",
+    "model_checks",
+    "residual_check",
+    "residual_limits",
+]
+
+FLOAT32_EPS = 2.0**-24  # unit roundoff of float32
+# Default ``tol`` of residual_limits: 8 float32 roundings (~5e-7 state units of floor);
+# docs/plan-format.md ("What verify checks") gives its margin over the planner's plans.
+RESIDUAL_TOL = 8 * FLOAT32_EPS
+# Default ``resolution`` of residual_check [m]: a PASS of model.residual means every stored
+# step is re-integrated to this; a planted teleport larger than it is always caught.
+RESOLUTION = 1e-3
+# Goal-state tolerance by state unit where the plan gives none (positions in m take the
+# goal tolerance instead; "" is every other unit). Why these: docs/plan-format.md.
+DEFAULT_GOAL_STATE_TOL = {"rad": 0.1, "m/s": 0.1, "rad/s": 0.1, "": 0.1}
 
 
 def _names(model: Any, attr: str, n: int, letter: str) -> tuple[str, ...]:
@@ -34,28 +58,113 @@ def _vec(v: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"
 
 
-def residual_check(plan: Plan, model: Any, tol: float = 1e-5) -> Check:
-    pred = _model.step(model, plan.states[:, :-1], plan.controls)  # (N, H-1, nx)
-    err = np.abs(pred - plan.states[:, 1:])
-    scale = max(1.0, float(np.max(np.abs(plan.states))))
-    value, limit = float(err.max()), tol * scale
-    passed = value <= limit
-    i, h, k = np.unravel_index(int(np.argmax(err)), err.shape)
-    reason = ""
-    if not passed:
-        names = _names(model, "state_names", plan.nx, "x")
+def _unit(model: Any, k: int) -> str:
+    units = tuple(getattr(model, "state_units", ()) or ())
+    return units[k] if len(units) > k and units[k] else "state units"
+
+
+def _state_error(model: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| per state component, headings compared modulo full turns; non-finite -> inf."""
+    d = a - b
+    k = getattr(model, "heading_index", None)
+    if k is not None:
+        d[..., k] = _model.wrap_angle(d[..., k])
+    err = np.abs(d)
+    err[~np.isfinite(err)] = np.inf
+    return err
+
+
+def residual_limits(
+    x0: np.ndarray, u: np.ndarray, x1: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float
+) -> np.ndarray:
+    """Per-component re-integration limit of one step each: ``tol * (1 + s)`` (..., nx).
+
+    ``s_k = |x1_k| + sum_j |A_kj| |x0_j| + sum_j |B_kj| |u_j|`` for the stored states
+    ``x0`` (..., nx), ``x1`` (..., nx), controls ``u`` (..., nu) and the step's
+    Jacobians ``A = d x1 / d x0`` (..., nx, nx), ``B = d x1 / d u`` (..., nx, nu).
+
+    Why this is what float32 can produce: a plan stores float32 planner output,
+    which float64 holds exactly, so re-integrating the stored inputs in float64
+    differs from the stored next state only by the planner's own rounding inside
+    that one step. To first order a float32 computation equals the exact step of
+    inputs each perturbed by a few units of roundoff ``u32 = 2^-24`` (relative),
+    rounded once more at the output; the error of component k is then at most a
+    small multiple of ``u32 * s_k``. The Jacobian terms carry a large but harmless
+    value into the components it feeds: a heading wound to 1e4 rad is known to
+    ~1e-3 rad in float32 and moves ``x`` by ``|d x1/d theta| * 1e4 * u32``. The 1 in
+    ``1 + s`` is an absolute floor of ``tol`` state units for what does not scale
+    with the state (model parameters and ``dt`` rounded to float32). Every limit
+    belongs to one robot, one step and one component, so a large value of one
+    robot never loosens another robot's check.
+    """
+    s = (
+        np.abs(x1)
+        + np.einsum("...kj,...j->...k", np.abs(a), np.abs(x0))
+        + np.einsum("...kj,...j->...k", np.abs(b), np.abs(u))
+    )
+    return tol * (1.0 + s)
+
+
+def residual_check(
+    plan: Plan, model: Any, tol: float = RESIDUAL_TOL, resolution: float = RESOLUTION
+) -> Check:
+    """``model.residual``: every stored step against ``step(states[h], controls[h])``.
+
+    A step fails when a component's residual exceeds its limit
+    (:func:`residual_limits`), or when its limits, mapped to the position by
+    ``|d position / d x|``, exceed ``resolution`` [m]: values so large that
+    float32 rounding alone could hide a teleport of that size (a coordinate of
+    ~1e3 m, a heading wound ~3e4 rad while driving at 1 m/s) cannot be checked,
+    so a PASS means every stored step is re-integrated to within ``resolution``.
+    """
+    x0, x1, u = plan.states[:, :-1], plan.states[:, 1:], plan.controls
+    with np.errstate(all="ignore"):
+        pred, a, b = _model.step_and_jacobians(model, x0, u)  # (N, H-1, nx), ...
+        err = _state_error(model, pred, np.array(x1))
+        limit = residual_limits(x0, u, x1, a, b, tol)
+        limit[~np.isfinite(limit)] = np.inf
+        ratio = np.where(np.isinf(limit), np.inf, err / limit)
+        p_jac = np.abs(_model.position_jacobian(model, x1))  # (N, H-1, 2, nx)
+        coarse = np.einsum("...pk,...k->...p", p_jac, limit).max(axis=-1)  # (N, H-1) [m]
+    ratio[np.isnan(ratio)] = np.inf
+    coarse[np.isnan(coarse)] = np.inf
+    wrong = (ratio > 1.0).any(axis=2)  # (N, H-1)
+    unresolved = coarse > resolution
+    i, h, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    value, lim, unit = float(err[i, h, k]), float(limit[i, h, k]), _unit(model, k)
+    names = _names(model, "state_names", plan.nx, "x")
+    parts = []
+    if wrong.any():
         where = (
             f"robot {i}, step {h}->{h + 1} ({fmt_time(h * plan.dt)}): state {names[k]!r} is "
-            f"{plan.states[i, h + 1, k]:.6g} but the control gives {pred[i, h, k]:.6g}"
+            f"{x1[i, h, k]:.6g} but the control gives {pred[i, h, k]:.6g} "
+            + (
+                "(values too large to re-integrate)"
+                if np.isinf(lim)
+                else f"(residual {value:.3g} > limit {lim:.3g})"
+            )
         )
-        bad = np.argwhere(err.max(axis=2) > limit)
-        robots = sorted({int(r) for r in bad[:, 0]})
-        reason = (
-            f"states the controls cannot produce at {len(bad)} step(s) of robot(s) "
-            f"{', '.join(map(str, robots[:8]))}{' ...' if len(robots) > 8 else ''}; "
-            f"worst: {where} (residual {value:.3g})"
+        parts.append(
+            f"states the controls cannot produce at {int(wrong.sum())} step(s) of robot(s) "
+            f"{_robots(wrong)}; worst: {where}"
         )
-    return Check("model.residual", passed, value, limit, "state units", "<=", reason)
+    if unresolved.any():
+        ci, ch = np.unravel_index(int(np.argmax(coarse)), coarse.shape)
+        if not parts:  # the value and limit the failure is about
+            value, lim, unit = float(coarse[ci, ch]), resolution, "m"
+        parts.append(
+            f"values too large to check in float32 at {int(unresolved.sum())} step(s) of "
+            f"robot(s) {_robots(unresolved)}; worst: robot {ci}, step {ch}->{ch + 1}, where "
+            f"rounding alone allows {coarse[ci, ch]:.3g} m (resolution {resolution:g} m; "
+            f"largest |state| {np.max(np.abs(plan.states[ci, ch : ch + 2])):.3g})"
+        )
+    return Check("model.residual", not parts, value, lim, unit, "<=", "; ".join(parts))
+
+
+def _robots(bad: np.ndarray) -> str:
+    """``"0, 3, 5"`` (at most 8, then ``...``): the robots (rows) with a True entry."""
+    robots = np.flatnonzero(bad.any(axis=tuple(range(1, bad.ndim))))
+    return ", ".join(map(str, robots[:8])) + (" ..." if len(robots) > 8 else "")
 
 
 def _bound_check(
@@ -95,20 +204,34 @@ def _bound_check(
     return Check(name, passed, value, limit, unit, "<=", reason)
 
 
-def start_check(plan: Plan, tol: float = 1e-6) -> Check:
-    err = np.abs(plan.states[:, 0] - plan.starts).max(axis=1)  # (N,)
-    scale = max(1.0, float(np.max(np.abs(plan.starts))))
-    value, limit = float(err.max()), tol * scale
-    passed = value <= limit
+def start_check(plan: Plan, model: Any, tol: float = 1e-6) -> Check:
+    """``model.start``: ``states[:, 0]`` equals the start, to ``tol * (1 + |start|)`` per component.
+
+    The relative term allows a float64 start stored beside its float32 copy in
+    the states; headings are compared modulo full turns.
+    """
+    with np.errstate(all="ignore"):
+        err = _state_error(model, np.array(plan.states[:, 0]), np.array(plan.starts))
+        limit = tol * (1.0 + np.abs(plan.starts))
+        ratio = err / limit
+    ratio[np.isnan(ratio)] = np.inf
+    i, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    bad = np.flatnonzero((ratio > 1.0).any(axis=1))
     reason = ""
-    if not passed:
-        i = int(np.argmax(err))
-        bad = np.flatnonzero(err > limit)
+    if bad.size:
         reason = (
             f"robot {i} starts at {_vec(plan.states[i, 0])} but its start is "
-            f"{_vec(plan.starts[i])} (error {err[i]:.3g}; {len(bad)} robot(s) off their start)"
+            f"{_vec(plan.starts[i])} (error {err[i, k]:.3g}; {bad.size} robot(s) off their start)"
         )
-    return Check("model.start", passed, value, limit, "state units", "<=", reason)
+    return Check(
+        "model.start",
+        not bad.size,
+        float(err[i, k]),
+        float(limit[i, k]),
+        _unit(model, k),
+        "<=",
+        reason,
+    )
 
 
 def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
@@ -121,7 +244,7 @@ def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
         value, limit, unit = float(dist.max()), float(tol[0]), "m"
     else:
         value, limit, unit = float(np.max(dist / tol)), 1.0, "x tolerance"
-    bad = np.flatnonzero(dist > tol)
+    bad = np.flatnonzero(~(dist <= tol))  # a non-finite distance misses too
     reason = ""
     if bad.size:
         i = int(bad[np.argmax(dist[bad] - tol[bad])])
@@ -132,12 +255,60 @@ def goal_check(plan: Plan, model: Any, positions: np.ndarray) -> Check:
     return Check("model.goal", not bad.size, value, limit, unit, "<=", reason)
 
 
+def goal_state_tolerances(plan: Plan, model: Any) -> np.ndarray:
+    """(N, nx) tolerance of every goal-state component: the plan's, else by unit.
+
+    Defaults, for a robot whose plan gives none: a position in ``m`` takes the
+    goal distance tolerance of ``model.goal`` (the robot's radius unless the plan
+    sets ``goal_tolerance``), so a goal state is never stricter about position
+    than the goal; every other component (``rad``: a heading, compared modulo
+    full turns; ``m/s``, ``rad/s``: velocities; any other unit) takes
+    ``DEFAULT_GOAL_STATE_TOL`` of its unit (docs/plan-format.md gives the why).
+    """
+    units = [_unit(model, k) for k in range(plan.nx)]
+    default = np.array([DEFAULT_GOAL_STATE_TOL.get(u, DEFAULT_GOAL_STATE_TOL[""]) for u in units])
+    tol = np.broadcast_to(default, (plan.num_robots, plan.nx)).copy()
+    metres = np.array([u == "m" for u in units])
+    tol[:, metres] = plan.goal_tolerances[:, None]
+    given = ~np.isnan(plan.goal_state_tolerance)
+    tol[given] = plan.goal_state_tolerance[given]
+    return tol
+
+
+def goal_state_check(plan: Plan, model: Any) -> Check:
+    """``model.goal_state``: each constrained final state component within its tolerance."""
+    if not plan.has_goal_states:
+        return Check("model.goal_state", True, None, None, "", info="no robot has a goal state")
+    final = np.array(plan.states[:, -1])
+    constrained = ~np.isnan(plan.goal_states)
+    tol = goal_state_tolerances(plan, model)
+    with np.errstate(all="ignore"):
+        err = _state_error(model, final, np.where(constrained, plan.goal_states, final))
+        ratio = np.where(constrained, err / tol, 0.0)
+    ratio[np.isnan(ratio)] = np.inf
+    i, k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    bad = np.flatnonzero((ratio > 1.0).any(axis=1))
+    reason = ""
+    if bad.size:
+        names = _names(model, "state_names", plan.nx, "x")
+        unit = _unit(model, k)
+        reason = (
+            f"robot {i} ends with {names[k]!r} = {final[i, k]:.6g}, {err[i, k]:.4g} {unit} from "
+            f"its goal {plan.goal_states[i, k]:.6g} (tolerance {tol[i, k]:.4g} {unit}; "
+            f"{bad.size} robot(s) miss their goal state)"
+        )
+    return Check(
+        "model.goal_state", not bad.size, float(ratio[i, k]), 1.0, "x tolerance", "<=", reason
+    )
+
+
 def model_checks(
     plan: Plan,
     model: Any,
     positions: np.ndarray | None = None,
     *,
-    residual_tol: float = 1e-5,
+    residual_tol: float = RESIDUAL_TOL,
+    resolution: float = RESOLUTION,
     bound_tol: float = 1e-6,
     start_tol: float = 1e-6,
 ) -> tuple[Check, ...]:
@@ -168,9 +339,10 @@ def model_checks(
         "state units",
     )
     return (
-        residual_check(plan, model, residual_tol),
+        residual_check(plan, model, residual_tol, resolution),
         controls,
         states,
-        start_check(plan, start_tol),
+        start_check(plan, model, start_tol),
         goal_check(plan, model, positions),
+        goal_state_check(plan, model),
     )

@@ -19,6 +19,8 @@ states     (N, H, nx)    the model's state units
 controls   (N, H-1, nu)  the model's control units
 starts     (N, nx)       state units
 goals      (N, nx|2)     a goal state, or a goal position [m]
+goal_states (N, nx)      full goal states, NaN = a free component
+goal_state_tolerance     (N, nx): per component, NaN = free or default
 radii      (N,)          m
 bounds     (4,)          m: xmin, xmax, ymin, ymax
 boxes      (B, 4)        m: cx, cy, sx, sy (full side lengths)
@@ -28,6 +30,7 @@ circles    (C, 3)        m: cx, cy, r
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import types
@@ -43,9 +46,18 @@ from verify.errors import PlanFormatError
 FORMAT = "mdoc-plan"
 VERSION = 1
 DEFAULT_RADIUS = 0.05
+# Largest map coordinate, obstacle size or radius [m]: a thousand kilometres is beyond
+# any robot map, and it keeps the collision engines far from the values they fail on
+# (FCL's broad phase crashes on 1e200).
+MAX_COORD = 1e6
+# Smallest robot radius, box side or circle radius [m]: a micrometre is below any robot or
+# obstacle, and keeps the engines' sizes positive (half of 5e-324 is 0, which MuJoCo refuses).
+MIN_SIZE = 1e-6
 
 __all__ = [
     "FORMAT",
+    "MAX_COORD",
+    "MIN_SIZE",
     "VERSION",
     "Plan",
     "plan_from_dict",
@@ -63,20 +75,71 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _array(value: Any, name: str, ndim: int) -> np.ndarray:
+def _has_bool(value: Any) -> bool:
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    return isinstance(value, (list, tuple)) and any(_has_bool(v) for v in value)
+
+
+def _big_ints(a: np.ndarray) -> np.ndarray | None:
+    """An object array of Python ints (JSON integers beyond int64) as float64, else None."""
+    items = a.ravel().tolist()
+    if not all(type(v) is int for v in items):
+        return None
+    out = np.empty(len(items))
+    for k, v in enumerate(items):
+        try:
+            out[k] = float(v)
+        except OverflowError:
+            out[k] = math.inf if v > 0 else -math.inf
+    return out.reshape(a.shape)
+
+
+def _array(value: Any, name: str, ndim: int, nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions; numbers only (no bools or strings).
+
+    With ``nan`` NaN entries (free components) are allowed; infinities never are.
+    """
+    bad = PlanFormatError(f"{name}: expected a rectangular array of numbers")
     try:
-        a = np.asarray(value, dtype=np.float64)
+        a = np.asarray(value)
     except (TypeError, ValueError):
-        raise PlanFormatError(f"{name}: expected a rectangular array of numbers") from None
+        raise bad from None
+    if a.dtype.kind == "O":
+        a = _big_ints(a)
+        if a is None:
+            raise bad
+    if a.dtype.kind not in "iuf" or (isinstance(value, (list, tuple)) and _has_bool(value)):
+        raise bad
+    a = a.astype(np.float64)
     if a.ndim != ndim:
         raise PlanFormatError(f"{name}: expected {ndim} dimensions, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not np.all(np.isfinite(a) | (nan & np.isnan(a))):
         raise PlanFormatError(f"{name}: contains non-finite values")
     return a
 
 
+def _number(value: Any, name: str) -> float:
+    """A finite number (a bool or a numeric string is not one)."""
+    bad = PlanFormatError(f"{name}: expected a number, got {_shown(value)}")
+    if isinstance(value, (bool, np.bool_, str, bytes, list, tuple, Mapping)) or value is None:
+        raise bad
+    try:
+        a = np.asarray(value)
+        if a.ndim != 0 or a.dtype.kind not in "iufO":
+            raise bad
+        v = float(a)
+    except OverflowError:  # a JSON integer beyond float64
+        v = math.inf
+    except (TypeError, ValueError):
+        raise bad from None
+    if not math.isfinite(v):
+        raise PlanFormatError(f"{name}: must be finite, got {_shown(value)}")
+    return v
+
+
 def _rows(value: Any, name: str, width: int) -> np.ndarray:
-    if value is None or (isinstance(value, Sequence) and len(value) == 0):
+    if value is None or (isinstance(value, (list, tuple)) and len(value) == 0):
         return np.zeros((0, width))
     a = _array(value, name, 2)
     if a.shape[1] != width:
@@ -84,14 +147,50 @@ def _rows(value: Any, name: str, width: int) -> np.ndarray:
     return a
 
 
-def _positive(value: Any, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PlanFormatError(f"{name}: expected a number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise PlanFormatError(f"{name}: must be a positive finite number, got {v}")
+def _positive(value: Any, name: str, least: float = 0.0) -> float:
+    """A finite number > 0 (and >= ``least``)."""
+    v = _number(value, name)
+    if not (v > 0.0 and v >= least):
+        at_least = f", at least {least:g}" if least else ""
+        raise PlanFormatError(f"{name}: must be a positive finite number{at_least}, got {v:g}")
     return v
+
+
+def _within(values: np.ndarray, name: str) -> None:
+    """Refuse map geometry beyond ``MAX_COORD`` metres."""
+    if values.size and float(np.max(np.abs(values))) > MAX_COORD:
+        raise PlanFormatError(
+            f"{name}: {float(np.max(np.abs(values))):g} m is beyond the {MAX_COORD:g} m "
+            f"that plan maps may span"
+        )
+
+
+def _goal_states(goal_states: Any, tolerance: Any, n: int, nx: int) -> tuple:
+    """Validated (N, nx) goal states and tolerances; NaN = free (tolerance: or default)."""
+    shape = (n, nx)
+    g = (
+        np.full(shape, np.nan)
+        if goal_states is None
+        else _array(goal_states, "goal_states", 2, nan=True)
+    )
+    t = (
+        np.full(shape, np.nan)
+        if tolerance is None
+        else _array(tolerance, "goal_state_tolerance", 2, nan=True)
+    )
+    for name, a in (("goal_states", g), ("goal_state_tolerance", t)):
+        if a.shape != shape:
+            raise PlanFormatError(f"{name}: expected shape {shape}, got {a.shape}")
+    free, untold = np.isnan(g), np.isnan(t)
+    for i in range(n):
+        where = f"robots[{i}].goal_state_tolerance"
+        if np.any(~untold[i] & free[i]):
+            raise PlanFormatError(f"{where}: a tolerance for a free (null) goal component")
+        if np.any(~untold[i]) and np.any(untold[i] & ~free[i]):
+            raise PlanFormatError(f"{where}: null where robots[{i}].goal_state is a number")
+        if np.any(t[i][~untold[i]] <= 0):
+            raise PlanFormatError(f"{where}: tolerances must be positive")
+    return g, t
 
 
 def _json_value(value: Any, name: str) -> Any:
@@ -158,6 +257,12 @@ class Plan:
         goal_tolerance: goal distance tolerance [m]; ``None`` means each robot's radius.
         planner: read-only free-form planner statistics (JSON values).
         created: optional creation timestamp (ISO 8601 text).
+        goal_states: (N, nx) full goal states the final states must reach, in state
+            units; NaN marks a free component (all NaN: no goal state).
+        goal_state_tolerance: (N, nx) tolerance of each constrained component, in
+            state units (headings in rad, compared modulo full turns); NaN where the
+            component is free, or everywhere on a robot that takes the defaults of
+            ``verify.model_check.goal_state_tolerances``.
     """
 
     states: np.ndarray
@@ -175,6 +280,8 @@ class Plan:
     goal_tolerance: float | None
     planner: Mapping[str, Any]
     created: str | None
+    goal_states: np.ndarray
+    goal_state_tolerance: np.ndarray
 
     @classmethod
     def create(
@@ -195,12 +302,16 @@ class Plan:
         goal_tolerance: float | None = None,
         planner: Mapping[str, Any] | None = None,
         created: str | None = None,
+        goal_states: Any = None,
+        goal_state_tolerance: Any = None,
     ) -> Plan:
         """Validate and build a plan. Raises :class:`PlanFormatError` (one line) on bad input.
 
         ``dynamics`` is a registry name, or a model object with ``name`` and
         ``params`` (a ``dynamics.Model``); its ``dt`` parameter must equal ``dt``.
         ``robot_radius`` is one radius for all robots or one per robot.
+        ``goal_states`` and ``goal_state_tolerance`` are (N, nx) with NaN for free
+        (and, in the tolerance, for defaulted) components; None means all NaN.
         """
         dt = _positive(dt, "dt")
         if isinstance(dynamics, str):
@@ -208,7 +319,7 @@ class Plan:
         elif hasattr(dynamics, "name") and hasattr(dynamics, "params"):
             name, model_params = dynamics.name, tuple(dynamics.params)
         else:
-            raise PlanFormatError(f"dynamics: expected a model name, got {dynamics!r}")
+            raise PlanFormatError(f"dynamics: expected a model name, got {_shown(dynamics)}")
         if not isinstance(name, str) or not name:
             raise PlanFormatError("dynamics: the model name must be a non-empty string")
         params: dict[str, float] = {}
@@ -220,14 +331,7 @@ class Plan:
         for key, value in (*model_params, *given):
             if not isinstance(key, str):
                 raise PlanFormatError(f"dynamics.params: names must be strings, got {key!r}")
-            try:
-                v = float(value)
-            except (TypeError, ValueError):
-                raise PlanFormatError(
-                    f"dynamics.params.{key}: expected a number, got {value!r}"
-                ) from None
-            if not math.isfinite(v):
-                raise PlanFormatError(f"dynamics.params.{key}: must be finite, got {v}")
+            v = _number(value, f"dynamics.params.{key}")
             if key in params and params[key] != v:
                 raise PlanFormatError(f"dynamics.params.{key}: given twice ({params[key]}, {v})")
             params[key] = v
@@ -264,8 +368,8 @@ class Plan:
             r = _array(robot_radius, "robot_radius", 1)
             if r.shape != (n,):
                 raise PlanFormatError(f"robot_radius: expected {n} radii, got {r.shape[0]}")
-            if np.any(r <= 0):
-                raise PlanFormatError("robot_radius: radii must be positive")
+        if np.any(r < MIN_SIZE):
+            raise PlanFormatError(f"robot_radius: radii must be positive, at least {MIN_SIZE:g} m")
 
         b = _array(bounds, "map.bounds", 1)
         if b.shape != (4,):
@@ -273,17 +377,23 @@ class Plan:
         if not (b[0] < b[1] and b[2] < b[3]):
             raise PlanFormatError(f"map.bounds: need xmin < xmax and ymin < ymax, got {b.tolist()}")
         bx = _rows(boxes, "map.boxes", 4)
-        if np.any(bx[:, 2:] <= 0):
-            raise PlanFormatError("map.boxes: side lengths must be positive")
+        if np.any(bx[:, 2:] < MIN_SIZE):
+            raise PlanFormatError(
+                f"map.boxes: side lengths must be positive, at least {MIN_SIZE:g} m"
+            )
         c = _rows(circles, "map.circles", 3)
-        if np.any(c[:, 2] <= 0):
-            raise PlanFormatError("map.circles: radii must be positive")
+        if np.any(c[:, 2] < MIN_SIZE):
+            raise PlanFormatError(f"map.circles: radii must be positive, at least {MIN_SIZE:g} m")
 
+        for where, values in (("map.bounds", b), ("map.boxes", bx), ("map.circles", c)):
+            _within(values, where)
+        _within(r, "robot_radius")
         tol = None if goal_tolerance is None else _positive(goal_tolerance, "goal_tolerance")
         if not isinstance(map_name, str):
             raise PlanFormatError(f"map.name: expected a string, got {map_name!r}")
         if created is not None and not isinstance(created, str):
             raise PlanFormatError(f"created: expected a string, got {created!r}")
+        gs, gt = _goal_states(goal_states, goal_state_tolerance, n, nx)
         stats = _json_value(dict(planner or {}), "planner")
 
         return cls(
@@ -302,6 +412,8 @@ class Plan:
             goal_tolerance=tol,
             planner=_freeze_json(stats),
             created=created,
+            goal_states=_frozen(gs),
+            goal_state_tolerance=_frozen(gt),
         )
 
     def replace(self, **changes: Any) -> Plan:
@@ -322,6 +434,10 @@ class Plan:
             goal_tolerance=self.goal_tolerance,
             planner=_thaw_json(self.planner),
             created=self.created,
+            goal_states=None if not self.has_goal_states else self.goal_states,
+            goal_state_tolerance=(
+                None if np.all(np.isnan(self.goal_state_tolerance)) else self.goal_state_tolerance
+            ),
         )
         unknown = set(changes) - set(kwargs)
         if unknown:
@@ -352,6 +468,11 @@ class Plan:
         return self.goals.shape[1] == 2 and self.nx != 2
 
     @property
+    def has_goal_states(self) -> bool:
+        """True when some robot constrains some component of its final state."""
+        return bool(np.any(~np.isnan(self.goal_states)))
+
+    @property
     def goal_tolerances(self) -> np.ndarray:
         """(N,) goal tolerance per robot [m]."""
         if self.goal_tolerance is None:
@@ -368,6 +489,19 @@ class Plan:
         return {**dict(self.dynamics_params), "dt": self.dt}
 
 
+def _nulls(row: np.ndarray) -> list[float | None]:
+    return [None if math.isnan(v) else v for v in row.tolist()]
+
+
+def _from_nulls(value: Any, name: str) -> Any:
+    """A file's list of numbers and nulls with NaN for null (a NaN token is refused)."""
+    if not isinstance(value, list):
+        return value  # _array names the problem
+    if any(isinstance(v, float) and math.isnan(v) for v in value):
+        raise PlanFormatError(f"{name}: NaN is not JSON; write null for a free component")
+    return [math.nan if v is None else v for v in value]
+
+
 def plan_to_dict(plan: Plan) -> dict[str, Any]:
     """The plan as plain JSON values (the file's content)."""
     uniform = bool(np.all(plan.radii == plan.radii[0]))
@@ -378,6 +512,10 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             robot["radius"] = float(plan.radii[i])
         robot["start"] = plan.starts[i].tolist()
         robot["goal"] = plan.goals[i].tolist()
+        if not np.all(np.isnan(plan.goal_states[i])):
+            robot["goal_state"] = _nulls(plan.goal_states[i])
+        if not np.all(np.isnan(plan.goal_state_tolerance[i])):
+            robot["goal_state_tolerance"] = _nulls(plan.goal_state_tolerance[i])
         robot["states"] = plan.states[i].tolist()
         robot["controls"] = plan.controls[i].tolist()
         robots.append(robot)
@@ -405,6 +543,15 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
 _MISSING = object()
 
 
+def _shown(value: Any, width: int = 40) -> str:
+    """A value as its JSON text (``true``, ``1.0``, ``"1"``), cut to ``width`` characters."""
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = " ".join(repr(value).split())  # one line, whatever the object
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
 def _key(d: Any, key: str, where: str, default: Any = _MISSING) -> Any:
     if not isinstance(d, Mapping):
         raise PlanFormatError(f"{where or 'plan'}: expected a JSON object")
@@ -420,16 +567,23 @@ _KEYS = {
     | {"robots", "planner", "created"},
     "map": {"name", "bounds", "boxes", "circles"},
     "dynamics": {"name", "params"},
-    "robots[*]": {"radius", "start", "goal", "states", "controls"},
+    "robots[*]": {"radius", "start", "goal", "goal_state", "goal_state_tolerance"}
+    | {"states", "controls"},
 }
 
 
 def _known(d: Mapping, where: str, known: set[str]) -> None:
     """Refuse unknown keys, so a misspelt optional key is never silently ignored."""
-    unknown = sorted(set(d) - known)
+    if not isinstance(d, Mapping):
+        raise PlanFormatError(f"{where or 'plan'}: expected a JSON object, got {_shown(d)}")
+    unknown = sorted(set(d) - known, key=str)
     if unknown:
+        hints = []
+        for key in unknown:
+            close = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hints.append(f"{key!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
         raise PlanFormatError(
-            f"{where or 'plan'}: unknown key(s) {', '.join(map(repr, unknown))}; "
+            f"{where or 'plan'}: unknown key(s) {', '.join(hints)}; "
             f"known: {', '.join(sorted(known))}"
         )
 
@@ -442,6 +596,8 @@ def plan_from_dict(data: Any) -> Plan:
     if fmt != FORMAT:
         raise PlanFormatError(f"not an mdoc plan: 'format' is {fmt!r}, expected {FORMAT!r}")
     version = _key(data, "version", "")
+    if type(version) is not int:  # true, 1.0 and "1" are not the version 1
+        raise PlanFormatError(f"version: expected the integer {VERSION}, got {_shown(version)}")
     if version != VERSION:
         raise PlanFormatError(f"unsupported plan version {version!r} (this verify reads {VERSION})")
     _known(data, "", _KEYS[""])
@@ -452,23 +608,33 @@ def plan_from_dict(data: Any) -> Plan:
     robots = _key(data, "robots", "")
     if not isinstance(robots, list) or not robots:
         raise PlanFormatError("robots: expected a non-empty list")
-    default_radius = _key(data, "robot_radius", "", DEFAULT_RADIUS)
-    cols: dict[str, list[Any]] = {k: [] for k in ("start", "goal", "states", "controls", "radius")}
+    default_radius = _positive(
+        _key(data, "robot_radius", "", DEFAULT_RADIUS), "robot_radius", MIN_SIZE
+    )
+    cols: dict[str, list[Any]] = {
+        k: [] for k in ("start", "goal", "states", "controls", "radius")
+    } | {"goal_state": [], "goal_state_tolerance": []}
     for i, robot in enumerate(robots):
         where = f"robots[{i}]"
-        if isinstance(robot, Mapping):
-            _known(robot, where, _KEYS["robots[*]"])
+        _known(robot, where, _KEYS["robots[*]"])
         for k, ndim in (("start", 1), ("goal", 1), ("states", 2), ("controls", 2)):
             cols[k].append(_array(_key(robot, k, where), f"{where}.{k}", ndim))
-        cols["radius"].append(_key(robot, "radius", where, default_radius))
+        cols["radius"].append(
+            _positive(robot["radius"], f"{where}.radius", MIN_SIZE)
+            if "radius" in robot
+            else default_radius
+        )
+        for k in ("goal_state", "goal_state_tolerance"):
+            nx = cols["states"][-1].shape[1]
+            given = _from_nulls(robot.get(k, [None] * nx), f"{where}.{k}")
+            row = _array(given, f"{where}.{k}", 1, nan=True)
+            if row.shape != (nx,):
+                raise PlanFormatError(f"{where}.{k}: expected {nx} entries (nx), got {row.size}")
+            cols[k].append(row)
     for k in ("states", "controls", "goal"):
         shapes = {a.shape for a in cols[k]}
         if len(shapes) > 1:
             raise PlanFormatError(f"robots[*].{k}: robots differ in shape {sorted(shapes)}")
-    try:
-        radius: Any = [float(r) for r in cols["radius"]]
-    except (TypeError, ValueError):
-        raise PlanFormatError("robot radius: expected numbers") from None
     params = _key(dyn, "params", "dynamics", {})
     if not isinstance(params, Mapping):
         raise PlanFormatError("dynamics.params: expected a JSON object")
@@ -486,11 +652,13 @@ def plan_from_dict(data: Any) -> Plan:
         bounds=_key(map_, "bounds", "map"),
         boxes=_key(map_, "boxes", "map", None),
         circles=_key(map_, "circles", "map", None),
-        robot_radius=radius,
+        robot_radius=cols["radius"],
         map_name=_key(map_, "name", "map", ""),
         goal_tolerance=_key(data, "goal_tolerance", "", None),
         planner=planner,
         created=_key(data, "created", "", None),
+        goal_states=np.stack(cols["goal_state"]),
+        goal_state_tolerance=np.stack(cols["goal_state_tolerance"]),
     )
 
 
@@ -504,7 +672,8 @@ def _dumps(data: dict[str, Any]) -> str:
             return {k: compact(v) for k, v in value.items()}
         if isinstance(value, list):
             if value and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+                v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+                for v in value
             ):
                 flat.append(json.dumps(value, allow_nan=False))
                 return token.format(len(flat) - 1)
