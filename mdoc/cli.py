@@ -26,6 +26,7 @@ from typing import Any
 from dynamics.errors import DynamicsError
 from mdoc._args import add_cpus, key_value, pin_from_args
 from mdoc._xla import apply_cpu_flags
+from mdoc.defaults import ROBOT_RADIUS
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
 
@@ -139,7 +140,9 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     what = parser.add_argument_group("instance (for a map; override a scenario's values)")
     what.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
     what.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
-    what.add_argument("--radius", type=float, metavar="R", help="robot radius [m] (default 0.05)")
+    what.add_argument(
+        "--radius", type=float, metavar="R", help=f"robot radius [m] (default {ROBOT_RADIUS})"
+    )
     what.add_argument(
         "--dynamics", metavar="NAME", help="dynamics model (default single_integrator)"
     )
@@ -188,9 +191,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
 
 def _scenario_from_args(args: argparse.Namespace):
     """The validated scenario that ``mdoc plan`` arguments describe."""
-    from mdoc import dynobench
-    from mdoc.maps import available_maps
-    from mdoc.scenario import available_scenarios, builtin_scenario, read_yaml, scenario_from_dict
+    from mdoc.scenario import Overrides, load_target
 
     planner = dict(args.option)
     for name, value in (
@@ -200,66 +201,17 @@ def _scenario_from_args(args: argparse.Namespace):
     ):
         if value is not None:
             planner[name] = value
-    search = {} if args.time_limit is None else {"time_limit": args.time_limit}
-    target = Path(args.target)
-    if args.target not in available_maps() and args.target in available_scenarios():
-        target = builtin_scenario(args.target)
-    data = None
-    if args.target not in available_maps() and target.suffix.lower() in (".yaml", ".yml", ".json"):
-        data = read_yaml(target, "input")
-    if dynobench.is_instance(data):
-        if args.setup is not None or args.robots is not None:
-            raise InvalidInputError("--setup / --robots do not apply to a dynobench instance")
-        return dynobench.instance_to_scenario(
-            data,
-            source=f"instance {target.name}",
-            name=target.stem,
-            radius=0.05 if args.radius is None else args.radius,
-            dynamics=args.dynamics,
-            params=dict(args.param),
-            planner=planner,
-            search=search,
-            seed=args.seed or 0,
-        )
-    if isinstance(data, dict) and {"map", "robots", "setup"} & set(data):
-        scenario = dict(data)
-        source, name, base = f"scenario {target.name}", target.stem, target.parent
-        if "robots" in scenario and (args.setup is not None or args.robots is not None):
-            raise InvalidInputError(
-                f"scenario {target.name} lists its robots; --setup / --robots do not apply"
-            )
-    else:  # a map: robots come from a setup
-        scenario = {"map": args.target, "setup": {"type": "circle", "robots": 8}}
-        source, name, base = "input", target.stem, None
-    if "setup" in scenario:
-        setup = dict(scenario["setup"]) if isinstance(scenario["setup"], dict) else {}
-        for key, value in (("type", args.setup), ("robots", args.robots)):
-            if value is not None:
-                setup[key] = value
-        if args.seed is not None:
-            setup["seed"] = args.seed
-        scenario["setup"] = setup
-    if args.dynamics or args.param:
-        scenario["dynamics"] = _dynamics_override(scenario.get("dynamics"), args)
-    for key, value in (("radius", args.radius), ("seed", args.seed)):
-        if value is not None:
-            scenario[key] = value
-    for key, extra in (("planner", planner), ("search", search)):
-        if extra:
-            merged = dict(scenario.get(key) or {})
-            merged.update(extra)
-            scenario[key] = merged
-    return scenario_from_dict(scenario, source=source, name=name, base=base)
-
-
-def _dynamics_override(current: Any, args: argparse.Namespace) -> dict[str, Any]:
-    """``--dynamics`` replaces a scenario's model; ``--param`` alone adjusts its parameters."""
-    if args.dynamics:
-        return {"name": args.dynamics, "params": dict(args.param)}
-    if isinstance(current, dict):
-        params = current.get("params") if isinstance(current.get("params"), dict) else {}
-        return {**current, "params": {**params, **dict(args.param)}}
-    return {"name": current or "single_integrator", "params": dict(args.param)}
+    overrides = Overrides(
+        setup=args.setup,
+        robots=args.robots,
+        radius=args.radius,
+        dynamics=args.dynamics,
+        params=dict(args.param),
+        seed=args.seed,
+        planner=planner,
+        search={} if args.time_limit is None else {"time_limit": args.time_limit},
+    )
+    return load_target(args.target, overrides)
 
 
 class _Progress:
@@ -284,7 +236,7 @@ class _Progress:
 
 def _run_plan(args: argparse.Namespace) -> int:
     pin_from_args(args)
-    from mdoc.scenario import solve_scenario, to_plan
+    from mdoc.solving import solve_scenario, to_plan
 
     _load_plugins(args.plugin)
     scenario = _scenario_from_args(args)

@@ -2,11 +2,11 @@
 
 See docs/design.md, "Multi-robot search".
 
-Robots are disks of one radius R moving linearly between consecutive
-waypoints, all with the same step duration, so the distance of a pair over one
-step has a closed-form minimum (:func:`mdoc.geometry.closest_approach`). A pair
+Robots are disks of radii R_i moving linearly between consecutive waypoints,
+all with the same step duration, so the distance of a pair over one step has a
+closed-form minimum (:func:`mdoc.geometry.closest_approach`). A pair ``(i, j)``
 is *in conflict* on step ``k`` (the motion ``positions[:, k] -> positions[:,
-k+1]``) when that minimum is below ``2R + margin``.
+k+1]``) when that minimum is below ``R_i + R_j + margin``.
 
 Pairs are ``(i, j)`` with ``i < j`` in lexicographic order, pair index
 ``p = 0 .. N(N-1)/2 - 1`` (``numpy.triu_indices(N, 1)``). The *conflict time*
@@ -24,6 +24,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from mdoc.defaults import ROBOT_MARGIN, check_margin, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.geometry import closest_approach
 
@@ -66,14 +67,16 @@ jax.tree_util.register_dataclass(
 )
 
 
-def find_conflicts(positions, radius: float, margin: float = 0.005) -> Conflicts:
+def find_conflicts(positions, radius, margin: float = ROBOT_MARGIN) -> Conflicts:
     """Continuous robot–robot conflict check of a multi-robot motion.
 
     Args:
       positions: ``(N, H, 2)`` waypoints [m] of N >= 1 robots (H = 1 is checked
         as a motionless step).
-      radius: robot radius R [m], positive; traced, so changing it does not recompile.
-      margin: extra separation [m], >= 0; a conflict is a distance below ``2R + margin``.
+      radius: robot radius [m], positive: one for all or ``(N,)`` one per robot
+        (R_i); traced, so changing it does not recompile.
+      margin: extra separation [m], >= 0; a conflict is a distance below
+        ``R_i + R_j + margin``.
 
     Returns:
       :class:`Conflicts`. Compiles once per ``(N, H)`` and dtype.
@@ -86,23 +89,25 @@ def find_conflicts(positions, radius: float, margin: float = 0.005) -> Conflicts
         raise InvalidInputError(f"positions must have shape (N, H, 2), got {shape}")
     if not np.all(np.isfinite(np.asarray(positions))):
         raise InvalidInputError("positions contain non-finite values")
-    if not (np.isfinite(radius) and radius > 0 and np.isfinite(margin) and margin >= 0):
-        raise InvalidInputError(f"need radius > 0 and margin >= 0, got {radius}, {margin}")
-    return _find_conflicts(jnp.asarray(positions), jnp.float32(radius), jnp.float32(margin))
+    radii = robot_radii(radius, shape[0])
+    margin = check_margin(margin)
+    return _find_conflicts(
+        jnp.asarray(positions), jnp.asarray(radii, jnp.float32), jnp.float32(margin)
+    )
 
 
 @jax.jit
-def _find_conflicts(positions: jax.Array, radius: jax.Array, margin: jax.Array) -> Conflicts:
+def _find_conflicts(positions: jax.Array, radii: jax.Array, margin: jax.Array) -> Conflicts:
     if positions.shape[1] == 1:
         positions = jnp.concatenate([positions, positions], axis=1)
     num_robots = positions.shape[0]
     first, second = np.triu_indices(num_robots, 1)
-    limit = 2 * radius + margin
+    limit = radii[first] + radii[second] + margin  # (P,)
 
     a, b = positions[first], positions[second]  # (P, H, 2)
     step = jax.vmap(closest_approach)
     dist, t = jax.vmap(step)(a[:, :-1], a[:, 1:], b[:, :-1], b[:, 1:])  # (P, H-1)
-    hit = dist < limit
+    hit = dist < limit[:, None]
     any_hit = jnp.any(hit, axis=1)
     k = jnp.argmax(hit, axis=1)  # first True; 0 when there is none
     t_first = jnp.take_along_axis(t, k[:, None], axis=1)[:, 0]
@@ -134,7 +139,7 @@ def first_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
     return int(i), int(j), int(steps[p])
 
 
-def count_conflicts(positions: jax.Array, radius: float, margin: float = 0.005) -> int:
+def count_conflicts(positions: jax.Array, radius, margin: float = ROBOT_MARGIN) -> int:
     """Number of robot pairs with at least one conflict (see ``Conflicts.num_events``
     for the number of conflicting (pair, step) events)."""
     return int(find_conflicts(positions, radius, margin).num_pairs)
@@ -148,20 +153,22 @@ def step_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:
     Args:
       a: ``(A, H, 2)`` waypoints [m], H >= 2.
       b: ``(B, H, 2)`` waypoints [m] over the same steps.
-      limit: conflict distance [m] (``2R + margin``).
+      limit: conflict distance [m] of each pair (``R_a + R_b + margin``): a number
+        or an array that broadcasts to ``(A, B)``.
 
     Returns:
       ``(A, B, H-1)`` int32: for each step k on which the pair comes closer than
-      ``limit``, the waypoint nearer to the closest approach (k or k + 1); -1 on
+      its limit, the waypoint nearer to the closest approach (k or k + 1); -1 on
       steps without a conflict.
     """
+    limits = jnp.broadcast_to(limit, (a.shape[0], b.shape[0]))
 
-    def pair(p, q):
+    def pair(p, q, lim):
         dist, t = jax.vmap(closest_approach)(p[:-1], p[1:], q[:-1], q[1:])
         k = jnp.arange(dist.shape[0])
-        return jnp.where(dist < limit, k + (t >= 0.5), -1).astype(jnp.int32)
+        return jnp.where(dist < lim, k + (t >= 0.5), -1).astype(jnp.int32)
 
-    return jax.vmap(lambda p: jax.vmap(lambda q: pair(p, q))(b))(a)
+    return jax.vmap(lambda p, row: jax.vmap(lambda q, lim: pair(p, q, lim))(b, row))(a, limits)
 
 
 def cross_conflicts(a: jax.Array, b: jax.Array, limit: jax.Array) -> jax.Array:

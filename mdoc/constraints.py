@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import jax
 import numpy as np
 
+from mdoc.defaults import robot_radii
 from mdoc.errors import InvalidInputError
 
 
@@ -161,17 +162,18 @@ class Paths:
         )
 
     @classmethod
-    def create(cls, positions, radius: float, active=None, capacity: int | None = None) -> Paths:
-        """Paths from ``positions (P, T, 2)`` [m], all of ``radius``, padded to ``capacity``.
+    def create(cls, positions, radius, active=None, capacity: int | None = None) -> Paths:
+        """Paths from ``positions (P, T, 2)`` [m] padded to ``capacity``.
 
+        ``radius`` [m] is one for all paths or ``(P,)`` one per path (the other
+        robot's ``R_o`` plus the planned robot's ``R_k`` plus the margin).
         ``active (P,)`` selects which of them hold (default all); rows with
         non-finite positions are never active.
         """
         pos = np.asarray(positions, np.float32)
         if pos.ndim != 3 or pos.shape[-1] != 2 or pos.shape[1] < 1:
             raise InvalidInputError(f"paths must be (P, T, 2) positions, got shape {pos.shape}")
-        if not (np.isfinite(radius) and radius > 0):
-            raise InvalidInputError(f"path radius must be positive, got {radius}")
+        radii = robot_radii(radius, len(pos), "path radius")
         on = np.ones(len(pos), bool) if active is None else np.asarray(active, bool).reshape(-1)
         if on.shape != (len(pos),):
             raise InvalidInputError(f"active must have {len(pos)} entries, got {on.size}")
@@ -180,11 +182,11 @@ class Paths:
         if cap < len(pos):
             raise InvalidInputError(f"capacity {cap} is below the {len(pos)} paths given")
         out = cls.empty(cap, pos.shape[1])
-        centers, radii, flags = (np.array(a) for a in (out.centers, out.radii, out.active))
+        centers, slots, flags = (np.array(a) for a in (out.centers, out.radii, out.active))
         centers[: len(pos)] = np.where(np.isfinite(pos), pos, 0.0)
-        radii[: len(pos)] = radius
+        slots[: len(pos)] = radii
         flags[: len(pos)] = on
-        return cls(centers, radii, flags)
+        return cls(centers, slots, flags)
 
     def padded(self, capacity: int, length: int) -> Paths:
         """A copy with ``capacity`` slots of ``length`` positions (a path is held at its end)."""

@@ -31,9 +31,16 @@ from typing import Any
 
 from mdoc._output import atomic_output
 from mdoc.errors import InvalidInputError
-from mdoc.scenario import DEFAULT_RADIUS, Scenario, read_yaml, scenario_from_dict
+from mdoc.scenario import Overrides, Scenario, read_yaml, scenario_from_dict
 
-__all__ = ["ROBOT_TYPES", "instance_to_scenario", "is_instance", "load_instance", "write_result"]
+__all__ = [
+    "ROBOT_TYPES",
+    "instance_to_dict",
+    "instance_to_scenario",
+    "is_instance",
+    "load_instance",
+    "write_result",
+]
 
 ROBOT_TYPES: tuple[tuple[str, str], ...] = (
     ("unicycle_first_order", "unicycle"),
@@ -68,30 +75,16 @@ def _pair(value: Any, where: str) -> list:
     return value[:2]
 
 
-def instance_to_scenario(
-    data: Any,
-    *,
-    source: str = "instance",
-    name: str = "instance",
-    radius: float = DEFAULT_RADIUS,
-    dynamics: str | None = None,
-    params: Mapping[str, float] | None = None,
-    planner: Mapping[str, Any] | None = None,
-    search: Mapping[str, Any] | None = None,
-    seed: int = 0,
-) -> Scenario:
-    """A validated scenario from a parsed dynobench instance.
+def instance_to_dict(
+    data: Any, *, source: str = "instance", name: str = "instance", dynamics: str | None = None
+) -> dict[str, Any]:
+    """A parsed dynobench instance as scenario data (the layout of :mod:`mdoc.scenario`).
 
     Args:
       data: the parsed instance.
       source: prefix of error messages.
-      name: scenario name.
-      radius: robot radius R [m] of every robot.
+      name: scenario name when the instance has none.
       dynamics: model name; default: from the robot types.
-      params: parameters of the model (e.g. ``{"dt": 0.05}``).
-      planner: planner options (``MDOCConfig`` names).
-      search: multi-robot search options.
-      seed: planner seed.
 
     Raises:
       InvalidInputError: ``"<source>: <field> <problem>"``.
@@ -134,24 +127,45 @@ def instance_to_scenario(
             f"{source}: robots use different models ({', '.join(sorted(models))});"
             " mdoc plans a team of one model"
         )
-    scenario = {
-        "name": str(data.get("name", name)),
-        "map": {
-            "name": str(data.get("name", name)),
-            "bounds": [lo[0], hi[0], lo[1], hi[1]],
-            "boxes": boxes,
-        },
+    title = str(data.get("name", name))
+    return {
+        "name": title,
+        "map": {"name": title, "bounds": [lo[0], hi[0], lo[1], hi[1]], "boxes": boxes},
         "robots": entries,
-        "radius": radius,
-        "dynamics": {
-            "name": dynamics if dynamics is not None else models.pop(),
-            "params": dict(params or {}),
-        },
-        "planner": dict(planner or {}),
-        "search": dict(search or {}),
-        "seed": seed,
+        "dynamics": dynamics if dynamics is not None else models.pop(),
     }
-    return scenario_from_dict(scenario, source=source, name=name)
+
+
+def instance_to_scenario(
+    data: Any,
+    *,
+    source: str = "instance",
+    name: str = "instance",
+    overrides: Overrides | None = None,
+    **options: Any,
+) -> Scenario:
+    """A validated scenario from a parsed dynobench instance.
+
+    Args:
+      data: the parsed instance.
+      source: prefix of error messages.
+      name: scenario name.
+      overrides: robot radius, model (``dynamics``, ``params``), planner and
+        search options and seed (:class:`mdoc.scenario.Overrides`); dynobench
+        describes robots by type, not by a disk radius, so the radius is
+        ``mdoc.defaults.ROBOT_RADIUS`` unless given.
+      options: the fields of :class:`~mdoc.scenario.Overrides` as keywords
+        (``radius=0.1, planner={"horizon": 32}``), instead of ``overrides``.
+
+    Raises:
+      InvalidInputError: ``"<source>: <field> <problem>"``.
+    """
+    if overrides is None:
+        overrides = Overrides(**options)
+    elif options:
+        raise InvalidInputError("give either overrides or keyword options, not both")
+    scenario = instance_to_dict(data, source=source, name=name, dynamics=overrides.dynamics)
+    return scenario_from_dict(scenario, source=source, name=name, overrides=overrides)
 
 
 def load_instance(path: str | os.PathLike, **options: Any) -> Scenario:

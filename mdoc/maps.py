@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import math
 import os
 from importlib import resources
@@ -32,6 +31,8 @@ import jax.numpy as jnp
 import numpy as np
 import yaml
 
+from mdoc._input import read_yaml
+from mdoc.defaults import check_margin, robot_radii
 from mdoc.errors import InfeasibleInstanceError, InvalidInputError, UnknownNameError
 
 __all__ = [
@@ -273,14 +274,7 @@ def load_map(name_or_path: str | os.PathLike, *, dtype: Any = jnp.float32) -> Ma
     )
     if not looks_like_path:
         raise UnknownNameError(f"unknown map {text!r}; known maps: {', '.join(_builtin_names())}")
-    if not path.is_file():
-        raise InvalidInputError(f"map file {text} does not exist")
-    contents = path.read_text()
-    try:
-        data = json.loads(contents) if path.suffix.lower() == ".json" else yaml.safe_load(contents)
-    except (json.JSONDecodeError, yaml.YAMLError) as err:
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise InvalidInputError(f"map file {text} cannot be parsed: {first}") from None
+    data = read_yaml(path, "map")
     return map_from_dict(data, source=f"map file {text}", default_name=path.stem, dtype=dtype)
 
 
@@ -435,46 +429,47 @@ def obstacle_density(map: Map, inflate: float = 0.0, *, resolution: int = 2000) 
 def check_positions(
     map: Map,
     positions: Any,
-    radius: float,
+    radius: Any,
     margin: float,
     what: str = "start",
 ) -> None:
-    """Refuse robot positions that no plan could start (or end) at.
+    """Refuse robot positions that no plan could start (or end) at: the one placement check.
 
     Args:
       map: the map.
       positions: ``(n, 2)`` positions [m], one per robot.
-      radius: robot radius R [m].
+      radius: robot radius R [m], one for all or ``(n,)`` one per robot (R_i).
       margin: extra robot-robot separation [m].
-      what: word used in messages, e.g. ``"start"`` or ``"goal"``.
+      what: the field named in messages, ``robots[i].<what>``: ``"start"`` or ``"goal"``.
 
     Raises:
-      InvalidInputError: not a finite ``(n, 2)`` array.
+      InvalidInputError: not a finite ``(n, 2)`` array, or a bad radius or margin.
       InfeasibleInstanceError: naming the robot: outside the workspace shrunk by
-        R, inside or touching an obstacle (clearance <= R), or two robots closer
-        than ``2R + margin``.
+        R_i, inside or touching an obstacle (clearance <= R_i), or two robots
+        closer than ``R_i + R_j + margin``.
     """
     p = _as_float_array(positions, (None, 2), f"{what} positions")
+    radii = robot_radii(radius, len(p))
+    margin = check_margin(margin)
     b = np.asarray(map.bounds, np.float64)
-    for i, (x, y) in enumerate(p):
-        if not (b[0] + radius <= x <= b[1] - radius and b[2] + radius <= y <= b[3] - radius):
-            raise InfeasibleInstanceError(
-                f"{what} of robot {i} at ({x:.4g}, {y:.4g}) is outside the workspace"
-                f" shrunk by the radius {radius:g}"
-            )
     clearance = point_clearance(map, p)
-    for i in np.flatnonzero(clearance <= radius):
-        x, y = p[i]
-        raise InfeasibleInstanceError(
-            f"{what} of robot {i} at ({x:.4g}, {y:.4g}) is inside or touching an obstacle"
-            f" (clearance {clearance[i]:.4g} <= radius {radius:g})"
-        )
-    if len(p) > 1:
-        dist = np.linalg.norm(p[:, None] - p[None], axis=-1)
-        dist[np.tril_indices(len(p))] = np.inf
-        i, j = np.unravel_index(np.argmin(dist), dist.shape)
-        if dist[i, j] < 2 * radius + margin:
+    for i, ((x, y), r) in enumerate(zip(p, radii, strict=True)):
+        if not (b[0] + r <= x <= b[1] - r and b[2] + r <= y <= b[3] - r):
             raise InfeasibleInstanceError(
-                f"{what}s of robots {i} and {j} are {dist[i, j]:.4g} apart,"
-                f" closer than 2R + margin = {2 * radius + margin:.4g}"
+                f"robots[{i}].{what} ({x:.4g}, {y:.4g}) is outside the map (workspace"
+                f" [{b[0]:g}, {b[1]:g}] x [{b[2]:g}, {b[3]:g}] shrunk by the radius {r:g})"
             )
+        if clearance[i] <= r:
+            raise InfeasibleInstanceError(
+                f"robots[{i}].{what} ({x:.4g}, {y:.4g}) is inside or touching an obstacle"
+                f" (clearance {clearance[i]:.4g} m <= radius {r:g} m)"
+            )
+    gap = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    need = radii[:, None] + radii[None] + margin
+    bad = np.argwhere(np.triu(gap < need, 1))
+    if len(bad):
+        i, j = bad[0]
+        raise InfeasibleInstanceError(
+            f"robots[{i}].{what} and robots[{j}].{what} overlap: {gap[i, j]:.4g} m apart,"
+            f" closer than R_{i} + R_{j} + margin = {need[i, j]:.4g} m"
+        )

@@ -18,6 +18,7 @@ import numpy as np
 from dynamics import Model
 from mdoc import constraints
 from mdoc.constraints import Paths, Spheres
+from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map, check_positions
 
@@ -50,7 +51,7 @@ class Problem:
         start,
         goal,
         *,
-        radius: float = 0.05,
+        radius: float = ROBOT_RADIUS,
         goal_tolerance: float | None = None,
         spheres: Spheres | None = None,
         paths: Paths | None = None,
@@ -71,8 +72,7 @@ class Problem:
         """
         start = _vector(start, "start")
         goal = _vector(goal, "goal")
-        if not (np.isfinite(radius) and radius > 0):
-            raise InvalidInputError(f"robot radius must be positive, got {radius}")
+        radius = float(robot_radii(radius, 1)[0])
         if start.shape == (model.nx,):
             start_pos = np.asarray(model.position(start), np.float64)
         elif start.shape == (2,):

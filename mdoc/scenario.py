@@ -19,23 +19,26 @@ dynamics model and the planner options::
     search: {time_limit: 60}        # any mdoc.cbs.SearchOptions option
     seed: 0                         # PRNG seed of the planner
 
-Every field is validated here, before any planning, with a one-line
-:class:`~mdoc.errors.InvalidInputError` (or ``UnknownNameError``) that names
-the field: ``scenario two_swap.yaml: robots[1].radius must be positive, got
--0.1``. Misspelt keys are refused with a suggestion (``unknown key 'radus' in
-robots[0]; did you mean 'radius'?``), never ignored. Starts and goals must lie
-in the workspace shrunk by the robot radius, clear of obstacles, and no two
-robots may start (or end) closer than ``R_i + R_j + margin``.
+This module is the schema: every field is parsed here, before any planning,
+with a one-line :class:`~mdoc.errors.InvalidInputError` (or ``UnknownNameError``)
+that names the field: ``scenario two_swap.yaml: robots[1].radius must be
+positive, got -0.1``. Misspelt keys are refused with a suggestion (``unknown key
+'radus' in robots[0]; did you mean 'radius'?``), never ignored. The parsed
+values go to :func:`mdoc.task.build_task`, which places and checks the robots
+(starts and goals in the workspace shrunk by the robot's radius, clear of
+obstacles, no two closer than ``R_i + R_j + margin``) and returns the immutable
+:class:`~mdoc.task.Scenario`. Robots may differ in radius.
 
 A start is a position ``[x, y]`` (the robot starts at rest) or a full state of
-the model; a goal is a position.
+the model; a goal is a position. :class:`Overrides` replace a scenario's values
+(the ``mdoc plan`` flags), and :func:`load_target` turns what ``mdoc plan`` is
+given -- a map, a scenario or a dynobench instance -- into a scenario.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
-import json
 import math
 import os
 from collections.abc import Mapping
@@ -44,29 +47,41 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 import dynamics
+from mdoc._input import read_yaml
 from mdoc.cbs import SearchOptions
 from mdoc.config import MDOCConfig
-from mdoc.errors import InfeasibleInstanceError, InvalidInputError, MdocError, UnknownNameError
-from mdoc.maps import Map, available_maps, load_map, map_from_dict, point_clearance
-from mdoc.problem import Problem
-from mdoc.setups import available_setups, make_setup
+from mdoc.defaults import ROBOT_RADIUS, robot_radii
+from mdoc.errors import InvalidInputError, MdocError, UnknownNameError
+from mdoc.maps import Map, available_maps, load_map, map_from_dict
+from mdoc.setups import available_setups
+from mdoc.solving import HIGH_LEVELS, solve_scenario, to_plan
+from mdoc.task import Listed, Scenario, Setup, build_task, default_horizon
 
 __all__ = [
+    "DEFAULT_DYNAMICS",
+    "HIGH_LEVELS",
+    "MAP_SETUP",
+    "Overrides",
     "Scenario",
     "available_scenarios",
     "builtin_scenario",
     "default_horizon",
     "load_scenario",
+    "load_target",
     "read_yaml",
     "scenario_from_dict",
     "solve_scenario",
     "to_plan",
 ]
 
-DEFAULT_RADIUS = 0.05  # [m] robot radius R (docs/design.md, "Defaults")
+DEFAULT_DYNAMICS = "single_integrator"
+"""The model of a scenario that names none."""
+
+MAP_SETUP = {"type": "circle", "robots": 8}
+"""The robots a bare map gets (``mdoc plan empty``): the circle setup of 8."""
+
 _SCENARIO_DIR = "data/scenarios"
 
 _TOP_KEYS = (
@@ -85,56 +100,16 @@ _ROBOT_KEYS = ("start", "goal", "radius")
 _SETUP_KEYS = ("type", "robots", "seed")
 _DYNAMICS_KEYS = ("name", "params")
 _MAP_KEYS = ("name", "bounds", "boxes", "circles", "start", "goal")
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class Scenario:
-    """A validated planning task (plain Python and NumPy; nothing traced).
-
-    Attributes:
-      name: scenario name.
-      map: the workspace and obstacles.
-      starts: ``(N, 2)`` start positions [m] or ``(N, nx)`` start states.
-      goals: ``(N, 2)`` goal positions [m].
-      radii: ``(N,)`` robot radii [m].
-      goal_tolerance: success radius [m], or None for each robot's radius.
-      model: the dynamics model (parameters and dt included).
-      config: planner options.
-      search: MDOC-CBS options (``time_limit`` [s], ``margin`` [m], ...).
-      seed: PRNG seed of the planner.
-      setup: ``(type, seed)`` of the generating setup, or None for listed robots.
-    """
-
-    name: str
-    map: Map
-    starts: np.ndarray
-    goals: np.ndarray
-    radii: np.ndarray
-    goal_tolerance: float | None
-    model: dynamics.Model
-    config: MDOCConfig
-    search: SearchOptions
-    seed: int
-    setup: tuple[str, int] | None = None
-
-    @property
-    def num_robots(self) -> int:
-        return int(self.radii.shape[0])
-
-    def problems(self) -> list[Problem]:
-        """One unbatched :class:`~mdoc.problem.Problem` per robot (already validated here)."""
-        return [
-            Problem.create(
-                self.model,
-                self.map,
-                self.starts[i],
-                self.goals[i],
-                radius=float(self.radii[i]),
-                goal_tolerance=self.goal_tolerance,
-                check=False,
-            )
-            for i in range(self.num_robots)
-        ]
+_SEARCH_SWITCHES = ("select_candidates", "all_conflicts", "avoid_paths")  # True / False options
+_SEARCH_COUNTS = (
+    "max_expansions",
+    "window",
+    "sphere_capacity",
+    "root_retries",
+    "max_rounds",
+    "restarts",
+    "expand_nodes",
+)
 
 
 def available_scenarios() -> tuple[str, ...]:
@@ -150,10 +125,174 @@ def builtin_scenario(name: str) -> Path:
     return Path(str(resources.files("mdoc").joinpath(_SCENARIO_DIR, f"{name}.yaml")))
 
 
-def default_horizon(env: Map) -> int:
-    """H of the paper for a map's size: 64 on 2×2, 128 on 4×4, 196 on 6×6 maps."""
-    half = float(np.max(np.asarray(env.half_size)))
-    return 64 if half <= 1.0 + 1e-9 else 128 if half <= 2.0 + 1e-9 else 196
+# ------------------------------------------------------------------------------ overrides
+
+
+@dataclasses.dataclass(frozen=True)
+class Overrides:
+    """Values that replace a scenario's own before it is parsed (the ``mdoc plan`` flags).
+
+    None (or empty) keeps the scenario's value. The merged scenario is parsed
+    and checked as a whole, so an override is checked exactly like the same
+    value written in the file.
+
+    Attributes:
+      setup: setup type (``--setup``); only for scenarios with a setup.
+      robots: number of robots of the setup (``--robots``).
+      radius: default robot radius [m] (``--radius``); a robot's own ``radius`` wins.
+      dynamics: model name (``--dynamics``); replaces the model and its parameters.
+      params: model parameters (``--param``); alone, they adjust the scenario's model.
+      seed: planner seed and setup seed (``--seed``).
+      planner: planner options (``--samples``, ``--steps``, ``--horizon``, ``--option``).
+      search: search options (``--time-limit``).
+    """
+
+    setup: str | None = None
+    robots: int | None = None
+    radius: float | None = None
+    dynamics: str | None = None
+    params: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    seed: int | None = None
+    planner: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    search: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+    def apply(self, data: Mapping[str, Any], source: str = "the scenario") -> dict[str, Any]:
+        """The scenario mapping ``data`` with these values in place (``data`` is not changed).
+
+        Raises:
+          InvalidInputError: ``setup`` or ``robots`` given for a scenario that lists its robots.
+        """
+        out = dict(data)
+        if "robots" in out and (self.setup is not None or self.robots is not None):
+            raise InvalidInputError(f"{source} lists its robots; --setup / --robots do not apply")
+        if isinstance(out.get("setup"), Mapping):
+            out["setup"] = _merged(
+                out["setup"], {"type": self.setup, "robots": self.robots, "seed": self.seed}
+            )
+        if self.dynamics is not None or self.params:
+            out["dynamics"] = self._dynamics(out.get("dynamics"))
+        out = _merged(out, {"radius": self.radius, "seed": self.seed})
+        for key, extra in (("planner", self.planner), ("search", self.search)):
+            if extra and isinstance(out.get(key) or {}, Mapping):
+                out[key] = _merged(out.get(key) or {}, extra)
+        return out
+
+    def _dynamics(self, current: Any) -> Any:
+        """``dynamics`` replaces a scenario's model; ``params`` alone adjust its parameters."""
+        if self.dynamics is not None:
+            return {"name": self.dynamics, "params": dict(self.params)}
+        if isinstance(current, Mapping):
+            params = current.get("params")
+            return {
+                **current,
+                "params": _merged(params if isinstance(params, Mapping) else {}, self.params),
+            }
+        return {"name": current or DEFAULT_DYNAMICS, "params": dict(self.params)}
+
+
+def _merged(base: Mapping[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with the entries of ``extra`` that are not None."""
+    return {**base, **{k: v for k, v in extra.items() if v is not None}}
+
+
+# ------------------------------------------------------------------------------ entry points
+
+
+def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
+    """The scenario of what ``mdoc plan TARGET`` is given, with ``overrides`` applied.
+
+    ``target`` is a built-in map or scenario name, a map file, a scenario file
+    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`.
+    """
+    from mdoc import dynobench
+
+    overrides = Overrides() if overrides is None else overrides
+    path = Path(target)
+    is_map = target in available_maps()
+    if not is_map and target in available_scenarios():
+        path = builtin_scenario(target)
+    data = None
+    if not is_map and path.suffix.lower() in (".yaml", ".yml", ".json"):
+        data = read_yaml(path, "input")
+    if dynobench.is_instance(data):
+        return dynobench.instance_to_scenario(
+            data, source=f"instance {path.name}", name=path.stem, overrides=overrides
+        )
+    if isinstance(data, Mapping) and {"map", "robots", "setup"} & set(data):
+        return scenario_from_dict(
+            data,
+            source=f"scenario {path.name}",
+            name=path.stem,
+            base=path.parent,
+            overrides=overrides,
+        )
+    bare = {"map": target, "setup": dict(MAP_SETUP)}
+    return scenario_from_dict(bare, source="input", name=path.stem, overrides=overrides)
+
+
+def scenario_from_dict(
+    data: Any,
+    *,
+    source: str = "scenario",
+    name: str = "scenario",
+    base: Path | None = None,
+    overrides: Overrides | None = None,
+) -> Scenario:
+    """Validate parsed scenario data (the layout of the module docstring).
+
+    Args:
+      data: the parsed mapping.
+      source: prefix of error messages, e.g. ``"scenario swap.yaml"``.
+      name: default name when the data carry none.
+      base: folder that relative map paths are resolved against.
+      overrides: values replacing the data's own (:class:`Overrides`).
+
+    Raises:
+      InvalidInputError, UnknownNameError: ``"<source>: <field> <problem>"``.
+    """
+    try:
+        _keys(data, _TOP_KEYS, "the scenario")
+        if overrides is not None:
+            data = overrides.apply(data, source)
+        return _build(data, name, base)
+    except MdocError as err:
+        raise type(err)(f"{source}: {err}") from None
+
+
+def load_scenario(path: str | os.PathLike, overrides: Overrides | None = None) -> Scenario:
+    """Read and validate a scenario file (YAML or JSON). Map paths are relative to it."""
+    p = Path(path)
+    return scenario_from_dict(
+        read_yaml(p), source=f"scenario {p.name}", name=p.stem, base=p.parent, overrides=overrides
+    )
+
+
+def _build(data: Mapping[str, Any], name: str, base: Path | None) -> Scenario:
+    _check_finite_tree(data, "")
+    if "map" not in data:
+        raise InvalidInputError("the scenario needs 'map' (a built-in map name, file or mapping)")
+    if ("robots" in data) == ("setup" in data):
+        raise InvalidInputError("the scenario needs exactly one of 'robots' and 'setup'")
+    env = _parse_map(data["map"], base)
+    model = _parse_dynamics(data.get("dynamics"))
+    search = _parse_search(data.get("search"))  # first: its margin places the robots
+    radius = float(robot_radii(data.get("radius", ROBOT_RADIUS), 1)[0])
+    tol = data.get("goal_tolerance")
+    tol = None if tol is None else _number(tol, "goal_tolerance", positive=True)
+    if "robots" in data:
+        robots: Listed | Setup = _parse_robots(data["robots"], radius, model)
+    else:
+        robots = _parse_setup(data["setup"], radius)
+    return build_task(
+        map=env,
+        model=model,
+        robots=robots,
+        search=search,
+        planner=dict(_keys(data.get("planner") or {}, _config_names(), "planner")),
+        goal_tolerance=tol,
+        seed=_integer(data.get("seed", 0), "seed", 0),
+        name=str(data.get("name", name)),
+    )
 
 
 # ------------------------------------------------------------------------ validation helpers
@@ -213,6 +352,10 @@ def _check_finite_tree(value: Any, where: str) -> None:
             _check_finite_tree(v, f"{where}[{i}]")
 
 
+def _config_names() -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(MDOCConfig))
+
+
 # ------------------------------------------------------------------------------ sections
 
 
@@ -230,7 +373,7 @@ def _parse_map(value: Any, base: Path | None) -> Map:
 
 def _parse_dynamics(value: Any) -> dynamics.Model:
     if value is None:
-        value = "single_integrator"
+        value = DEFAULT_DYNAMICS
     if isinstance(value, str):
         value = {"name": value}
     _keys(value, _DYNAMICS_KEYS, "dynamics", required=("name",))
@@ -257,37 +400,13 @@ def _parse_dynamics(value: Any) -> dynamics.Model:
         raise InvalidInputError(f"dynamics: {err}") from None
 
 
-def _parse_planner(value: Any, env: Map) -> MDOCConfig:
-    options = dict(_keys(value or {}, _config_names(), "planner"))
-    options.setdefault("horizon", default_horizon(env))
-    try:
-        return MDOCConfig.create(**options)
-    except MdocError as err:
-        raise type(err)(f"planner: {err}") from None
-
-
-def _config_names() -> tuple[str, ...]:
-    return tuple(f.name for f in dataclasses.fields(MDOCConfig))
-
-
-_SEARCH_SWITCHES = ("select_candidates", "all_conflicts", "avoid_paths")  # True / False options
-
-
 def _parse_search(value: Any) -> SearchOptions:
     names = tuple(f.name for f in dataclasses.fields(SearchOptions))
     options = dict(_keys(value or {}, names, "search"))
     for key, v in options.items():
         if key not in _SEARCH_SWITCHES and v is not None:
             options[key] = _number(v, f"search.{key}")
-    for key in (
-        "max_expansions",
-        "window",
-        "sphere_capacity",
-        "root_retries",
-        "max_rounds",
-        "restarts",
-        "expand_nodes",
-    ):
+    for key in _SEARCH_COUNTS:
         if options.get(key) is not None and float(options[key]).is_integer():
             options[key] = int(options[key])
     try:
@@ -296,7 +415,18 @@ def _parse_search(value: Any) -> SearchOptions:
         raise type(err)(f"search: {err}") from None
 
 
-def _parse_robots(value: Any, radius: float, model: dynamics.Model):
+def _parse_setup(value: Any, radius: float) -> Setup:
+    spec = _keys(value, _SETUP_KEYS, "setup", required=("type", "robots"))
+    kind = spec["type"]
+    if kind not in available_setups():
+        raise UnknownNameError(
+            f"setup.type: unknown setup {kind!r}{_suggest(str(kind), available_setups())}"
+        )
+    count = _integer(spec["robots"], "setup.robots", 1)
+    return Setup(kind, count, _integer(spec.get("seed", 0), "setup.seed", 0), radius)
+
+
+def _parse_robots(value: Any, radius: float, model: dynamics.Model) -> Listed:
     if not isinstance(value, list) or not value:
         raise InvalidInputError("robots must be a non-empty list of {start, goal} entries")
     starts, goals, radii = [], [], []
@@ -314,234 +444,9 @@ def _parse_robots(value: Any, radius: float, model: dynamics.Model):
             raise InvalidInputError(f"{where}.goal must be a position [x, y], got {goal.tolist()}")
         starts.append(start)
         goals.append(goal)
-        radii.append(_number(entry.get("radius", radius), f"{where}.radius", positive=True))
+        radii.append(entry.get("radius", radius))  # checked by build_task, as robots[i].radius
     if len({s.shape[0] for s in starts}) > 1:
         raise InvalidInputError(
             "robots[*].start: give every start as a position or every as a state"
         )
-    return np.stack(starts), np.stack(goals), np.array(radii)
-
-
-def _start_positions(model: dynamics.Model, starts: np.ndarray) -> np.ndarray:
-    if starts.shape[1] == 2 and model.nx != 2:
-        return starts
-    import jax
-
-    with jax.enable_x64(True):
-        return np.asarray(jax.vmap(model.position)(starts), np.float64)
-
-
-def _check_placement(
-    env: Map, positions: np.ndarray, radii: np.ndarray, margin: float, what: str
-) -> None:
-    """Every robot inside the shrunk workspace and clear of obstacles; no two overlapping."""
-    b = np.asarray(env.bounds, np.float64)
-    clearance = point_clearance(env, positions)
-    for i, ((x, y), r) in enumerate(zip(positions, radii, strict=True)):
-        if not (b[0] + r <= x <= b[1] - r and b[2] + r <= y <= b[3] - r):
-            raise InfeasibleInstanceError(
-                f"robots[{i}].{what} ({x:.4g}, {y:.4g}) is outside the map (workspace"
-                f" [{b[0]:g}, {b[1]:g}] x [{b[2]:g}, {b[3]:g}] shrunk by the radius {r:g})"
-            )
-        if clearance[i] <= r:
-            raise InfeasibleInstanceError(
-                f"robots[{i}].{what} ({x:.4g}, {y:.4g}) is inside or touching an obstacle"
-                f" (clearance {clearance[i]:.4g} m <= radius {r:g} m)"
-            )
-    gap = np.linalg.norm(positions[:, None] - positions[None], axis=-1)
-    need = radii[:, None] + radii[None] + margin
-    bad = np.argwhere(np.triu(gap < need, 1))
-    if len(bad):
-        i, j = bad[0]
-        raise InfeasibleInstanceError(
-            f"robots[{i}].{what} and robots[{j}].{what} overlap: {gap[i, j]:.4g} m apart,"
-            f" closer than R_{i} + R_{j} + margin = {need[i, j]:.4g} m"
-        )
-
-
-# ------------------------------------------------------------------------------- entry points
-
-
-def scenario_from_dict(
-    data: Any, *, source: str = "scenario", name: str = "scenario", base: Path | None = None
-) -> Scenario:
-    """Validate parsed scenario data (the layout of the module docstring).
-
-    Args:
-      data: the parsed mapping.
-      source: prefix of error messages, e.g. ``"scenario swap.yaml"``.
-      name: default name when the data carry none.
-      base: folder that relative map paths are resolved against.
-
-    Raises:
-      InvalidInputError, UnknownNameError: ``"<source>: <field> <problem>"``.
-    """
-    try:
-        return _build(data, name, base)
-    except MdocError as err:
-        raise type(err)(f"{source}: {err}") from None
-
-
-def _build(data: Any, name: str, base: Path | None) -> Scenario:
-    _keys(data, _TOP_KEYS, "the scenario")
-    _check_finite_tree(data, "")
-    if "map" not in data:
-        raise InvalidInputError("the scenario needs 'map' (a built-in map name, file or mapping)")
-    if ("robots" in data) == ("setup" in data):
-        raise InvalidInputError("the scenario needs exactly one of 'robots' and 'setup'")
-    env = _parse_map(data["map"], base)
-    model = _parse_dynamics(data.get("dynamics"))
-    radius = _number(data.get("radius", DEFAULT_RADIUS), "radius", positive=True)
-    tol = data.get("goal_tolerance")
-    tol = None if tol is None else _number(tol, "goal_tolerance", positive=True)
-    seed = _integer(data.get("seed", 0), "seed", 0)
-    setup = None
-    if "robots" in data:
-        starts, goals, radii = _parse_robots(data["robots"], radius, model)
-    else:
-        spec = _keys(data["setup"], _SETUP_KEYS, "setup", required=("type", "robots"))
-        kind = spec["type"]
-        if kind not in available_setups():
-            raise UnknownNameError(
-                f"setup.type: unknown setup {kind!r}{_suggest(str(kind), available_setups())}"
-            )
-        count = _integer(spec["robots"], "setup.robots", 1)
-        setup_seed = _integer(spec.get("seed", 0), "setup.seed", 0)
-        starts, goals = make_setup(env, kind, count, seed=setup_seed, radius=radius)
-        radii = np.full(count, radius)
-        setup = (kind, setup_seed)
-    search = _parse_search(data.get("search"))
-    margin = search.margin
-    _check_placement(env, _start_positions(model, starts), radii, margin, "start")
-    _check_placement(env, goals, radii, margin, "goal")
-    config = _parse_planner(data.get("planner"), env)
-    return Scenario(
-        name=str(data.get("name", name)),
-        map=env,
-        starts=starts,
-        goals=goals,
-        radii=radii,
-        goal_tolerance=tol,
-        model=model,
-        config=config,
-        search=search,
-        seed=seed,
-        setup=setup,
-    )
-
-
-def read_yaml(path: str | os.PathLike, what: str = "scenario") -> Any:
-    """Parse a YAML or JSON file, with one-line errors for a missing or malformed file."""
-    p = Path(path)
-    if not p.is_file():
-        raise InvalidInputError(f"{what} file {p} does not exist")
-    try:
-        text = p.read_text(encoding="utf-8")
-        return json.loads(text) if p.suffix.lower() == ".json" else yaml.safe_load(text)
-    except (OSError, UnicodeDecodeError) as err:
-        raise InvalidInputError(f"{what} file {p} cannot be read: {err}") from None
-    except (json.JSONDecodeError, yaml.YAMLError) as err:
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise InvalidInputError(f"{what} file {p} cannot be parsed: {first}") from None
-
-
-def load_scenario(path: str | os.PathLike) -> Scenario:
-    """Read and validate a scenario file (YAML or JSON). Map paths are relative to it."""
-    p = Path(path)
-    return scenario_from_dict(read_yaml(p), source=f"scenario {p.name}", name=p.stem, base=p.parent)
-
-
-# ------------------------------------------------------------------------------ planning
-
-
-HIGH_LEVELS = ("cbs", "prioritized")
-
-
-def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str = "cbs") -> Any:
-    """Plan a scenario with MDOC-CBS (:func:`mdoc.cbs.solve`); returns its ``SearchResult``.
-
-    Args:
-      scenario: the validated scenario.
-      callback: optional progress callback, called with an ``mdoc.cbs.Progress``
-        (expansions, conflicts, elapsed [s]) after every expansion.
-      high_level: ``"cbs"`` (the paper's MDOC-CBS) or ``"prioritized"``
-        (:func:`mdoc.cbs.prioritized.solve`, same arguments and result).
-
-    Raises:
-      InvalidInputError: the robots have different radii (MDOC-CBS plans robots
-        of one radius).
-      UnknownNameError: an unknown ``high_level``.
-    """
-    import jax
-
-    from mdoc import cbs
-
-    radii = sorted(set(scenario.radii.tolist()))
-    if len(radii) > 1:
-        raise InvalidInputError(
-            f"robots have different radii {radii}; MDOC-CBS plans robots of one radius"
-        )
-    if high_level not in HIGH_LEVELS:
-        raise UnknownNameError(
-            f"unknown high level {high_level!r}; known: {', '.join(HIGH_LEVELS)}"
-        )
-    solver = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
-    return solver(
-        scenario.model,
-        scenario.map,
-        scenario.problems(),
-        scenario.config,
-        key=jax.random.key(scenario.seed),
-        options=scenario.search,
-        callback=callback,
-    )
-
-
-def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> Any:
-    """The :class:`verify.planfile.Plan` of a search result, with its statistics.
-
-    The plan carries the map geometry, radii, model, goals and, under
-    ``planner``, the search status, conflicts left, expansions, low-level
-    calls, wall time, seeds, per-robot status codes and the planner options.
-    A result without plans (``robot_status`` -1: the time ran out before the
-    root) has none to convert.
-    """
-    if min(result.robot_status) < 0:
-        raise InvalidInputError(f"the search ended ({result.status}) before any plan existed")
-    from verify.planfile import Plan
-
-    config = {}
-    for f in dataclasses.fields(scenario.config):
-        value = getattr(scenario.config, f.name)
-        config[f.name] = value if isinstance(value, (int, str)) else float(value)
-    stats = {
-        "method": "mdoc-cbs",
-        "scenario": scenario.name,
-        "status": result.status,
-        "conflicts": int(result.conflicts),
-        "expansions": int(result.expansions),
-        "low_level_calls": int(result.low_level_calls),
-        "nodes": int(result.nodes),
-        "wall_time_s": float(result.wall_time),
-        "seed": scenario.seed,
-        "setup": list(scenario.setup) if scenario.setup else None,
-        "robot_status": [int(s) for s in np.asarray(result.robot_status)],
-        "config": config,
-    }
-    states = np.asarray(result.states, np.float64)
-    return Plan.create(
-        states=states,
-        controls=np.asarray(result.controls, np.float64),
-        starts=states[:, 0],
-        goals=scenario.goals,
-        dt=scenario.model.dt,
-        dynamics=scenario.model,
-        bounds=np.asarray(scenario.map.bounds),
-        boxes=np.asarray(scenario.map.boxes),
-        circles=np.asarray(scenario.map.circles),
-        robot_radius=scenario.radii,
-        map_name=scenario.map.name,
-        goal_tolerance=scenario.goal_tolerance,
-        planner=stats,
-        created=created,
-    )
+    return Listed(np.stack(starts), np.stack(goals), radii)

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from mdoc.defaults import ROBOT_MARGIN, ROBOT_RADIUS, check_margin, robot_radii
 from mdoc.errors import InfeasibleInstanceError, InvalidInputError, UnknownNameError
 from mdoc.maps import Map, check_positions, load_map, point_clearance
 
@@ -139,8 +140,8 @@ def make_setup(
     num_robots: int,
     *,
     seed: int = 0,
-    radius: float = 0.05,
-    margin: float = 0.005,
+    radius: float = ROBOT_RADIUS,
+    margin: float = ROBOT_MARGIN,
 ) -> Positions:
     """Starts and goals of one instance.
 
@@ -149,15 +150,16 @@ def make_setup(
       setup: one of :func:`available_setups`.
       num_robots: N >= 1.
       seed: instance seed (used by ``random`` only), an integer >= 0.
-      radius: robot radius R [m].
-      margin: extra robot-robot separation [m] required between starts (and goals).
+      radius: robot radius R [m] (``mdoc.defaults.ROBOT_RADIUS``).
+      margin: extra robot-robot separation [m] required between starts (and goals):
+        pass the search's margin, so that the instance is placed as it will be checked.
 
     Returns:
       ``(starts, goals)``, each ``(N, 2)`` float64 NumPy positions [m].
 
     Raises:
       UnknownNameError: unknown setup or map name.
-      InvalidInputError: bad ``num_robots`` or ``seed``.
+      InvalidInputError: bad ``num_robots``, ``seed``, ``radius`` or ``margin``.
       InfeasibleInstanceError: the positions collide with obstacles, walls or each
         other (e.g. a circle setup with too many robots), or the random setup
         could not place every robot.
@@ -172,12 +174,15 @@ def make_setup(
         raise InvalidInputError(f"num_robots must be at least 1, got {num_robots}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InvalidInputError(f"seed must be an integer >= 0, got {seed!r}")
-    if not (math.isfinite(radius) and radius > 0 and math.isfinite(margin) and margin >= 0):
-        raise InvalidInputError(f"need radius > 0 and margin >= 0, got {radius}, {margin}")
+    radius = float(robot_radii(radius, 1)[0])
+    margin = check_margin(margin)
     if isinstance(map, str):
         map = load_map(map)
     rng_seed = _stable_seed(map.name, setup, int(num_robots), int(seed))
     starts, goals = _SETUPS[setup](map, int(num_robots), rng_seed, radius, margin)
-    check_positions(map, starts, radius, margin, what=f"{setup} setup: start")
-    check_positions(map, goals, radius, margin, what=f"{setup} setup: goal")
+    try:
+        check_positions(map, starts, radius, margin, what="start")
+        check_positions(map, goals, radius, margin, what="goal")
+    except InfeasibleInstanceError as err:
+        raise InfeasibleInstanceError(f"{setup} setup: {err}") from None
     return starts.astype(np.float64), goals.astype(np.float64)

@@ -37,9 +37,6 @@ REFERENCE_CSV = Path(__file__).resolve().parents[1] / "data" / "reference" / "re
 with the package;
 ``--reference`` overrides it."""
 
-DT = 5 / 64  # [s] the paper's step: H = 64 spans 5 s
-HORIZONS = {"empty_large": 128, "empty_xlarge": 196}  # others: 64
-
 # instance name -> (map, setup, the authors' instance name in the reference CSV)
 INSTANCES: dict[str, tuple[str, str, str]] = {
     "empty-circle": ("empty", "circle", "EmptyCircle"),
@@ -75,7 +72,7 @@ class Preset(NamedTuple):
     seeds: int = 10
     time_limit: float = 300.0
     config: tuple[tuple[str, float], ...] = ()  # MDOCConfig overrides (horizon from the map)
-    dt: float = DT
+    dt: float | None = None  # [s] step of the model; None: its default (the paper's 5/64)
     description: str = ""
 
 
@@ -126,7 +123,7 @@ class Trial(NamedTuple):
     seed: int
     time_limit: float
     config: tuple[tuple[str, float], ...]
-    dt: float
+    dt: float | None
 
     @property
     def key(self) -> tuple[str, str, int, int]:
@@ -180,42 +177,59 @@ def make_trials(
 _WARM: set[tuple] = set()  # shapes this process has compiled (per worker)
 
 
-def run_trial(trial: Trial) -> dict[str, object]:
-    """Run one trial and return its CSV row (a dict over :data:`COLUMNS`)."""
-    import jax
+def trial_scenario(trial: Trial):
+    """The :class:`mdoc.task.Scenario` of a trial, built as a scenario file would be.
 
-    import dynamics
-    from mdoc import cbs
-    from mdoc.config import MDOCConfig
-    from mdoc.maps import load_map
-    from mdoc.metrics import trajectory_metrics
-    from mdoc.setups import make_setup
+    The setup seed and the planner seed are both the trial's seed; the model is
+    the single integrator (step ``trial.dt``, or its default), and the horizon
+    comes from the task builder's default unless the preset's config sets one.
+    """
+    from mdoc.scenario import scenario_from_dict
 
     map_name, setup, _ = INSTANCES[trial.instance]
-    high_level, overrides = PLANNERS[trial.planner]
-    solve = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
-    model = dynamics.get("single_integrator", dt=trial.dt)
-    env = load_map(map_name)
-    config = MDOCConfig.create(**{"horizon": HORIZONS.get(map_name, 64), **dict(trial.config)})
-    starts, goals = make_setup(env, setup, trial.robots, seed=trial.seed)
-    problems = cbs.make_problems(model, env, starts, goals)
-    options = cbs.SearchOptions.create(time_limit=trial.time_limit, **overrides)
+    data = {
+        "name": trial.instance,
+        "map": map_name,
+        "setup": {"type": setup, "robots": trial.robots, "seed": trial.seed},
+        "dynamics": {
+            "name": "single_integrator",
+            "params": {} if trial.dt is None else {"dt": trial.dt},
+        },
+        "planner": dict(trial.config),
+        "search": {"time_limit": trial.time_limit, **PLANNERS[trial.planner][1]},
+        "seed": trial.seed,
+    }
+    return scenario_from_dict(data, source=f"trial {trial.instance} N={trial.robots}")
+
+
+def run_trial(trial: Trial) -> dict[str, object]:
+    """Run one trial and return its CSV row (a dict over :data:`COLUMNS`)."""
+    import dataclasses
+
+    import jax
+
+    from mdoc.metrics import trajectory_metrics
+    from mdoc.solving import check_result, solve_scenario
+
+    map_name, setup, _ = INSTANCES[trial.instance]
+    high_level = PLANNERS[trial.planner][0]
+    scenario = trial_scenario(trial)
+    config, model = scenario.config, scenario.model
 
     shape = (map_name, trial.robots, trial.planner, trial.config, trial.dt)
     warmup = 0.0
     if shape not in _WARM:
         started = time.perf_counter()
-        warm_options = cbs.SearchOptions.create(
-            time_limit=trial.time_limit, max_expansions=1, **overrides
+        warm = dataclasses.replace(
+            scenario,
+            search=dataclasses.replace(scenario.search, max_expansions=1),
+            seed=2**31 - 1,
         )
-        warm = solve(
-            model, env, problems, config, key=jax.random.key(2**31 - 1), options=warm_options
-        )
-        cbs.check_solution(model, env, warm, goals)
+        check_result(warm, solve_scenario(warm, high_level=high_level))
         warmup = time.perf_counter() - started
         _WARM.add(shape)
-    result = solve(model, env, problems, config, key=jax.random.key(trial.seed), options=options)
-    check = cbs.check_solution(model, env, result, goals)
+    result = solve_scenario(scenario, high_level=high_level)
+    check = check_result(scenario, result)
     row: dict[str, object] = {
         "instance": trial.instance,
         "map": map_name,
@@ -241,7 +255,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
     }
     if min(result.robot_status) >= 0:  # a plan exists (not a time-out before the root)
         positions = jax.vmap(jax.vmap(model.position))(result.states)
-        metrics = trajectory_metrics(positions, trial.dt)
+        metrics = trajectory_metrics(positions, model.dt)
         row["path_length"] = _fmt(metrics["path_length"])
         row["smoothness_1e4"] = _fmt(metrics["smoothness"] * 1e4)
         row["mean_acceleration"] = _fmt(metrics["mean_acceleration"])

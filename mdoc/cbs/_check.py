@@ -12,6 +12,7 @@ import numpy as np
 from dynamics import Model
 from mdoc.cbs._types import SOLVED, SearchResult
 from mdoc.conflicts import find_conflicts
+from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.geometry import path_clearance
 from mdoc.maps import Map
 
@@ -20,17 +21,17 @@ class SolutionCheck(NamedTuple):
     """Independent re-check of a joint plan (continuous geometry, no margin)."""
 
     success: bool  # all of: status solved, no contacts, every goal reached
-    robot_contacts: int  # robot pairs closer than 2R at some time
+    robot_contacts: int  # robot pairs closer than R_i + R_j at some time
     obstacle_clearance: float  # [m] min continuous clearance to obstacles and walls
     goal_error: float  # [m] largest final distance to a goal
 
 
 @partial(jax.jit, static_argnames=("model",))
-def _clearance_and_goal(model, env, states, goals, radius):
+def _clearance_and_goal(model, env, states, goals, radii):
     positions = jax.vmap(jax.vmap(model.position))(states)
-    clearance = jax.vmap(lambda p: path_clearance(p, env, radius)[0])(positions)
+    clearance = jax.vmap(lambda p, r: path_clearance(p, env, r)[0])(positions, radii)
     error = jnp.sqrt(jnp.sum((positions[:, -1] - goals) ** 2, axis=-1))
-    return positions, jnp.min(clearance), jnp.max(error)
+    return positions, jnp.min(clearance), error
 
 
 def check_solution(
@@ -39,28 +40,32 @@ def check_solution(
     result: SearchResult,
     goals,
     *,
-    radius: float = 0.05,
+    radius=ROBOT_RADIUS,
     goal_tolerance: float | None = None,
 ) -> SolutionCheck:
     """Success as docs/design.md ("Metrics") defines it.
 
-    Solved, collision-free under the continuous check, goals reached.
+    Solved, collision-free under the continuous check (robots i and j touch
+    closer than ``R_i + R_j``), goals reached.
 
     Args:
       result: the search result.
       goals: ``(N, 2)`` goal positions [m].
-      radius: robot radius R [m].
-      goal_tolerance: [m], default R.
+      radius: robot radius [m], one for all or ``(N,)`` one per robot (R_i).
+      goal_tolerance: [m], default each robot's radius.
     """
-    tol = radius if goal_tolerance is None else goal_tolerance
-    positions, clearance, error = _clearance_and_goal(
+    radii = robot_radii(radius, len(np.asarray(goals)))
+    tol = radii if goal_tolerance is None else np.full_like(radii, goal_tolerance)
+    positions, clearance, errors = _clearance_and_goal(
         model,
         env,
         jnp.asarray(result.states, jnp.float32),
         jnp.asarray(goals, jnp.float32),
-        jnp.float32(radius),
+        jnp.asarray(radii, jnp.float32),
     )
-    contacts = int(find_conflicts(np.asarray(positions), radius, 0.0).num_pairs)
-    clearance, error = float(clearance), float(error)
-    success = result.status == SOLVED and contacts == 0 and clearance >= 0 and error <= tol
+    contacts = int(find_conflicts(np.asarray(positions), radii, 0.0).num_pairs)
+    errors = np.asarray(errors, np.float64)
+    reached = bool(np.all(errors <= tol))
+    clearance, error = float(clearance), float(np.max(errors))
+    success = result.status == SOLVED and contacts == 0 and clearance >= 0 and reached
     return SolutionCheck(bool(success), contacts, clearance, error)

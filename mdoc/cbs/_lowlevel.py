@@ -61,20 +61,21 @@ def _positions(model: Model, states: jax.Array) -> jax.Array:
 
 
 @partial(jax.jit, static_argnames=("model",))
-def _score(model, env, problems, states, others, other_mask, limit):
+def _score(model, env, problems, states, others, other_mask, limits):
     """Feasibility and conflict count of every candidate.
 
     Args:
       states: ``(B, C, H, nx)`` candidate rollouts per request.
       others: ``(B, N, H, 2)`` the other robots' current paths [m].
       other_mask: ``(B, N)`` bool, which of them count.
-      limit: conflict distance [m].
+      limits: ``(B, N)`` conflict distance [m] of the request's robot to each
+        other robot (``R_r + R_o + margin``).
 
     Returns:
       ``(feasible (B, C) bool, conflicts (B, C) int32)``.
     """
 
-    def one(problem, cand, other, mask):
+    def one(problem, cand, other, mask, limit):
         pos = jax.vmap(jax.vmap(model.position))(cand)  # (C, H, 2)
 
         def feasible(p):
@@ -83,10 +84,10 @@ def _score(model, env, problems, states, others, other_mask, limit):
             goal = jnp.sqrt(jnp.sum((p[-1] - problem.goal) ** 2))
             return (clearance >= 0) & (sphere >= 0) & (goal <= problem.goal_tolerance)
 
-        hits = (cross_conflicts(pos, other, limit) >= 0) & mask[None]
+        hits = (cross_conflicts(pos, other, limit[None]) >= 0) & mask[None]
         return jax.vmap(feasible)(pos), jnp.sum(hits, axis=1, dtype=jnp.int32)
 
-    return jax.vmap(one)(problems, states, others, other_mask)
+    return jax.vmap(one)(problems, states, others, other_mask, limits)
 
 
 class LowLevel:
@@ -109,7 +110,7 @@ class LowLevel:
     ) -> None:
         self.model, self.env, self.config, self.options = model, env, config, options
         self.problems = problems
-        self.limit = float(2 * float(problems[0].radius) + options.margin)
+        self.radii = np.array([float(p.radius) for p in problems])
         self.capacity = options.sphere_capacity
         self.calls = 0
 
@@ -185,6 +186,8 @@ class LowLevel:
         others = np.concatenate([others, np.repeat(others[-1:], size - count, axis=0)])
         mask = np.all(np.isfinite(others), axis=(2, 3))  # (size, N)
         mask[np.arange(count), robots] = False
+        padded = list(robots) + [robots[-1]] * (size - count)
+        limits = self.radii[padded][:, None] + self.radii[None] + self.options.margin
         safe_others = np.where(np.isfinite(others), others, 0.0)
         ok, hits = _score(
             self.model,
@@ -193,7 +196,7 @@ class LowLevel:
             all_states,
             jnp.asarray(safe_others),
             jnp.asarray(mask),
-            jnp.float32(self.limit),
+            jnp.asarray(limits, jnp.float32),
         )
         ok, hits = np.asarray(ok), np.asarray(hits)
         all_states = np.asarray(all_states)

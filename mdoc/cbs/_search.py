@@ -7,7 +7,8 @@ sum of costs, node id). The root plans every robot in one batched call; each
 expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
 children -- robot i forbidden from a sphere of radius ``2R + margin`` around
 j's position at h over states ``h - window .. h + window``, and the
-symmetric child for j -- and replans the two robots in one batched call.
+symmetric child for j (a sphere of radius ``R_i + R_j + margin``: robots may
+differ in radius) -- and replans the two robots in one batched call.
 Children whose replanned robot has no feasible plan are discarded. Beyond the
 paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
 once, replanning their 2k children in one call (more work per call, which a
@@ -44,8 +45,9 @@ from mdoc.cbs._types import (
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import find_conflicts, first_conflict
 from mdoc.constraints import Spheres
+from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
-from mdoc.maps import Map
+from mdoc.maps import Map, check_positions
 from mdoc.problem import Problem
 
 logger = logging.getLogger(__name__)
@@ -69,20 +71,30 @@ class _Node:
 
 
 def make_problems(
-    model: Model, env: Map, starts, goals, *, radius: float = 0.05, goal_tolerance=None
+    model: Model, env: Map, starts, goals, *, radius=ROBOT_RADIUS, goal_tolerance=None
 ) -> list[Problem]:
     """One validated :class:`Problem` per robot from ``starts`` and ``goals`` ``(N, 2)`` [m]
-    (starts may also be full states ``(N, nx)``)."""
+    (starts may also be full states ``(N, nx)``).
+
+    ``radius`` [m] is one for all robots or ``(N,)`` one per robot. Starts and
+    goals are checked once for the whole team (:func:`mdoc.maps.check_positions`,
+    no margin: robots that touch at their starts or goals are refused).
+    """
     starts, goals = np.asarray(starts, np.float64), np.asarray(goals, np.float64)
     if starts.ndim != 2 or goals.ndim != 2 or len(starts) != len(goals) or len(starts) < 1:
         raise InvalidInputError(
             f"starts and goals must be (N, 2) arrays of one N >= 1, got {starts.shape} and"
             f" {goals.shape}"
         )
-    return [
-        Problem.create(model, env, s, g, radius=radius, goal_tolerance=goal_tolerance)
-        for s, g in zip(starts, goals, strict=True)
+    problems = [
+        Problem.create(model, env, s, g, radius=r, goal_tolerance=goal_tolerance, check=False)
+        for s, g, r in zip(starts, goals, robot_radii(radius, len(starts)), strict=True)
     ]
+    radii = [float(p.radius) for p in problems]
+    places = np.stack([np.asarray(model.position(p.start), np.float64) for p in problems])
+    check_positions(env, places, radii, 0.0)
+    check_positions(env, np.stack([p.goal for p in problems]), radii, 0.0, what="goal")
+    return problems
 
 
 class _Clock:
@@ -140,7 +152,7 @@ def solve(
 
     Args:
       model, env: the dynamics model and map shared by all robots.
-      problems: per-robot problems (``make_problems``); all of one radius.
+      problems: per-robot problems (``make_problems``); radii may differ.
       config: planner options (default ``MDOCConfig.create()``).
       key: PRNG key; the result depends only on (problems, options, config, key).
       options: search options (default ``SearchOptions.create()``).
@@ -158,8 +170,7 @@ def solve(
     clock = _Clock(options.time_limit)
     low = LowLevel(model, env, problems, config, options)
     n, horizon = len(problems), config.horizon
-    radius = float(problems[0].radius)
-    sphere_radius = 2 * radius + options.margin
+    radii = np.array([float(p.radius) for p in problems])
     expansions = 0
     next_id = 1
 
@@ -187,7 +198,7 @@ def solve(
         )
 
     def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
-        found = find_conflicts(positions, radius, options.margin)
+        found = find_conflicts(positions, radii, options.margin)
         return _Node(
             node_id,
             tuple(spheres),
@@ -231,6 +242,7 @@ def solve(
         for node in batch:
             i, j, h = node.conflict
             window = (max(0, h - options.window), min(horizon - 1, h + options.window))
+            sphere_radius = radii[i] + radii[j] + options.margin
             for z, o in ((i, j), (j, i)):
                 robots.append(z)
                 spheres.append(node.spheres[z].add(node.positions[o, h], sphere_radius, *window))

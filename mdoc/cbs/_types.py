@@ -9,6 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mdoc.defaults import ROBOT_MARGIN
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 SOLVED = "solved"
@@ -27,8 +28,8 @@ class SearchOptions:
         every low-level call (a running batched call is not interrupted).
       max_expansions: stop after this many expansions (CBS) or replanning
         rounds (prioritized); None for no limit.
-      margin: [m] robots conflict closer than ``2R + margin``; it is also the
-        extra radius of a CBS sphere (radius ``2R + margin``).
+      margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it
+        is also the extra radius of a CBS sphere (radius ``R_i + R_j + margin``).
       window: a sphere for a conflict at waypoint h holds over states
         ``h - window .. h + window``.
       sphere_capacity: initial padded number of sphere slots per robot; the
@@ -56,7 +57,7 @@ class SearchOptions:
 
     time_limit: float = 300.0
     max_expansions: int | None = None
-    margin: float = 0.005
+    margin: float = ROBOT_MARGIN
     window: int = 2
     sphere_capacity: int = 4
     select_candidates: bool = True

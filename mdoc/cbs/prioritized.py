@@ -4,13 +4,14 @@ Robots are planned one after another in index order; robot k must avoid the
 robots planned before it. All robots are first planned together (CBS's root
 call); robot k keeps its root plan if that has no conflict with robots
 ``0 .. k-1``. Otherwise it is replanned in rounds, with the paths of robots
-``0 .. k-1`` as moving disks of radius ``2R + margin`` that F keeps it away
+``0 .. k-1`` as moving disks of radius ``R_k + R_o + margin`` (robot o's
+path; robots may differ in radius) that F keeps it away
 from at every step (``mdoc.constraints.Paths``; one barrier row per robot,
 capacity N, so one compile per instance). Each round plans it twice in one
 batched call (two keys), keeps the feasible plan with the fewest conflicts with
 the robots already planned (ties: cost), and, while conflicts remain (F holds
 the paths at the states; the conflict check is continuous), adds for each
-conflicting robot o a sphere of radius ``2R + margin`` around o's position at
+conflicting robot o a sphere of radius ``R_k + R_o + margin`` around o's position at
 the conflict time h over states ``h - window .. h + window`` -- lazily, the
 way CBS adds constraints, so the sphere buffers stay small. With
 ``SearchOptions.all_conflicts`` a round adds such a sphere for every
@@ -85,13 +86,12 @@ def solve(
     clock = _Clock(options.time_limit)
     low = LowLevel(model, env, problems, config, options)
     n = len(problems)
-    radius = float(problems[0].radius)
-    limit = 2 * radius + options.margin
+    radii = np.array([float(p.radius) for p in problems])
     rounds = plans_made = 0
 
     def result(status: str, arrays) -> SearchResult:
         states, controls, positions, costs, robot_status = arrays
-        found = find_conflicts(positions, radius, options.margin)
+        found = find_conflicts(positions, radii, options.margin)
         logger.info("prioritized: %s after %d rounds, %.1f s", status, rounds, clock.elapsed())
         return SearchResult(
             status=status,
@@ -118,6 +118,7 @@ def solve(
         for place, k in enumerate(order):
             earlier = np.zeros(n, bool)
             earlier[order[:place]] = True
+            limit = radii[k] + radii + options.margin  # (N,) to each other robot
             hits = _conflicting(positions, k, earlier, limit)
             accepted = status[k] == 0 and not np.any(hits >= 0)
             spheres = Spheres.empty(options.sphere_capacity)
@@ -169,7 +170,7 @@ def solve(
                         for h in steps if options.all_conflicts else steps[:1]:
                             spheres = spheres.add(
                                 positions[o, h],
-                                limit,
+                                limit[o],
                                 max(0, int(h) - options.window),
                                 min(config.horizon - 1, int(h) + options.window),
                             )
@@ -186,10 +187,16 @@ def solve(
     return result(NO_SOLUTION, (states, controls, positions, costs, status))
 
 
-def _conflicting(positions: np.ndarray, k: int, earlier: np.ndarray, limit: float) -> np.ndarray:
-    """``(N, H-1)`` conflict waypoints of robot k with the ``earlier`` robots (-1: none)."""
+def _conflicting(
+    positions: np.ndarray, k: int, earlier: np.ndarray, limit: np.ndarray
+) -> np.ndarray:
+    """``(N, H-1)`` conflict waypoints of robot k with the ``earlier`` robots (-1: none).
+
+    ``limit (N,)`` [m] is robot k's conflict distance to each robot.
+    """
     # a fixed (1, N) shape keeps one compile per instance size
-    times = np.asarray(_steps(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limit))
+    limits = jnp.asarray(limit[None], jnp.float32)
+    times = np.asarray(_steps(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limits))
     return np.where(earlier[:, None], times[0], -1)
 
 

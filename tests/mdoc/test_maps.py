@@ -275,10 +275,10 @@ def test_check_positions_accepts_valid_starts():
 @pytest.mark.parametrize(
     "positions, message",
     [
-        ([[0.0, -0.9], [0.97, 0.0]], "start of robot 1 at (0.97, 0) is outside the workspace"),
-        ([[-0.9, -0.9], [0.0, 0.0], [0.4, 0.4]], "start of robot 2"),
-        ([[0.0, 0.0], [0.65, 0.4]], "robot 1 at (0.65, 0.4) is inside or touching"),
-        ([[0.0, 0.0], [0.0, 0.1], [0.0, 0.8]], "starts of robots 0 and 1 are 0.1 apart"),
+        ([[0.0, -0.9], [0.97, 0.0]], "robots[1].start (0.97, 0) is outside the map"),
+        ([[-0.9, -0.9], [0.0, 0.0], [0.4, 0.4]], "robots[2].start"),
+        ([[0.0, 0.0], [0.65, 0.4]], "robots[1].start (0.65, 0.4) is inside or touching"),
+        ([[0.0, 0.0], [0.0, 0.1], [0.0, 0.8]], "robots[0].start and robots[1].start overlap: 0.1 m apart"),
     ],
 )
 def test_check_positions_names_the_robot(positions, message):
@@ -290,5 +290,5 @@ def test_check_positions_names_the_robot(positions, message):
 def test_check_positions_bad_shape_and_goal_word():
     with pytest.raises(InvalidInputError, match="goal positions"):
         check_positions(load_map("empty"), [[0.0, 0.0, 0.0]], R, 0.005, what="goal")
-    with pytest.raises(InfeasibleInstanceError, match="goals of robots 0 and 1"):
+    with pytest.raises(InfeasibleInstanceError, match=r"robots\[0\].goal and robots\[1\].goal overlap"):
         check_positions(load_map("empty"), [[0.0, 0.0], [0.104, 0.0]], R, 0.005, what="goal")

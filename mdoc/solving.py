@@ -1,0 +1,124 @@
+"""Planning a task and exporting its plan: the solver side of the task layer.
+
+:func:`solve_scenario` runs a multi-robot high level on a
+:class:`~mdoc.task.Scenario`; :func:`to_plan` turns its result into a plan file
+(:class:`verify.planfile.Plan`) that ``verify`` checks independently.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.task import Scenario
+
+__all__ = ["HIGH_LEVELS", "check_result", "solve_scenario", "to_plan"]
+
+HIGH_LEVELS = ("cbs", "prioritized")
+
+
+def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str = "cbs") -> Any:
+    """Plan a scenario with MDOC-CBS (:func:`mdoc.cbs.solve`); returns its ``SearchResult``.
+
+    Args:
+      scenario: the validated scenario.
+      callback: optional progress callback, called with an ``mdoc.cbs.Progress``
+        (expansions, conflicts, elapsed [s]) after every expansion.
+      high_level: ``"cbs"`` (the paper's MDOC-CBS) or ``"prioritized"``
+        (:func:`mdoc.cbs.prioritized.solve`, same arguments and result).
+
+    Robots may differ in radius: every robot pair keeps ``R_i + R_j + margin``
+    apart (conflicts, CBS spheres, the paths of prioritized planning).
+
+    Raises:
+      UnknownNameError: an unknown ``high_level``.
+    """
+    import jax
+
+    from mdoc import cbs
+
+    if high_level not in HIGH_LEVELS:
+        raise UnknownNameError(
+            f"unknown high level {high_level!r}; known: {', '.join(HIGH_LEVELS)}"
+        )
+    solver = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
+    return solver(
+        scenario.model,
+        scenario.map,
+        scenario.problems(),
+        scenario.config,
+        key=jax.random.key(scenario.seed),
+        options=scenario.search,
+        callback=callback,
+    )
+
+
+def check_result(scenario: Scenario, result: Any) -> Any:
+    """Success of a search result on its scenario (:func:`mdoc.cbs.check_solution`).
+
+    Each robot with its own radius and the scenario's goal tolerance (default:
+    each robot's radius); returns a ``SolutionCheck``.
+    """
+    from mdoc import cbs
+
+    return cbs.check_solution(
+        scenario.model,
+        scenario.map,
+        result,
+        scenario.goals,
+        radius=scenario.radii,
+        goal_tolerance=scenario.goal_tolerance,
+    )
+
+
+def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> Any:
+    """The :class:`verify.planfile.Plan` of a search result, with its statistics.
+
+    The plan carries the map geometry, radii, model, goals and, under
+    ``planner``, the search status, conflicts left, expansions, low-level
+    calls, wall time, seeds, per-robot status codes and the planner options.
+    A result without plans (``robot_status`` -1: the time ran out before the
+    root) has none to convert.
+    """
+    if min(result.robot_status) < 0:
+        raise InvalidInputError(f"the search ended ({result.status}) before any plan existed")
+    from verify.planfile import Plan
+
+    config = {}
+    for f in dataclasses.fields(scenario.config):
+        value = getattr(scenario.config, f.name)
+        config[f.name] = value if isinstance(value, (int, str)) else float(value)
+    stats = {
+        "method": "mdoc-cbs",
+        "scenario": scenario.name,
+        "status": result.status,
+        "conflicts": int(result.conflicts),
+        "expansions": int(result.expansions),
+        "low_level_calls": int(result.low_level_calls),
+        "nodes": int(result.nodes),
+        "wall_time_s": float(result.wall_time),
+        "seed": scenario.seed,
+        "setup": list(scenario.setup) if scenario.setup else None,
+        "robot_status": [int(s) for s in np.asarray(result.robot_status)],
+        "config": config,
+    }
+    states = np.asarray(result.states, np.float64)
+    return Plan.create(
+        states=states,
+        controls=np.asarray(result.controls, np.float64),
+        starts=states[:, 0],
+        goals=scenario.goals,
+        dt=scenario.model.dt,
+        dynamics=scenario.model,
+        bounds=np.asarray(scenario.map.bounds),
+        boxes=np.asarray(scenario.map.boxes),
+        circles=np.asarray(scenario.map.circles),
+        robot_radius=scenario.radii,
+        map_name=scenario.map.name,
+        goal_tolerance=scenario.goal_tolerance,
+        planner=stats,
+        created=created,
+    )
