@@ -122,7 +122,17 @@ def test_paper_presets_cover_the_issue_instances():
         assert paper[name] == tuple(range(3, 21))
     assert paper["drop_region-weave"] == paper["random-random"] == tuple(range(3, 21))
     assert max(paper["empty_large-random"]) == max(paper["empty_xlarge-random"]) == 40
-    assert sweep.HORIZONS == {"empty_large": 128, "empty_xlarge": 196}
+    # trials are scenarios: the task builder's horizon by map size and the paper's 5/64 s step
+    for name, horizon in (("empty-circle", 64), ("empty_large-random", 128)):
+        trial = sweep.Trial(name, "cbs", 10, 0, 60.0, (), None)
+        scenario = sweep.trial_scenario(trial)
+        assert scenario.config.horizon == horizon and scenario.model.dt == 5 / 64
+        assert scenario.num_robots == 10 and scenario.setup[1] == 0 and scenario.seed == 0
+    xlarge = sweep.trial_scenario(
+        sweep.Trial("empty_xlarge-random", "cbs-paper", 3, 1, 9.0, (), 0.1)
+    )
+    assert xlarge.config.horizon == 196 and xlarge.model.dt == 0.1
+    assert xlarge.search.time_limit == 9.0 and not xlarge.search.select_candidates
     assert set(dict(sweep.PRESETS["paper-cpu"].instances)) == set(paper)
 
 

@@ -266,7 +266,7 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
         jnp.asarray(cands),
         jnp.asarray(other),
         jnp.asarray(mask),
-        jnp.float32(2 * RADIUS + MARGIN),
+        jnp.full(np.shape(mask), 2 * RADIUS + MARGIN, jnp.float32),  # (B, N): R_r + R_o + margin
     )
     np.testing.assert_array_equal(np.asarray(ok), [[True, True, False, False]])
     np.testing.assert_array_equal(np.asarray(hits), [[0, 1, 0, 0]])

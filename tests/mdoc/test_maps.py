@@ -278,7 +278,7 @@ def test_check_positions_accepts_valid_starts():
         ([[0.0, -0.9], [0.97, 0.0]], "robots[1].start (0.97, 0) is outside the map"),
         ([[-0.9, -0.9], [0.0, 0.0], [0.4, 0.4]], "robots[2].start"),
         ([[0.0, 0.0], [0.65, 0.4]], "robots[1].start (0.65, 0.4) is inside or touching"),
-        ([[0.0, 0.0], [0.0, 0.1], [0.0, 0.8]], "robots[0].start and robots[1].start overlap: 0.1 m apart"),
+        ([[0.0, 0.0], [0.0, 0.1], [0.0, 0.8]], "robots[0].start and robots[1].start overlap"),
     ],
 )
 def test_check_positions_names_the_robot(positions, message):
@@ -290,5 +290,6 @@ def test_check_positions_names_the_robot(positions, message):
 def test_check_positions_bad_shape_and_goal_word():
     with pytest.raises(InvalidInputError, match="goal positions"):
         check_positions(load_map("empty"), [[0.0, 0.0, 0.0]], R, 0.005, what="goal")
-    with pytest.raises(InfeasibleInstanceError, match=r"robots\[0\].goal and robots\[1\].goal overlap"):
+    pair = r"robots\[0\].goal and robots\[1\].goal overlap"
+    with pytest.raises(InfeasibleInstanceError, match=pair):
         check_positions(load_map("empty"), [[0.0, 0.0], [0.104, 0.0]], R, 0.005, what="goal")

@@ -95,7 +95,8 @@ def test_circle_with_too_many_robots_is_refused():
 
 
 def test_circle_on_drop_region_hits_an_obstacle():
-    with pytest.raises(InfeasibleInstanceError, match=r"circle setup: robots\[1\].start .* obstacle"):
+    message = r"circle setup: robots\[1\].start .* obstacle"
+    with pytest.raises(InfeasibleInstanceError, match=message):
         make_setup("drop_region", "circle", 8)
     make_setup("drop_region", "weave", 8)
 
