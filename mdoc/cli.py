@@ -201,16 +201,9 @@ def _scenario_from_args(args: argparse.Namespace):
     ):
         if value is not None:
             planner[name] = value
-    overrides = Overrides(
-        setup=args.setup,
-        robots=args.robots,
-        radius=args.radius,
-        dynamics=args.dynamics,
-        params=dict(args.param),
-        seed=args.seed,
-        planner=planner,
-        search={} if args.time_limit is None else {"time_limit": args.time_limit},
-    )
+    flags = {k: getattr(args, k) for k in ("setup", "robots", "radius", "dynamics", "seed")}
+    search = {} if args.time_limit is None else {"time_limit": args.time_limit}
+    overrides = Overrides(**flags, params=dict(args.param), planner=planner, search=search)
     return load_target(args.target, overrides)
 
 

@@ -189,19 +189,8 @@ def build_task(
         raise type(err)(f"planner: {err}") from None
     for array in (starts, goals, radii):
         array.flags.writeable = False
-    return Scenario(
-        name=str(name),
-        map=map,
-        starts=starts,
-        goals=goals,
-        radii=radii,
-        goal_tolerance=goal_tolerance,
-        model=model,
-        config=config,
-        search=search,
-        seed=int(seed),
-        setup=setup,
-    )
+    fields = (str(name), map, starts, goals, radii, goal_tolerance, model, config, search)
+    return Scenario(*fields, seed=int(seed), setup=setup)
 
 
 def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):

@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mdoc.defaults import ROBOT_RADIUS
 from mdoc.errors import InvalidInputError, MissingDependencyError
 from mdoc.maps import Map, check_positions, point_clearance
 
@@ -133,7 +134,7 @@ def solve(
     config: RRTStarConfig | None = None,
     *,
     seed: int,
-    radius: float = 0.05,
+    radius: float = ROBOT_RADIUS,
     goal_tolerance: float | None = None,
 ) -> tuple[np.ndarray, bool, int, float]:
     """One RRT* run for a disk of ``radius`` [m] from ``start (2,)`` to ``goal (2,)`` [m].
@@ -221,7 +222,7 @@ def runs(
     *,
     seed: int,
     count: int,
-    radius: float = 0.05,
+    radius: float = ROBOT_RADIUS,
     goal_tolerance: float | None = None,
 ) -> RRTStarRuns:
     """``count`` independent runs; run i uses OMPL seed ``seed * count + i + 1``."""

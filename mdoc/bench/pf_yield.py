@@ -47,6 +47,7 @@ from mdoc.baselines.cem import CEMConfig
 from mdoc.baselines.mppi import MPPIConfig
 from mdoc.baselines.rrt_star import RRTStarConfig
 from mdoc.config import MDOCConfig
+from mdoc.defaults import ROBOT_RADIUS
 from mdoc.errors import InvalidInputError, MissingDependencyError
 from mdoc.geometry import path_clearance
 from mdoc.maps import Map, load_map
@@ -59,8 +60,6 @@ PAPER = {
     "narrow_tight": {"MDOC": 100.0, "CEM": 0.2, "MPPI": 0.4, "RRT*": 41.7},
 }
 """PF-yield [%] reported in the paper's table (M = 128)."""
-
-RADIUS = 0.05
 
 
 @jax.jit
@@ -79,7 +78,7 @@ def pass_and_free(positions: jax.Array, env: Map, radius) -> jax.Array:
     return (positions[:, -1, 0] > 0.0) & (clearance >= 0.0)
 
 
-def pf_yield(positions, env: Map, radius: float = RADIUS) -> float:
+def pf_yield(positions, env: Map, radius: float = ROBOT_RADIUS) -> float:
     """PF-yield [%] of candidates ``positions (M, L, 2)`` [m] (see :func:`pass_and_free`)."""
     p = np.asarray(positions, np.float32)
     if p.ndim != 3 or p.shape[-1] != 2 or p.shape[1] < 2:
@@ -100,7 +99,7 @@ def run_map(name: str, *, seeds: int, samples: int, steps: int, rrt: RRTStarConf
     model = dynamics.get("single_integrator")
     env = load_map(name)
     start, goal = env.default_start, env.default_goal
-    problem = Problem.create(model, env, start, goal, radius=RADIUS)
+    problem = Problem.create(model, env, start, goal, radius=ROBOT_RADIUS)
     base = MDOCConfig.create(num_samples=samples, num_steps=steps, horizon=64)
     problems = [problem] * seeds
     key = jax.random.key(0)  # problem (seed) i uses fold_in(key, i)
@@ -133,7 +132,7 @@ def run_map(name: str, *, seeds: int, samples: int, steps: int, rrt: RRTStarConf
     try:
         t0 = time.perf_counter()
         runs = [
-            rrt_star.runs(env, start, goal, rrt, seed=s, count=samples, radius=RADIUS)
+            rrt_star.runs(env, start, goal, rrt, seed=s, count=samples, radius=ROBOT_RADIUS)
             for s in range(seeds)
         ]
         out["seconds"]["RRT*"] = time.perf_counter() - t0
@@ -159,7 +158,7 @@ def candidates_figure(result: dict, title: str):
     axes = fig.subplots(1, len(methods), squeeze=False)[0]
     for ax, method in zip(axes, methods, strict=True):
         cands = result["candidates"][method][0]
-        ok = np.asarray(pass_and_free(cands.astype(np.float32), env, jnp.float32(RADIUS)))
+        ok = np.asarray(pass_and_free(cands.astype(np.float32), env, jnp.float32(ROBOT_RADIUS)))
         pictures._draw_map(ax, env.bounds, env.boxes, env.circles)
         for path, good in zip(cands, ok, strict=True):
             colour = "tab:green" if good else "tab:red"
