@@ -5,10 +5,10 @@ See docs/design.md, "Multi-robot search".
 Plain Python over a ``heapq`` of node records ordered by (conflicting pairs,
 sum of costs, node id). The root plans every robot in one batched call; each
 expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
-children -- robot i forbidden from a sphere of radius ``2R + margin`` around
-j's position at h over states ``h - window .. h + window``, and the
-symmetric child for j (a sphere of radius ``R_i + R_j + margin``: robots may
-differ in radius) -- and replans the two robots in one batched call.
+children -- robot i forbidden from a sphere of radius ``R_i + R_j + margin``
+(2R + margin in the paper, whose robots share one radius) around j's position
+at h over states ``h - window .. h + window``, and the symmetric child for j
+-- and replans the two robots in one batched call.
 Children whose replanned robot has no feasible plan are discarded. Beyond the
 paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
 once, replanning their 2k children in one call (more work per call, which a
