@@ -156,7 +156,7 @@ class Overrides:
     planner: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     search: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
-    def apply(self, data: Mapping[str, Any], source: str = "the scenario") -> dict[str, Any]:
+    def apply(self, data: Mapping[str, Any]) -> dict[str, Any]:
         """The scenario mapping ``data`` with these values in place (``data`` is not changed).
 
         Raises:
@@ -164,7 +164,7 @@ class Overrides:
         """
         out = dict(data)
         if "robots" in out and (self.setup is not None or self.robots is not None):
-            raise InvalidInputError(f"{source} lists its robots; --setup / --robots do not apply")
+            raise InvalidInputError("the file lists its robots; --setup / --robots do not apply")
         if isinstance(out.get("setup"), Mapping):
             out["setup"] = _merged(
                 out["setup"], {"type": self.setup, "robots": self.robots, "seed": self.seed}
@@ -253,7 +253,7 @@ def scenario_from_dict(
     try:
         _keys(data, _TOP_KEYS, "the scenario")
         if overrides is not None:
-            data = overrides.apply(data, source)
+            data = overrides.apply(data)
         return _build(data, name, base)
     except MdocError as err:
         raise type(err)(f"{source}: {err}") from None

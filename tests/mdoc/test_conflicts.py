@@ -106,6 +106,42 @@ def test_cross_conflicts_agree_with_pairs(positions):
     assert events == int(c.num_events)
 
 
+_radii = st.lists(st.floats(0.01, 0.15), min_size=N_ROBOTS, max_size=N_ROBOTS).map(np.array)
+
+
+@settings(max_examples=60, deadline=None)
+@given(_positions, _radii)
+def test_per_robot_radii_use_the_pairwise_sum(positions, radii):
+    """Pair (i, j) conflicts below R_i + R_j + margin: dense sampling, and the same limits
+    as a matrix for step_conflicts."""
+    c = find_conflicts(positions, radii, MARGIN)
+    radii32 = radii.astype(np.float32).astype(np.float64)  # the radii the check saw
+    limits = radii32[:, None] + radii32[None] + MARGIN
+    steps = np.asarray(_steps(jnp.asarray(positions), jnp.asarray(positions), limits))
+    positions = positions.astype(np.float64)
+    for p, (i, j) in enumerate(np.asarray(c.pairs)):
+        dense = _dense_pair(positions[i], positions[j])
+        err = _max_sampling_error(positions[i], positions[j])
+        if np.any(dense < limits[i, j] - 1e-4):  # surely a conflict
+            assert c.first_segment[p] >= 0
+        elif np.all(dense - err > limits[i, j] + 1e-4):  # surely none
+            assert c.first_segment[p] == -1
+        hit = np.flatnonzero(steps[i, j] >= 0)
+        assert (hit[0] if hit.size else -1) == c.first_segment[p]
+
+
+def test_equal_radii_given_per_robot_match_one_radius():
+    positions = np.random.default_rng(0).uniform(-0.3, 0.3, (N_ROBOTS, N_STEPS, 2))
+    one = find_conflicts(positions, RADIUS, MARGIN)
+    each = find_conflicts(positions, np.full(N_ROBOTS, RADIUS), MARGIN)
+    for a, b in zip(jax.tree.leaves(one), jax.tree.leaves(each), strict=True):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    with pytest.raises(InvalidInputError, match=r"radius\[2\] must be positive"):
+        find_conflicts(positions, [RADIUS, RADIUS, -1.0, RADIUS], MARGIN)
+    with pytest.raises(InvalidInputError, match="expected 4 radii, got 2"):
+        find_conflicts(positions, [RADIUS, RADIUS], MARGIN)
+
+
 def test_crossing_between_waypoints_is_found():
     # Two robots swap places through the same point within one step: the waypoints are
     # 0.4 m apart, but halfway through the step they meet.

@@ -293,3 +293,15 @@ def test_check_positions_bad_shape_and_goal_word():
     pair = r"robots\[0\].goal and robots\[1\].goal overlap"
     with pytest.raises(InfeasibleInstanceError, match=pair):
         check_positions(load_map("empty"), [[0.0, 0.0], [0.104, 0.0]], R, 0.005, what="goal")
+
+
+def test_check_positions_uses_each_robots_radius():
+    empty = load_map("empty")
+    pair = [[0.0, 0.0], [0.15, 0.0]]
+    check_positions(empty, pair, [0.05, 0.05], 0.0)  # 0.15 >= 0.05 + 0.05
+    with pytest.raises(InfeasibleInstanceError, match=r"R_0 \+ R_1 \+ margin = 0.17 m"):
+        check_positions(empty, pair, [0.05, 0.12], 0.0)
+    # the wall check shrinks the workspace by each robot's own radius
+    check_positions(empty, [[0.0, 0.0], [0.94, 0.0]], [0.5, 0.05], 0.0)
+    with pytest.raises(InfeasibleInstanceError, match=r"robots\[1\].start .* radius 0.08"):
+        check_positions(empty, [[0.0, 0.0], [0.94, 0.0]], [0.05, 0.08], 0.0)
