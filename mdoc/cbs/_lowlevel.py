@@ -110,7 +110,7 @@ class LowLevel:
     ) -> None:
         self.model, self.env, self.config, self.options = model, env, config, options
         self.problems = problems
-        self.radii = np.array([float(p.radius) for p in problems])
+        self.radii = np.array([float(p.radius) for p in problems])  # (N,) R_i [m]
         self.capacity = options.sphere_capacity
         self.calls = 0
 

@@ -170,7 +170,7 @@ def solve(
     clock = _Clock(options.time_limit)
     low = LowLevel(model, env, problems, config, options)
     n, horizon = len(problems), config.horizon
-    radii = np.array([float(p.radius) for p in problems])
+    radii = low.radii  # (N,) R_i [m]
     expansions = 0
     next_id = 1
 

@@ -86,7 +86,7 @@ def solve(
     clock = _Clock(options.time_limit)
     low = LowLevel(model, env, problems, config, options)
     n = len(problems)
-    radii = np.array([float(p.radius) for p in problems])
+    radii = low.radii  # (N,) R_i [m]
     rounds = plans_made = 0
 
     def result(status: str, arrays) -> SearchResult:

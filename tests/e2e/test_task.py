@@ -19,6 +19,7 @@ from mdoc.maps import check_positions, load_map
 from mdoc.scenario import Overrides, load_scenario, scenario_from_dict
 from mdoc.setups import make_setup
 from mdoc.solving import check_result, solve_scenario, to_plan
+from verify.planfile import read_plan
 
 SMALL = Overrides(params={"dt": 0.2}, planner={"num_samples": 16, "num_steps": 20, "horizon": 16})
 """A planner small enough for CI that still solves the swaps below (the paper's sizes are
@@ -80,7 +81,7 @@ def _plan_and_check(s, high_level="cbs"):
     return result, check, verdict
 
 
-def test_docstring_example_mixed_radii_plans_and_verifies():
+def test_docstring_example_mixed_radii_plans_and_verifies(tmp_path):
     data = _docstring_example()
     assert data["robots"][1]["radius"] == 0.06 and "radius" not in data["robots"][0]
     s = scenario_from_dict(data, overrides=SMALL)
@@ -88,7 +89,10 @@ def test_docstring_example_mixed_radii_plans_and_verifies():
     result, check, verdict = _plan_and_check(s)
     assert result.solved and check.success and check.robot_contacts == 0
     assert verdict.passed, verdict.table()
-    np.testing.assert_array_equal(to_plan(s, result).radii, [0.05, 0.06])
+    verify.write_plan(to_plan(s, result), tmp_path / "plan.json")  # the plan file keeps R_i
+    written = read_plan(tmp_path / "plan.json")
+    np.testing.assert_array_equal(written.radii, [0.05, 0.06])
+    assert verify.verify_plan(written).passed
 
 
 MIXED_SWAP = {
