@@ -277,8 +277,6 @@ def _build(data: Mapping[str, Any], name: str, base: Path | None) -> Scenario:
     model = _parse_dynamics(data.get("dynamics"))
     search = _parse_search(data.get("search"))  # first: its margin places the robots
     radius = float(robot_radii(data.get("radius", ROBOT_RADIUS), 1)[0])
-    tol = data.get("goal_tolerance")
-    tol = None if tol is None else _number(tol, "goal_tolerance", positive=True)
     if "robots" in data:
         robots: Listed | Setup = _parse_robots(data["robots"], radius, model)
     else:
@@ -289,7 +287,7 @@ def _build(data: Mapping[str, Any], name: str, base: Path | None) -> Scenario:
         robots=robots,
         search=search,
         planner=dict(_keys(data.get("planner") or {}, _config_names(), "planner")),
-        goal_tolerance=tol,
+        goal_tolerance=data.get("goal_tolerance"),
         seed=_integer(data.get("seed", 0), "seed", 0),
         name=str(data.get("name", name)),
     )

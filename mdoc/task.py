@@ -162,11 +162,14 @@ def build_task(
       name: scenario name.
 
     Raises:
-      InvalidInputError: a bad radius, start state outside the model's state bounds,
-        mismatched robot lists or a bad planner option (``planner: ...``).
+      InvalidInputError: a bad radius or goal tolerance, a start state outside the
+        model's state bounds, mismatched robot lists or a bad planner option
+        (``planner: ...``).
       InfeasibleInstanceError: a robot outside the map, in an obstacle, or two too close.
     """
     search = SearchOptions.create() if search is None else search
+    if goal_tolerance is not None:
+        goal_tolerance = float(robot_radii(goal_tolerance, 1, "goal_tolerance")[0])
     if isinstance(robots, Setup):
         starts, goals = make_setup(
             map,
