@@ -469,6 +469,9 @@ def plan_from_dict(data: Any) -> Plan:
         radius: Any = [float(r) for r in cols["radius"]]
     except (TypeError, ValueError):
         raise PlanFormatError("robot radius: expected numbers") from None
+    for i, r in enumerate(radius):  # a robot's own radius is named by its field
+        if isinstance(robots[i], Mapping) and "radius" in robots[i] and not r > 0:
+            raise PlanFormatError(f"robots[{i}].radius must be positive, got {r:g}")
     params = _key(dyn, "params", "dynamics", {})
     if not isinstance(params, Mapping):
         raise PlanFormatError("dynamics.params: expected a JSON object")
