@@ -58,7 +58,8 @@ INSTANCES: dict[str, tuple[str, str, str]] = {
 # improvements beyond the paper off, for ablations
 PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs": ("cbs", {}),
-    "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0}),
+    "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0, "avoid_paths": False}),
+    "cbs-no-avoid": ("cbs", {"avoid_paths": False}),
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),

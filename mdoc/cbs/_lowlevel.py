@@ -12,6 +12,10 @@ and its M final candidate rollouts are scored in one jitted, vmapped function
 robot's own spheres, goal error, and the number of other robots whose current
 paths each candidate conflicts with -- and the feasible candidate with the
 fewest conflicts (ties: lowest cost) replaces the plan.
+
+Other robots' paths (``Paths``) only guide F: a plan is feasible when it
+clears the map and its own spheres and reaches its goal, whether or not it
+keeps away from those paths (the high levels count the conflicts it has left).
 """
 
 from __future__ import annotations
@@ -148,6 +152,7 @@ class LowLevel:
         stacked = stack_problems(batch + [batch[-1]] * pad, capacity=self.capacity)
         key_batch = jnp.stack(list(keys) + [keys[-1]] * pad)
         select = self.options.select_candidates
+        guided = any(q.capacity for q in paths)
         result = plan(
             self.model,
             self.env,
@@ -162,7 +167,7 @@ class LowLevel:
         costs = np.asarray(result.cost)[:count]
         status = np.asarray(result.status)[:count]
         feasible = np.asarray(result.feasible)[:count]
-        if select:
+        if select or guided:  # guided: feasibility without the paths (module docstring)
             states, controls, costs, status, feasible = self._select(
                 stacked, result, robots, others, size, (states, controls, costs, status, feasible)
             )
@@ -172,13 +177,17 @@ class LowLevel:
     def _select(self, stacked, result, robots, others, size, plain):
         states, controls, costs, status, feasible = (np.array(a) for a in plain)
         count = len(robots)
+        # candidate 0 is the plan itself, so selection can only match or improve on it;
+        # without candidates it is the only one (its feasibility judged without paths)
         cand = result.candidates
-        # candidate 0 is the plan itself, so selection can only match or improve on it
-        all_states = jnp.concatenate([result.states[:, None], cand.states], axis=1)
+        extra = () if cand is None else (cand,)
+        all_states = jnp.concatenate([result.states[:, None]] + [c.states for c in extra], 1)
         all_controls = np.concatenate(
-            [np.asarray(result.controls)[:, None], np.asarray(cand.controls)], axis=1
+            [np.asarray(result.controls)[:, None]] + [np.asarray(c.controls) for c in extra], 1
         )
-        all_costs = np.concatenate([np.asarray(result.cost)[:, None], np.asarray(cand.cost)], 1)
+        all_costs = np.concatenate(
+            [np.asarray(result.cost)[:, None]] + [np.asarray(c.cost) for c in extra], 1
+        )
         others = np.asarray(others, np.float32)
         if others.ndim == 3:
             others = np.broadcast_to(others, (count,) + others.shape)

@@ -43,7 +43,7 @@ from mdoc.cbs._types import (
 )
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import find_conflicts, first_conflict
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
@@ -227,7 +227,7 @@ def solve(
             if node.conflict is None:
                 return result(SOLVED, node)
             batch.append(node)
-        robots, spheres, ids, parents = [], [], [], []
+        robots, spheres, ids, parents, paths = [], [], [], [], []
         for node in batch:
             i, j, h = node.conflict
             window = (max(0, h - options.window), min(horizon - 1, h + options.window))
@@ -237,9 +237,11 @@ def solve(
                 ids.append(next_id)
                 parents.append(node)
                 next_id += 1
+                if options.avoid_paths:
+                    paths.append(Paths.create(node.positions, sphere_radius, np.arange(n) != z))
         keys = [jax.random.fold_in(key, c) for c in ids]
         others = np.stack([node.positions for node in parents])
-        plans = low.replan(robots, spheres, keys, others)
+        plans = low.replan(robots, spheres, keys, others, paths or None)
         for b, (z, child_id, node) in enumerate(zip(robots, ids, parents, strict=True)):
             if not plans.feasible[b]:
                 continue

@@ -49,9 +49,12 @@ class SearchOptions:
         the first; measured faster, see the README's benchmark section).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
-      avoid_paths: prioritized planning: replan robot k with the paths of
-        robots ``0 .. k-1`` as moving disks F keeps it away from (True); False
-        relies on lazily added spheres alone (the earlier variant, for ablations).
+      avoid_paths: replan a robot with other robots' current paths as moving
+        disks of radius ``2R + margin`` that F keeps it away from (prioritized:
+        robots ``0 .. k-1``; CBS: every other robot's path in the parent node).
+        They only guide F: a child's or round's plan is valid by its spheres
+        alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
+        paper's low level, for ablations).
     """
 
     time_limit: float = 300.0
