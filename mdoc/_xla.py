@@ -20,6 +20,18 @@ into library calls with a high fixed cost: an empty fusion-type list measured
 72 ms instead of 79 ms for the same plan (the work outside the rollouts: 11
 instead of 17 ms).
 
+Compilation cache. :func:`apply_compile_cache` turns JAX's persistent
+compilation cache on by default, under the user cache directory
+(``$MDOC_CACHE_DIR``, else ``$XDG_CACHE_HOME/mdoc/jax``, else
+``~/.cache/mdoc/jax``), so a second run of the same shapes loads the planner
+instead of compiling it; ``JAX_COMPILATION_CACHE_DIR`` set by the user wins,
+and ``MDOC_CACHE_DIR=none`` turns it off.
+
+GPU memory. By default every JAX process preallocates most of a GPU, so
+benchmark workers sharing one GPU crash. :func:`apply_gpu_memory` switches
+preallocation off and caps each of ``processes`` processes at an equal share
+of the memory, unless the user set those variables.
+
 XLA aborts on flags it does not know, so the flags are only added for jaxlib
 versions on which it was checked, never when the user set ``XLA_FLAGS``
 themselves, and not when ``MDOC_XLA_DEFAULTS=0``. Library users who want the
@@ -30,6 +42,8 @@ from __future__ import annotations
 
 import importlib.metadata
 import os
+import sys
+from pathlib import Path
 
 from mdoc.errors import InvalidInputError
 
@@ -72,3 +86,73 @@ def pin_cores(cores) -> None:
         raise InvalidInputError(
             f"cannot pin to CPU cores {sorted(cores)} (available: {allowed}): {exc}"
         ) from None
+
+
+#: Share of the GPU's memory that the processes of one machine use together.
+GPU_MEMORY_SHARE = 0.9
+
+
+def cache_dir() -> Path | None:
+    """The default compilation cache directory (None: turned off by ``MDOC_CACHE_DIR=none``)."""
+    chosen = os.environ.get("MDOC_CACHE_DIR")
+    if chosen == "none":
+        return None
+    if chosen:
+        return Path(chosen).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "mdoc" / "jax"
+
+
+def apply_compile_cache(path: str | os.PathLike | None = None) -> Path | None:
+    """Turn JAX's persistent compilation cache on (or off) for this process and its children.
+
+    Args:
+      path: the cache directory, or ``"none"`` to turn the cache off; default
+        :func:`cache_dir`, unless the user set ``JAX_COMPILATION_CACHE_DIR``
+        (an explicit ``path`` replaces that).
+
+    Returns the directory in use, or None when the cache is off. Call before
+    the first compilation (also after JAX is imported). Every compilation is
+    cached, not only the slow ones: a search also compiles many small functions.
+    """
+    if path is None and "JAX_COMPILATION_CACHE_DIR" in os.environ:
+        chosen = Path(os.environ["JAX_COMPILATION_CACHE_DIR"])
+    elif path is None:
+        chosen = cache_dir()
+    else:
+        chosen = None if str(path) == "none" else Path(path).expanduser().resolve()
+    if chosen is None:
+        os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
+    else:
+        os.environ["JAX_COMPILATION_CACHE_DIR"] = str(chosen)
+        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+    if "jax" in sys.modules:  # JAX read the variables when it was imported
+        jax = sys.modules["jax"]
+        jax.config.update("jax_compilation_cache_dir", None if chosen is None else str(chosen))
+        if chosen is not None:
+            for name, kind in (("min_compile_time_secs", float), ("min_entry_size_bytes", int)):
+                value = kind(os.environ[f"JAX_PERSISTENT_CACHE_{name.upper()}"])
+                jax.config.update(f"jax_persistent_cache_{name}", value)
+    return chosen
+
+
+def apply_gpu_memory(processes: int = 1) -> dict[str, str]:
+    """GPU memory settings for ``processes`` JAX processes sharing one GPU.
+
+    Sets (for this process and its children, never over the user's own)
+    ``XLA_PYTHON_CLIENT_PREALLOCATE=false`` and, for several processes,
+    ``XLA_PYTHON_CLIENT_MEM_FRACTION`` to an equal share of
+    :data:`GPU_MEMORY_SHARE`. Without a GPU, JAX ignores both. Returns the
+    settings in effect, to pass on to worker processes.
+    """
+    if processes < 1:
+        raise InvalidInputError(f"need at least one process per GPU, got {processes}")
+    os.environ.setdefault("XLA_PYTHON_CLIENT_PREALLOCATE", "false")
+    settings = {"XLA_PYTHON_CLIENT_PREALLOCATE": os.environ["XLA_PYTHON_CLIENT_PREALLOCATE"]}
+    fraction = os.environ.get("XLA_PYTHON_CLIENT_MEM_FRACTION")
+    if fraction is None and processes > 1:
+        fraction = f"{GPU_MEMORY_SHARE / processes:.3f}"
+    if fraction is not None:
+        settings["XLA_PYTHON_CLIENT_MEM_FRACTION"] = fraction
+    return settings

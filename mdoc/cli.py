@@ -25,7 +25,7 @@ from typing import Any
 
 from dynamics.errors import DynamicsError
 from mdoc._args import add_cpus, key_value, pin_from_args
-from mdoc._xla import apply_cpu_flags
+from mdoc._xla import apply_compile_cache, apply_cpu_flags, apply_gpu_memory
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
 
@@ -529,6 +529,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mdoc`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     apply_cpu_flags()
+    apply_compile_cache()
+    apply_gpu_memory()
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
     try:

@@ -8,3 +8,8 @@ do (``mdoc._xla``); the flags also make the suite faster.
 from mdoc._xla import apply_cpu_flags
 
 apply_cpu_flags()
+
+import os  # noqa: E402
+
+# The suite leaves the user's compilation cache alone (tests that need one pass their own).
+os.environ.setdefault("MDOC_CACHE_DIR", "none")

@@ -24,10 +24,13 @@ OnRow = Callable[[Row], None]
 _WORKER_ENV = {"OMP_NUM_THREADS": "1"}
 
 
-def _worker_env(env: dict[str, str] | None) -> dict[str, str]:
-    """The workers' environment: ours, this process's XLA flags, then the caller's."""
+def _worker_env(env: dict[str, str] | None, workers: int = 1) -> dict[str, str]:
+    """The workers' environment: ours, this process's XLA flags, GPU memory shares
+    (``workers`` processes on one GPU, ``mdoc._xla.apply_gpu_memory``), then the caller's."""
+    from mdoc._xla import apply_gpu_memory
+
     flags = {"XLA_FLAGS": os.environ["XLA_FLAGS"]} if "XLA_FLAGS" in os.environ else {}
-    return {**_WORKER_ENV, **flags, **(env or {})}
+    return {**_WORKER_ENV, **flags, **apply_gpu_memory(workers), **(env or {})}
 
 
 def run_serial(trials: Sequence, on_row: OnRow) -> None:
@@ -78,7 +81,7 @@ def run_local(
         max_workers=workers,
         mp_context=context,
         initializer=_init_worker,
-        initargs=(_worker_env(env), cores, context.Value("i", 0)),
+        initargs=(_worker_env(env, workers), cores, context.Value("i", 0)),
     ) as pool:
         futures = [pool.submit(_run_in_worker, t) for t in trials]
         try:
@@ -118,7 +121,7 @@ def run_ray(
     try:
         count = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         runner = ray.remote(num_cpus=1)(_RayRunner)
-        env_vars = _worker_env(env)
+        env_vars = _worker_env(env, count)
         pool = ActorPool(
             [runner.options(runtime_env={"env_vars": env_vars}).remote() for _ in range(count)]
         )

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._xla import apply_compile_cache
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -408,7 +409,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--compile-cache",
         metavar="DIR",
-        help="JAX compilation cache shared by the workers (default OUT/jax_cache; 'none' = off)",
+        help="JAX compilation cache shared by the workers (default: the user cache directory,"
+        " $MDOC_CACHE_DIR or ~/.cache/mdoc/jax; 'none' = off)",
     )
     parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -419,6 +421,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
     pin_from_args(args)
+    apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
     from mdoc.bench import executors, plots
     from mdoc.config import MDOCConfig
 
@@ -454,8 +457,7 @@ def run(args: argparse.Namespace) -> int:
     done = {row_key(r) for r in read_rows(csv_path)}
     todo = [t for t in trials if t.key not in done]
     sink = CsvSink(csv_path)
-    cache = args.compile_cache or str(out / "jax_cache")
-    env = {} if cache == "none" else {"JAX_COMPILATION_CACHE_DIR": str(Path(cache).resolve())}
+    env = {k: v for k, v in os.environ.items() if k.startswith("JAX_")}  # for Ray's actors
     progress = _Progress(len(trials), len(trials) - len(todo), quiet=args.quiet)
     on_row = _chain(sink.write, progress.update)
     if todo:
