@@ -165,7 +165,13 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3",
     )
-    opts.add_argument("--time-limit", type=float, metavar="S", help="search budget [s] (300)")
+    opts.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        help="search budget [s] (300), compilation included; checked between planner calls, so"
+        " a running call (the first one compiles) is finished first and the overrun reported",
+    )
     opts.add_argument(
         "--high-level",
         choices=("cbs", "prioritized"),
@@ -303,6 +309,11 @@ def _run_plan(args: argparse.Namespace) -> int:
             " first plan; nothing written (raise --time-limit)\n"
         )
         return 1
+    if result.overrun > 0:
+        sys.stderr.write(
+            f"mdoc: the search ran {result.overrun:.1f} s past its time limit (a running planner"
+            " call is not interrupted)\n"
+        )
     plan = to_plan(scenario, result, created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
     written = _write_outputs(plan, outputs, progress)
     verdict = None

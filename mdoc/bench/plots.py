@@ -2,6 +2,9 @@
 
 One PNG per quantity, one panel per instance; each planner of ours is a solid
 line and the authors' MDOC-CBS (``reference_results.csv``) a dashed grey line.
+:func:`plot_expansions` draws the paper's expansions figure: every 2×2
+instance of the paper, each solved trial a dot, medians as lines, the authors'
+medians beside them.
 """
 
 from __future__ import annotations
@@ -74,3 +77,64 @@ def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def plot_expansions(rows: list[dict], reference: dict, instances, out: Path) -> Path | None:
+    """Write ``expansions_2x2.png``: CBS expansions against N for each of ``instances``.
+
+    Args:
+      rows: results CSV rows (:func:`mdoc.bench.sweep.read_rows`); solved ones are drawn.
+      reference: :func:`mdoc.bench.sweep.read_reference` (may be empty).
+      instances: the panels, in order (the paper's 2×2 instances).
+
+    Returns:
+      The path written, or None when neither ours nor the authors' numbers
+      cover any of the instances.
+    """
+    import statistics
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    solved = [r for r in rows if r["success"] == "1" and r["instance"] in instances]
+    if not solved and not any(name in instances for name, _ in reference):
+        return None
+    cols = min(3, len(instances))
+    fig, axes = plt.subplots(
+        math.ceil(len(instances) / cols), cols, figsize=(4.2 * cols, 3.2 * 2), squeeze=False
+    )
+    for ax, instance in zip(axes.flat, instances, strict=False):
+        mine = [r for r in solved if r["instance"] == instance]
+        for planner in sorted({r["planner"] for r in mine}):
+            by_n: dict[int, list[float]] = {}
+            for r in mine:
+                if r["planner"] == planner:
+                    by_n.setdefault(int(r["robots"]), []).append(max(1.0, float(r["expansions"])))
+            ns = sorted(by_n)
+            (line,) = ax.plot(
+                ns, [statistics.median(by_n[n]) for n in ns], "o-", label=f"ours: {planner}"
+            )
+            for n in ns:
+                ax.plot([n] * len(by_n[n]), by_n[n], ".", color=line.get_color(), alpha=0.3)
+        ref = sorted(
+            (n, max(1.0, float(r["median_expansions"])))
+            for (name, n), r in reference.items()
+            if name == instance and r["median_expansions"]
+        )
+        if ref:
+            ax.plot(*zip(*ref, strict=True), "s--", color="0.5", label="authors: MDOC-CBS")
+        ax.set_title(instance)
+        ax.set_xlabel("robots N")
+        ax.set_ylabel("expansions (solved; 0 drawn at 1)")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(instances) :]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    path = Path(out) / "expansions_2x2.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -161,8 +161,10 @@ COLUMNS = (
     "time_limit",
     "machine",
     "backend",
+    "overrun_s",
+    "verify",
 )
-TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend")
+TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend", "overrun_s")
 """Columns that may differ between runs of the same trial; all others must not."""
 
 
@@ -188,6 +190,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
 
     import dynamics
     from mdoc import cbs
+    from mdoc.bench.verification import verify_cell
     from mdoc.config import MDOCConfig
     from mdoc.maps import load_map
     from mdoc.metrics import trajectory_metrics
@@ -240,6 +243,8 @@ def run_trial(trial: Trial) -> dict[str, object]:
         "time_limit": trial.time_limit,
         "machine": f"{platform.node()} ({os.cpu_count()} cpu)",
         "backend": f"{jax.default_backend()} jax {jax.__version__}",
+        "overrun_s": round(result.overrun, 3),
+        "verify": verify_cell(model, env, result, goals, radius=float(problems[0].radius)),
     }
     if min(result.robot_status) >= 0:  # a plan exists (not a time-out before the root)
         positions = jax.vmap(jax.vmap(model.position))(result.states)
@@ -313,6 +318,7 @@ def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
                 "robots": n,
                 "trials": len(group),
                 "success_rate": len(wins) / len(group),
+                "verified": sum(r.get("verify", "").startswith("pass") for r in wins),
                 "median_time_s": median("time_s"),
                 "median_expansions": median("expansions"),
                 "path_length": mean("path_length"),
@@ -338,10 +344,10 @@ def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
 def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
     """Markdown table of the summary with the authors' MDOC-CBS numbers beside ours."""
     head = (
-        "| instance | planner | N | trials | success | median time [s] | median exp. | P |"
-        " G×1e4 | authors: success | time [s] | P | G×1e4 |"
+        "| instance | planner | N | trials | success | verified | median time [s] | median exp. |"
+        " P | G×1e4 | authors: success | time [s] | exp. | P | G×1e4 |"
     )
-    lines = [head, "|" + "---|" * 13]
+    lines = [head, "|" + "---|" * 15]
     for s in summary:
         ref = reference.get((s["instance"], s["robots"]), {})
         cells = [
@@ -350,12 +356,14 @@ def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
             s["robots"],
             s["trials"],
             f"{s['success_rate']:.2f}",
+            s["verified"],
             _cell(s["median_time_s"], ".2f"),
             _cell(s["median_expansions"], ".1f"),
             _cell(s["path_length"], ".3f"),
             _cell(s["smoothness_1e4"], ".2f"),
             ref.get("success_rate", ""),
             ref.get("median_time_s", ""),
+            ref.get("median_expansions", ""),
             ref.get("mean_path_length", ""),
             ref.get("mean_geo_1e4", ""),
         ]
@@ -389,7 +397,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--instances", help="comma-separated subset of the preset's instances")
     parser.add_argument("--robots", help="comma-separated robot counts (default: the preset's)")
     parser.add_argument("--seeds", type=int, help="seeds 0 .. S-1 per point (default: preset's)")
-    parser.add_argument("--time-limit", type=float, help="[s] per trial (default: preset's)")
+    parser.add_argument(
+        "--time-limit",
+        type=float,
+        help="[s] per trial (default: preset's), checked between planner calls: a running call"
+        " is finished first (column overrun_s)",
+    )
     parser.add_argument(
         "--option",
         type=key_value,
@@ -474,6 +487,7 @@ def run(args: argparse.Namespace) -> int:
     (out / "summary.md").write_text(table)
     if not args.no_plots:
         plots.plot_summary(summary, reference, out)
+        plots.plot_expansions(rows, reference, _PAPER_2X2, out)
     if not args.quiet:
         sys.stdout.write(table)
         sys.stdout.write(f"results: {csv_path}  summary: {out / 'summary.md'}\n")

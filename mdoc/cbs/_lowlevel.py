@@ -1,7 +1,7 @@
 """The low level of the multi-robot searches: batched MDOC replans of single robots.
 
 Every call of :meth:`LowLevel.replan` is one call of :func:`mdoc.planner.plan`
-on a batch padded to a power of two (at least two), with every robot's spheres
+on a padded batch (:func:`batch_size`), with every robot's spheres
 padded to one capacity, so a whole search compiles the planner once per batch
 size and never again (until a robot holds more spheres than the capacity, when
 the capacity doubles).
@@ -20,6 +20,7 @@ keeps away from those paths (the high levels count the conflicts it has left).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import partial
 
@@ -51,10 +52,19 @@ class Plans:
     status: np.ndarray  # (B,) int32 low-level status
     feasible: np.ndarray  # (B,) bool
 
+    def merged(self, rows: list[int], other: Plans) -> Plans:
+        """A copy with ``rows[b]`` replaced by request b of ``other``."""
+        fields = dataclasses.fields(self)
+        out = {f.name: getattr(self, f.name).copy() for f in fields}
+        for f in fields:
+            out[f.name][rows] = getattr(other, f.name)
+        return Plans(**out)
+
 
 def batch_size(count: int) -> int:
-    """Padded batch size: the next power of two, at least 2."""
-    return max(2, 1 << (count - 1).bit_length())
+    """Padded batch size: the next power of two up to 8 (at least 2), then the next
+    multiple of 8 (a root of 20 robots plans 24, not 32)."""
+    return max(2, 1 << (count - 1).bit_length()) if count <= 8 else -(-count // 8) * 8
 
 
 @partial(jax.jit, static_argnames=("model",))

@@ -95,6 +95,9 @@ class _Clock:
     def out(self) -> bool:
         return self.elapsed() >= self.limit
 
+    def overrun(self) -> float:
+        return max(0.0, self.elapsed() - self.limit)
+
 
 def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray, ...] | None:
     """Plan every robot alone in one batched call, retrying failed robots with fresh keys.
@@ -183,6 +186,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=next_id,
             wall_time=clock.elapsed(),
+            overrun=clock.overrun(),
             planner="cbs",
         )
 
@@ -242,6 +246,17 @@ def solve(
         keys = [jax.random.fold_in(key, c) for c in ids]
         others = np.stack([node.positions for node in parents])
         plans = low.replan(robots, spheres, keys, others, paths or None)
+        failed = [b for b in range(len(robots)) if paths and not plans.feasible[b]]
+        if failed and not clock.out():  # guided by the paths F found no plan: try without
+            plans = plans.merged(
+                failed,
+                low.replan(
+                    [robots[b] for b in failed],
+                    [spheres[b] for b in failed],
+                    [keys[b] for b in failed],
+                    others[failed],
+                ),
+            )
         for b, (z, child_id, node) in enumerate(zip(robots, ids, parents, strict=True)):
             if not plans.feasible[b]:
                 continue

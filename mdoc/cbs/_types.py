@@ -23,8 +23,9 @@ class SearchOptions:
     """Options of MDOC-CBS and of prioritized planning (plain Python, never traced).
 
     Attributes:
-      time_limit: [s] wall-clock budget, checked between expansions and before
-        every low-level call (a running batched call is not interrupted).
+      time_limit: [s] wall-clock budget, compilation included, checked between
+        expansions and before every low-level call (a running batched call is
+        not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
       max_expansions: stop after this many expansions (CBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots conflict closer than ``2R + margin``; it is also the
@@ -135,6 +136,9 @@ class SearchResult:
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
       planner: ``"cbs"`` or ``"prioritized"``.
+      overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
+        the limit is checked between planner calls, and a running call -- the
+        root's first one includes compilation -- is never interrupted.
     """
 
     status: str
@@ -148,6 +152,7 @@ class SearchResult:
     nodes: int
     wall_time: float
     planner: str
+    overrun: float = 0.0
 
     @property
     def solved(self) -> bool:

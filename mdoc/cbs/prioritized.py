@@ -104,6 +104,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=plans_made,
             wall_time=clock.elapsed(),
+            overrun=clock.overrun(),
             planner="prioritized",
         )
 
