@@ -8,14 +8,23 @@ FCL, MuJoCo for the replays); the column says which ran.
 
 from __future__ import annotations
 
-import importlib.util
+import functools
+import importlib
 
 import numpy as np
 
 
+@functools.cache
 def available_checks() -> tuple[str, ...]:
-    """The check families that can run here: always ``model``, then ``fcl``, ``mujoco``."""
-    found = [name for name in ("fcl", "mujoco") if importlib.util.find_spec(name) is not None]
+    """The check families that can run here: always ``model``, then ``fcl``, ``mujoco``
+    (those whose package imports)."""
+    found = []
+    for name in ("fcl", "mujoco"):
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            continue
+        found.append(name)
     return ("model", *found)
 
 

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import subprocess
 import sys
 
 import pytest
 
-from mdoc.bench import executors, sweep
+from mdoc.bench import executors, plots, sweep
+from mdoc.bench.verification import available_checks, verify_cell
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 SMOKE = sweep.PRESETS["smoke"]
@@ -53,6 +55,10 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
         if row["success"]:
             assert float(row["max_goal_error"]) <= 0.05 and float(row["min_clearance"]) >= 0
             assert float(row["path_length"]) > 0 and float(row["smoothness_1e4"]) > 0
+            assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
+        else:
+            assert row["verify"] == ""
+        assert row["overrun_s"] >= 0
         assert row["horizon"] == 16 and row["num_samples"] == 16
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
 
@@ -78,7 +84,7 @@ def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
         first = list(csv.DictReader(f))
     assert len(first) == SMOKE.seeds
     assert (out / "summary.md").read_text().startswith("| instance |")
-    for name in ("success_rate", "median_time_s", "median_expansions"):
+    for name in ("success_rate", "median_time_s", "median_expansions", "expansions_2x2"):
         assert (out / f"{name}.png").stat().st_size > 1000
     # the same trials as the serial executor's
     cbs_rows = [r for r in serial_rows[1] if r["planner"] == "cbs"]
@@ -96,11 +102,19 @@ def test_summary_and_reference_table(tmp_path):
     rows = [
         {"instance": "empty-circle", "planner": "cbs", "robots": "3", "seed": str(s)}
         | {"success": ok, "time_s": t, "expansions": e, "path_length": "2", "smoothness_1e4": "1"}
-        for s, (ok, t, e) in enumerate([("1", "1.0", "2"), ("1", "3.0", "4"), ("0", "99", "50")])
+        | {"verify": v}
+        for s, (ok, t, e, v) in enumerate(
+            [
+                ("1", "1.0", "2", "pass [model]"),
+                ("1", "3.0", "4", "fail x [model]"),
+                ("0", "99", "50", ""),
+            ]
+        )
     ]
     (s,) = sweep.summarize(rows)
     assert s["trials"] == 3 and s["success_rate"] == pytest.approx(2 / 3)
     assert s["median_time_s"] == 2.0 and s["median_expansions"] == 3.0  # successes only
+    assert s["verified"] == 1  # successes whose plan passed verify
     ref = sweep.read_reference(sweep.REFERENCE_CSV)
     assert ref[("empty-circle", 3)]["success_rate"] == "1.0"
     assert set(name for name, _ in ref) >= {
@@ -113,7 +127,8 @@ def test_summary_and_reference_table(tmp_path):
         "empty_xlarge-random",
     }
     table = sweep.markdown_table([s], ref)
-    assert "| empty-circle | cbs | 3 | 3 | 0.67 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 |" in table
+    row = "| empty-circle | cbs | 3 | 3 | 0.67 | 1 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 | 1.0 |"
+    assert row in table  # the authors' median expansions beside ours
 
 
 def test_paper_presets_cover_the_issue_instances():
@@ -168,3 +183,41 @@ def test_python_m_mdoc_bench_runs():
     assert done.returncode == 2
     assert done.stderr.startswith("mdoc bench: error: unknown preset 'nope'")
     assert done.stderr.count("\n") == 1
+
+
+def test_verify_cell_passes_solved_plans_and_names_a_planted_teleport(serial_rows):
+    import jax
+
+    import dynamics
+    from mdoc import cbs
+    from mdoc.config import MDOCConfig
+    from mdoc.maps import load_map
+    from mdoc.setups import make_setup
+
+    model, env = dynamics.get("single_integrator", dt=SMOKE.dt), load_map("empty")
+    starts, goals = make_setup(env, "circle", 2, seed=0)
+    problems = cbs.make_problems(model, env, starts, goals)
+    config = MDOCConfig.create(**dict(SMOKE.config))
+    result = cbs.solve(model, env, problems, config, key=jax.random.key(0))
+    assert result.solved
+    ran = "+".join(available_checks())
+    assert verify_cell(model, env, result, goals, radius=0.05) == f"pass [{ran}]"
+    states = result.states.copy()
+    states[1, 5:] += 0.2  # robot 1 teleports: its controls no longer produce its states
+    moved = dataclasses.replace(result, states=states)
+    cell = verify_cell(model, env, moved, goals, radius=0.05)
+    assert cell.startswith("fail ") and cell.endswith(f"[{ran}]")
+    unsolved = dataclasses.replace(result, status="time_limit")
+    assert verify_cell(model, env, unsolved, goals, radius=0.05) == ""
+
+
+def test_expansions_plot_covers_the_2x2_instances(tmp_path):
+    rows = [
+        {"instance": "empty-circle", "planner": p, "robots": str(n), "success": "1"}
+        | {"expansions": str(e)}
+        for p, n, e in [("cbs", 4, 0), ("cbs", 8, 6), ("cbs", 8, 9), ("cbs-paper", 8, 40)]
+    ]
+    reference = sweep.read_reference(sweep.REFERENCE_CSV)
+    path = plots.plot_expansions(rows, reference, sweep._PAPER_2X2, tmp_path)
+    assert path == tmp_path / "expansions_2x2.png" and path.stat().st_size > 10_000
+    assert plots.plot_expansions(rows, {}, ("empty-weave",), tmp_path / "none") is None

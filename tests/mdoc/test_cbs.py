@@ -20,10 +20,12 @@ import mdoc.cbs._lowlevel as lowlevel
 from mdoc import cbs
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
+from mdoc.constraints import Paths
 from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.maps import Map, load_map
 from mdoc.planner import _plan_batch
 from mdoc.problem import stack_problems
+from mdoc.result import CONSTRAINT_VIOLATED, SOLVED
 from mdoc.setups import make_setup
 
 RADIUS, MARGIN = 0.05, 0.005
@@ -330,8 +332,9 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
     seen = []
-    opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2)
-    # key 1: an instance whose search takes several expansions (key 0 is solved by the first)
+    opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2, avoid_paths=False)
+    # key 1: an instance whose search takes several expansions (key 0 is solved by the first;
+    # without path guidance, so that the search needs them)
     result = cbs.solve(
         MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(1), options=opts, callback=seen.append
     )
@@ -340,3 +343,106 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     assert len(seen) == result.expansions and result.expansions >= 2
     assert set(sizes[1:]) <= {2, 4} and 4 in sizes[1:]  # the root's batch of 4 is reused
     assert result.low_level_calls < 1 + result.expansions  # fewer calls than expansions
+
+
+def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
+    calls = []
+
+    def spy(model, env, problems, config, **kwargs):
+        calls.append((np.asarray(problems.start), jax.tree.map(np.asarray, problems.paths)))
+        return real(model, env, problems, config, **kwargs)
+
+    real = lowlevel.plan
+    monkeypatch.setattr(lowlevel, "plan", spy)
+    result = _solve(1, max_expansions=1)
+    assert result.expansions == 1
+    (_, root_paths), (starts, paths) = calls[0], calls[1]
+    assert not root_paths.active.any()  # the root plans every robot alone
+    root_positions = _root_positions_of_key(1)
+    for b in range(2):  # each child: every other robot's parent path, its own row off
+        robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
+        expected = np.arange(N) != robot
+        np.testing.assert_array_equal(paths.active[b], expected)
+        np.testing.assert_allclose(paths.centers[b][expected], root_positions[expected], atol=1e-6)
+        np.testing.assert_allclose(paths.radii[b][expected], 2 * RADIUS + MARGIN, rtol=1e-6)
+
+
+def _root_positions_of_key(seed):
+    root_key = jax.random.fold_in(jax.random.key(seed), 0)
+    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, CONFIG, cbs.SearchOptions.create())
+    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
+    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
+
+
+@pytest.mark.parametrize("select", [True, False])
+def test_paths_guide_but_never_decide_feasibility(select):
+    # robot 0 starts inside a parked disk of radius 0.3 m: its plan violates that path at
+    # step 0 whatever F does, so the planner's own status is CONSTRAINT_VIOLATED; the low
+    # level judges the plan by the map, its spheres and its goal only, so it is feasible
+    options = cbs.SearchOptions.create(select_candidates=select)
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, CONFIG, options)
+    parked = np.repeat(np.asarray(STARTS[0], np.float32)[None, None], CONFIG.horizon, axis=1)
+    paths = Paths.create(parked, 0.3)
+    keys = [jax.random.key(3)]
+    others = np.full((N, CONFIG.horizon, 2), np.nan)
+    direct = lowlevel.plan(
+        MODEL, ENV, [PROBLEMS[0].replace(paths=paths)], CONFIG, key=jnp.stack(keys)
+    )
+    assert int(np.asarray(direct.status)[0]) == CONSTRAINT_VIOLATED
+    plans = low.replan([0], [PROBLEMS[0].spheres], keys, others, [paths])
+    assert plans.feasible[0] and plans.status[0] == SOLVED
+    assert np.linalg.norm(plans.positions[0, -1] - GOALS[0]) <= RADIUS
+
+
+def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
+    calls = []
+    real = lowlevel.LowLevel.replan
+
+    def fail_guided(self, robots, spheres, keys, others, paths=None):
+        plans = real(self, robots, spheres, keys, others, paths)
+        calls.append((list(robots), paths is not None))
+        if paths is not None:  # as if F, kept away from the paths, missed every goal
+            plans = dataclasses.replace(
+                plans, feasible=np.zeros_like(plans.feasible), status=np.full_like(plans.status, 3)
+            )
+        return plans
+
+    monkeypatch.setattr(lowlevel.LowLevel, "replan", fail_guided)
+    result = _solve(1)
+    assert result.status == "solved"
+    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
+    guided = [i for i, (_, g) in enumerate(calls) if g]
+    assert guided and len(guided) == result.expansions
+    for i in guided:  # each guided call is followed by the same requests without paths
+        assert calls[i + 1] == (calls[i][0], False)
+
+
+def test_plans_merged_replaces_only_the_given_rows():
+    def plans(value, count):
+        return lowlevel.Plans(
+            states=np.full((count, 3, 2), value),
+            controls=np.full((count, 2, 2), value),
+            positions=np.full((count, 3, 2), value),
+            costs=np.full(count, value),
+            status=np.full(count, int(value), np.int32),
+            feasible=np.full(count, value > 0),
+        )
+
+    merged = plans(0.0, 4).merged([1, 3], plans(1.0, 2))
+    np.testing.assert_array_equal(merged.costs, [0, 1, 0, 1])
+    np.testing.assert_array_equal(merged.feasible, [False, True, False, True])
+    assert merged.states[1].min() == 1 and merged.states[2].max() == 0
+
+
+@pytest.mark.parametrize(("count", "size"), [(1, 2), (2, 2), (3, 4), (8, 8), (9, 16), (20, 24)])
+def test_batch_sizes(count, size):
+    assert lowlevel.batch_size(count) == size
+
+
+def test_overrun_reports_the_time_past_the_limit():
+    late = _solve(0, time_limit=1e-6)  # the root call runs to its end regardless
+    assert late.status == "time_limit" and late.overrun > 0
+    assert late.overrun == pytest.approx(late.wall_time - 1e-6, abs=1e-3)
+    on_time = _solve(0)
+    assert on_time.status == "solved" and on_time.overrun == 0.0

@@ -49,3 +49,81 @@ def test_pin_cores_pins_and_names_bad_cores():
     with pytest.raises(InvalidInputError, match=r"cannot pin to CPU cores \[4096\]"):
         _xla.pin_cores([4096])
     assert os.sched_getaffinity(0) == before
+
+
+def test_compile_cache_defaults_to_the_user_cache_dir_and_can_be_moved_or_off(
+    monkeypatch, tmp_path
+):
+    import os
+
+    for name in ("JAX_COMPILATION_CACHE_DIR", "MDOC_CACHE_DIR"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert _xla.cache_dir() == tmp_path / "xdg" / "mdoc" / "jax"
+    monkeypatch.setenv("MDOC_CACHE_DIR", str(tmp_path / "mine"))
+    assert _xla.cache_dir() == tmp_path / "mine"
+    monkeypatch.setenv("MDOC_CACHE_DIR", "none")
+    assert _xla.cache_dir() is None
+    # the test process's JAX keeps its own cache setting
+    import jax
+
+    before = jax.config.jax_compilation_cache_dir
+    try:
+        assert _xla.apply_compile_cache() is None
+        assert "JAX_COMPILATION_CACHE_DIR" not in os.environ
+        chosen = _xla.apply_compile_cache(tmp_path / "explicit")
+        assert chosen == (tmp_path / "explicit").resolve()
+        assert os.environ["JAX_COMPILATION_CACHE_DIR"] == str(chosen)
+        assert jax.config.jax_compilation_cache_dir == str(chosen)
+        assert jax.config.jax_persistent_cache_min_compile_time_secs == 0
+        monkeypatch.setenv("JAX_COMPILATION_CACHE_DIR", str(tmp_path / "users"))
+        assert _xla.apply_compile_cache() == tmp_path / "users"  # the user's own wins
+        assert _xla.apply_compile_cache("none") is None
+        assert "JAX_COMPILATION_CACHE_DIR" not in os.environ
+    finally:
+        jax.config.update("jax_compilation_cache_dir", before)
+
+
+def test_a_second_process_loads_the_compiled_program_from_the_cache(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    program = (
+        "from mdoc._xla import apply_compile_cache; apply_compile_cache();"
+        "import jax, jax.numpy as jnp;"
+        "print(float(jax.jit(lambda x: jnp.sin(x) @ x)(jnp.ones((7, 7))).sum()))"
+    )
+    env = {**os.environ, "MDOC_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("JAX_COMPILATION_CACHE_DIR", None)
+    first = subprocess.run([sys.executable, "-c", program], env=env, capture_output=True)
+    assert first.returncode == 0, first.stderr
+    entries = sorted(p.name for p in (tmp_path / "cache").iterdir())
+    assert any(name.startswith("jit__lambda") for name in entries)
+    second = subprocess.run([sys.executable, "-c", program], env=env, capture_output=True)
+    assert second.stdout == first.stdout
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == entries  # nothing new
+
+
+def test_gpu_memory_is_shared_between_workers_without_overriding_the_user(monkeypatch):
+    import pytest
+
+    from mdoc.bench import executors
+    from mdoc.errors import InvalidInputError
+
+    for name in ("XLA_PYTHON_CLIENT_PREALLOCATE", "XLA_PYTHON_CLIENT_MEM_FRACTION"):
+        monkeypatch.delenv(name, raising=False)
+    assert _xla.apply_gpu_memory() == {"XLA_PYTHON_CLIENT_PREALLOCATE": "false"}
+    shares = _xla.apply_gpu_memory(8)
+    assert shares["XLA_PYTHON_CLIENT_MEM_FRACTION"] == f"{_xla.GPU_MEMORY_SHARE / 8:.3f}"
+    env = executors._worker_env({"A": "1"}, 4)
+    assert env["XLA_PYTHON_CLIENT_PREALLOCATE"] == "false" and env["A"] == "1"
+    assert float(env["XLA_PYTHON_CLIENT_MEM_FRACTION"]) * 4 <= 0.9 + 1e-9
+    monkeypatch.setenv("XLA_PYTHON_CLIENT_PREALLOCATE", "true")
+    monkeypatch.setenv("XLA_PYTHON_CLIENT_MEM_FRACTION", "0.5")
+    assert _xla.apply_gpu_memory(8) == {
+        "XLA_PYTHON_CLIENT_PREALLOCATE": "true",
+        "XLA_PYTHON_CLIENT_MEM_FRACTION": "0.5",
+    }
+    with pytest.raises(InvalidInputError, match="at least one process"):
+        _xla.apply_gpu_memory(0)
