@@ -13,6 +13,16 @@ paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
 once, replanning their 2k children in one call (more work per call, which a
 GPU does at almost no extra cost).
 
+Path guidance (``SearchOptions.avoid_paths``, beyond the paper): a child's
+robot is replanned with every other robot's path in the parent as a moving
+disk of radius ``2R + margin`` that F keeps it away from, so the new plan
+brings fewer new conflicts (the conflict-avoidance idea of the MAPF
+literature, inside the low level). The paths only guide: a child is valid by
+its spheres alone, as in the paper. A guided child without a feasible plan
+(F, kept away from the paths, often misses the goal on cluttered maps) is
+replanned once more without them, with the same key, in one call for all such
+children of the expansion.
+
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
