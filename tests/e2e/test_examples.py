@@ -78,7 +78,7 @@ def test_paper_benchmark_small(tmp_path):
     row = [c.strip() for c in out[-1].strip("|").split("|")]
     assert row[:4] == ["empty-circle", "cbs", "2", "1"]
     assert row[4] in ("0.00", "1.00")
-    assert row[-4:] == ["1.0", "1.5", "1.7", "0.6"]  # the authors' numbers, from the CSV
+    assert row[-5:] == ["1.0", "1.5", "1.0", "1.7", "0.6"]  # the authors' numbers, from the CSV
 
 
 def test_diffusion_process(tmp_path):
