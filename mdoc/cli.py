@@ -29,7 +29,7 @@ from typing import Any
 from dynamics.errors import DynamicsError
 from mdoc._args import add_cpus, key_value, pin_from_args
 from mdoc._signals import exit_status, stop_on_signals
-from mdoc._xla import apply_cpu_flags
+from mdoc._xla import apply_compile_cache, apply_cpu_flags, apply_gpu_memory
 from mdoc.defaults import ROBOT_RADIUS
 from mdoc.errors import InvalidInputError, MdocError
 from verify.errors import VerifyError
@@ -203,7 +203,13 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3",
     )
-    opts.add_argument("--time-limit", type=float, metavar="S", help="search budget [s] (300)")
+    opts.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        help="search budget [s] (300), compilation included; checked between planner calls, so"
+        " a running call (the first one compiles) is finished first and the overrun reported",
+    )
     opts.add_argument(
         "--high-level",
         choices=("cbs", "prioritized"),
@@ -291,6 +297,11 @@ def _run_plan(args: argparse.Namespace) -> int:
             " first plan; nothing written (raise --time-limit)\n"
         )
         return 1
+    if result.overrun > 0:
+        sys.stderr.write(
+            f"mdoc: the search ran {result.overrun:.1f} s past its time limit (a running planner"
+            " call is not interrupted)\n"
+        )
     plan = to_plan(scenario, result, created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
     written = _write_outputs(plan, outputs, progress)
     verdict = None
@@ -552,6 +563,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mdoc`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     apply_cpu_flags()
+    apply_compile_cache()
+    apply_gpu_memory()
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
     with stop_on_signals():

@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 from mdoc._args import add_cpus, key_value, pin_from_args
 from mdoc._output import atomic_output, check_writable
+from mdoc._xla import apply_compile_cache
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -64,7 +65,8 @@ INSTANCES: dict[str, tuple[str, str, str]] = {
 # improvements beyond the paper off, for ablations
 PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs": ("cbs", {}),
-    "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0}),
+    "cbs-paper": ("cbs", {"select_candidates": False, "root_retries": 0, "avoid_paths": False}),
+    "cbs-no-avoid": ("cbs", {"avoid_paths": False}),
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
@@ -189,8 +191,10 @@ COLUMNS = (
     "settings",
     "machine",
     "backend",
+    "overrun_s",
+    "verify",
 )
-TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend")
+TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend", "overrun_s")
 """Columns that may differ between runs of the same trial; all others must not."""
 
 
@@ -241,6 +245,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
 
     import jax
 
+    from mdoc.bench.verification import verify_cell
     from mdoc.metrics import trajectory_metrics
     from mdoc.solving import check_result, solve_scenario
 
@@ -286,6 +291,8 @@ def run_trial(trial: Trial) -> dict[str, object]:
         "settings": trial.settings,
         "machine": f"{platform.node()} ({os.cpu_count()} cpu)",
         "backend": f"{jax.default_backend()} jax {jax.__version__}",
+        "overrun_s": round(result.overrun, 3),
+        "verify": verify_cell(scenario, result),
     }
     if min(result.robot_status) >= 0:  # a plan exists (not a time-out before the root)
         positions = jax.vmap(jax.vmap(model.position))(result.states)
@@ -460,6 +467,7 @@ def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
                 "robots": n,
                 "trials": len(group),
                 "success_rate": len(wins) / len(group),
+                "verified": sum(r.get("verify", "").startswith("pass") for r in wins),
                 "median_time_s": median("time_s"),
                 "median_expansions": median("expansions"),
                 "path_length": mean("path_length"),
@@ -502,10 +510,10 @@ def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
 def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
     """Markdown table of the summary with the authors' MDOC-CBS numbers beside ours."""
     head = (
-        "| instance | planner | N | trials | success | median time [s] | median exp. | P |"
-        " G×1e4 | authors: success | time [s] | P | G×1e4 |"
+        "| instance | planner | N | trials | success | verified | median time [s] | median exp. |"
+        " P | G×1e4 | authors: success | time [s] | exp. | P | G×1e4 |"
     )
-    lines = [head, "|" + "---|" * 13]
+    lines = [head, "|" + "---|" * 15]
     for s in summary:
         ref = reference.get((s["instance"], s["robots"]), {})
         cells = [
@@ -514,12 +522,14 @@ def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
             s["robots"],
             s["trials"],
             f"{s['success_rate']:.2f}",
+            s["verified"],
             _cell(s["median_time_s"], ".2f"),
             _cell(s["median_expansions"], ".1f"),
             _cell(s["path_length"], ".3f"),
             _cell(s["smoothness_1e4"], ".2f"),
             ref.get("success_rate", ""),
             ref.get("median_time_s", ""),
+            ref.get("median_expansions", ""),
             ref.get("mean_path_length", ""),
             ref.get("mean_geo_1e4", ""),
         ]
@@ -553,7 +563,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--instances", help="comma-separated subset of the preset's instances")
     parser.add_argument("--robots", help="comma-separated robot counts (default: the preset's)")
     parser.add_argument("--seeds", type=int, help="seeds 0 .. S-1 per point (default: preset's)")
-    parser.add_argument("--time-limit", type=float, help="[s] per trial (default: preset's)")
+    parser.add_argument(
+        "--time-limit",
+        type=float,
+        help="[s] per trial (default: preset's), checked between planner calls: a running call"
+        " is finished first (column overrun_s)",
+    )
     parser.add_argument(
         "--option",
         type=key_value,
@@ -580,7 +595,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--compile-cache",
         metavar="DIR",
-        help="JAX compilation cache shared by the workers (default OUT/jax_cache; 'none' = off)",
+        help="JAX compilation cache shared by the workers (default: the user cache directory,"
+        " $MDOC_CACHE_DIR or ~/.cache/mdoc/jax; 'none' = off)",
     )
     parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -591,6 +607,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
     pin_from_args(args)
+    apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
     from mdoc.bench import executors, plots
     from mdoc.config import MDOCConfig
 
@@ -626,9 +643,6 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     created = not out.exists()
     csv_path = _check_out(out)
-    cache = args.compile_cache or str(out / "jax_cache")
-    if cache != "none" and Path(cache).exists() and not Path(cache).is_dir():
-        raise InvalidInputError(f"--compile-cache {cache} is a file; it must be a folder")
     reference = read_reference(Path(args.reference))
     rows, problems = read_results(csv_path)
     if problems:
@@ -644,7 +658,7 @@ def run(args: argparse.Namespace) -> int:
     todo = [t for t in trials if t.key not in done]
     _check_setups(todo)
     sink = CsvSink(csv_path)
-    env = {} if cache == "none" else {"JAX_COMPILATION_CACHE_DIR": str(Path(cache).resolve())}
+    env = {k: v for k, v in os.environ.items() if k.startswith("JAX_")}  # for Ray's actors
     progress = _Progress(len(trials), len(trials) - len(todo), quiet=args.quiet)
     on_row = _chain(sink.write, progress.update)
     try:
@@ -665,6 +679,7 @@ def run(args: argparse.Namespace) -> int:
         tmp.write_text(table)
     if not args.no_plots:
         plots.plot_summary(summary, reference, out)
+        plots.plot_expansions(rows, reference, _PAPER_2X2, out)
     if not args.quiet:
         sys.stdout.write(table)
         sys.stdout.write(f"results: {csv_path}  summary: {out / 'summary.md'}\n")

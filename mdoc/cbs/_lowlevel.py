@@ -1,7 +1,7 @@
 """The low level of the multi-robot searches: batched MDOC replans of single robots.
 
 Every call of :meth:`LowLevel.replan` is one call of :func:`mdoc.planner.plan`
-on a batch padded to a power of two (at least two), with every robot's spheres
+on a padded batch (:func:`batch_size`), with every robot's spheres
 padded to one capacity, so a whole search compiles the planner once per batch
 size and never again (until a robot holds more spheres than the capacity, when
 the capacity doubles).
@@ -12,10 +12,15 @@ and its M final candidate rollouts are scored in one jitted, vmapped function
 robot's own spheres, goal error, and the number of other robots whose current
 paths each candidate conflicts with -- and the feasible candidate with the
 fewest conflicts (ties: lowest cost) replaces the plan.
+
+Other robots' paths (``Paths``) only guide F: a plan is feasible when it
+clears the map and its own spheres and reaches its goal, whether or not it
+keeps away from those paths (the high levels count the conflicts it has left).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import partial
 
@@ -47,10 +52,19 @@ class Plans:
     status: np.ndarray  # (B,) int32 low-level status
     feasible: np.ndarray  # (B,) bool
 
+    def merged(self, rows: list[int], other: Plans) -> Plans:
+        """A copy with ``rows[b]`` replaced by request b of ``other``."""
+        fields = dataclasses.fields(self)
+        out = {f.name: getattr(self, f.name).copy() for f in fields}
+        for f in fields:
+            out[f.name][rows] = getattr(other, f.name)
+        return Plans(**out)
+
 
 def batch_size(count: int) -> int:
-    """Padded batch size: the next power of two, at least 2."""
-    return max(2, 1 << (count - 1).bit_length())
+    """Padded batch size: the next power of two up to 8 (at least 2), then the next
+    multiple of 8 (a root of 20 robots plans 24, not 32)."""
+    return max(2, 1 << (count - 1).bit_length()) if count <= 8 else -(-count // 8) * 8
 
 
 @partial(jax.jit, static_argnames=("model",))
@@ -149,6 +163,7 @@ class LowLevel:
         stacked = stack_problems(batch + [batch[-1]] * pad, capacity=self.capacity)
         key_batch = jnp.stack(list(keys) + [keys[-1]] * pad)
         select = self.options.select_candidates
+        guided = any(q.capacity for q in paths)
         result = plan(
             self.model,
             self.env,
@@ -163,7 +178,7 @@ class LowLevel:
         costs = np.asarray(result.cost)[:count]
         status = np.asarray(result.status)[:count]
         feasible = np.asarray(result.feasible)[:count]
-        if select:
+        if select or guided:  # guided: feasibility without the paths (module docstring)
             states, controls, costs, status, feasible = self._select(
                 stacked, result, robots, others, size, (states, controls, costs, status, feasible)
             )
@@ -173,13 +188,17 @@ class LowLevel:
     def _select(self, stacked, result, robots, others, size, plain):
         states, controls, costs, status, feasible = (np.array(a) for a in plain)
         count = len(robots)
+        # candidate 0 is the plan itself, so selection can only match or improve on it;
+        # without candidates it is the only one (its feasibility judged without paths)
         cand = result.candidates
-        # candidate 0 is the plan itself, so selection can only match or improve on it
-        all_states = jnp.concatenate([result.states[:, None], cand.states], axis=1)
+        extra = () if cand is None else (cand,)
+        all_states = jnp.concatenate([result.states[:, None]] + [c.states for c in extra], 1)
         all_controls = np.concatenate(
-            [np.asarray(result.controls)[:, None], np.asarray(cand.controls)], axis=1
+            [np.asarray(result.controls)[:, None]] + [np.asarray(c.controls) for c in extra], 1
         )
-        all_costs = np.concatenate([np.asarray(result.cost)[:, None], np.asarray(cand.cost)], 1)
+        all_costs = np.concatenate(
+            [np.asarray(result.cost)[:, None]] + [np.asarray(c.cost) for c in extra], 1
+        )
         others = np.asarray(others, np.float32)
         if others.ndim == 3:
             others = np.broadcast_to(others, (count,) + others.shape)

@@ -14,6 +14,16 @@ paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
 once, replanning their 2k children in one call (more work per call, which a
 GPU does at almost no extra cost).
 
+Path guidance (``SearchOptions.avoid_paths``, beyond the paper): a child's
+robot is replanned with every other robot's path in the parent as a moving
+disk of radius ``R_i + R_o + margin`` that F keeps it away from, so the new plan
+brings fewer new conflicts (the conflict-avoidance idea of the MAPF
+literature, inside the low level). The paths only guide: a child is valid by
+its spheres alone, as in the paper. A guided child without a feasible plan
+(F, kept away from the paths, often misses the goal on cluttered maps) is
+replanned once more without them, with the same key, in one call for all such
+children of the expansion.
+
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
@@ -44,7 +54,7 @@ from mdoc.cbs._types import (
 )
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import find_conflicts, first_conflict
-from mdoc.constraints import Spheres
+from mdoc.constraints import Paths, Spheres
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map, check_positions
@@ -106,6 +116,9 @@ class _Clock:
 
     def out(self) -> bool:
         return self.elapsed() >= self.limit
+
+    def overrun(self) -> float:
+        return max(0.0, self.elapsed() - self.limit)
 
 
 def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray, ...] | None:
@@ -194,6 +207,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=next_id,
             wall_time=clock.elapsed(),
+            overrun=clock.overrun(),
             planner="cbs",
         )
 
@@ -238,7 +252,7 @@ def solve(
             if node.conflict is None:
                 return result(SOLVED, node)
             batch.append(node)
-        robots, spheres, ids, parents = [], [], [], []
+        robots, spheres, ids, parents, paths = [], [], [], [], []
         for node in batch:
             i, j, h = node.conflict
             window = (max(0, h - options.window), min(horizon - 1, h + options.window))
@@ -249,9 +263,23 @@ def solve(
                 ids.append(next_id)
                 parents.append(node)
                 next_id += 1
+                if options.avoid_paths:
+                    clear = radii[z] + radii + options.margin  # (N,) R_z + R_o + margin
+                    paths.append(Paths.create(node.positions, clear, np.arange(n) != z))
         keys = [jax.random.fold_in(key, c) for c in ids]
         others = np.stack([node.positions for node in parents])
-        plans = low.replan(robots, spheres, keys, others)
+        plans = low.replan(robots, spheres, keys, others, paths or None)
+        failed = [b for b in range(len(robots)) if paths and not plans.feasible[b]]
+        if failed and not clock.out():  # guided by the paths F found no plan: try without
+            plans = plans.merged(
+                failed,
+                low.replan(
+                    [robots[b] for b in failed],
+                    [spheres[b] for b in failed],
+                    [keys[b] for b in failed],
+                    others[failed],
+                ),
+            )
         for b, (z, child_id, node) in enumerate(zip(robots, ids, parents, strict=True)):
             if not plans.feasible[b]:
                 continue

@@ -26,8 +26,9 @@ class SearchOptions:
     """Options of MDOC-CBS and of prioritized planning (plain Python, never traced).
 
     Attributes:
-      time_limit: [s] wall-clock budget, checked between expansions and before
-        every low-level call (a running batched call is not interrupted).
+      time_limit: [s] wall-clock budget, compilation included, checked between
+        expansions and before every low-level call (a running batched call is
+        not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
       max_expansions: stop after this many expansions (CBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it
@@ -52,9 +53,12 @@ class SearchOptions:
         the first; measured faster, see docs/CHANGELOG.md).
       expand_nodes: beyond the paper: CBS expands this many of the best open
         nodes per low-level call (1 = the paper's one node at a time).
-      avoid_paths: prioritized planning: replan robot k with the paths of
-        robots ``0 .. k-1`` as moving disks F keeps it away from (True); False
-        relies on lazily added spheres alone (the earlier variant, for ablations).
+      avoid_paths: replan a robot with other robots' current paths as moving
+        disks of radius ``2R + margin`` that F keeps it away from (prioritized:
+        robots ``0 .. k-1``; CBS: every other robot's path in the parent node).
+        They only guide F: a child's or round's plan is valid by its spheres
+        alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
+        paper's low level, for ablations).
     """
 
     time_limit: float = 300.0
@@ -135,6 +139,9 @@ class SearchResult:
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
       planner: ``"cbs"`` or ``"prioritized"``.
+      overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
+        the limit is checked between planner calls, and a running call -- the
+        root's first one includes compilation -- is never interrupted.
     """
 
     status: str
@@ -148,6 +155,7 @@ class SearchResult:
     nodes: int
     wall_time: float
     planner: str
+    overrun: float = 0.0
 
     @property
     def solved(self) -> bool:

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import subprocess
 import sys
 
 import pytest
 
-from mdoc.bench import executors, sweep
+from mdoc.bench import executors, plots, sweep
+from mdoc.bench.verification import available_checks, verify_cell
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 SMOKE = sweep.PRESETS["smoke"]
@@ -53,6 +55,10 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
         if row["success"]:
             assert float(row["max_goal_error"]) <= 0.05 and float(row["min_clearance"]) >= 0
             assert float(row["path_length"]) > 0 and float(row["smoothness_1e4"]) > 0
+            assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
+        else:
+            assert row["verify"] == ""
+        assert row["overrun_s"] >= 0
         assert row["horizon"] == 16 and row["num_samples"] == 16
         assert sweep.row_problem({k: str(v) for k, v in row.items()}) is None  # reads back
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
@@ -79,7 +85,7 @@ def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
         first = list(csv.DictReader(f))
     assert len(first) == SMOKE.seeds
     assert (out / "summary.md").read_text().startswith("| instance |")
-    for name in ("success_rate", "median_time_s", "median_expansions"):
+    for name in ("success_rate", "median_time_s", "median_expansions", "expansions_2x2"):
         assert (out / f"{name}.png").stat().st_size > 1000
     # the same trials as the serial executor's
     cbs_rows = [r for r in serial_rows[1] if r["planner"] == "cbs"]
@@ -97,11 +103,19 @@ def test_summary_and_reference_table(tmp_path):
     rows = [
         {"instance": "empty-circle", "planner": "cbs", "robots": "3", "seed": str(s)}
         | {"success": ok, "time_s": t, "expansions": e, "path_length": "2", "smoothness_1e4": "1"}
-        for s, (ok, t, e) in enumerate([("1", "1.0", "2"), ("1", "3.0", "4"), ("0", "99", "50")])
+        | {"verify": v}
+        for s, (ok, t, e, v) in enumerate(
+            [
+                ("1", "1.0", "2", "pass [model]"),
+                ("1", "3.0", "4", "fail x [model]"),
+                ("0", "99", "50", ""),
+            ]
+        )
     ]
     (s,) = sweep.summarize(rows)
     assert s["trials"] == 3 and s["success_rate"] == pytest.approx(2 / 3)
     assert s["median_time_s"] == 2.0 and s["median_expansions"] == 3.0  # successes only
+    assert s["verified"] == 1  # successes whose plan passed verify
     ref = sweep.read_reference(sweep.REFERENCE_CSV)
     assert ref[("empty-circle", 3)]["success_rate"] == "1.0"
     assert set(name for name, _ in ref) >= {
@@ -114,7 +128,8 @@ def test_summary_and_reference_table(tmp_path):
         "empty_xlarge-random",
     }
     table = sweep.markdown_table([s], ref)
-    assert "| empty-circle | cbs | 3 | 3 | 0.67 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 |" in table
+    row = "| empty-circle | cbs | 3 | 3 | 0.67 | 1 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 | 1.0 |"
+    assert row in table  # the authors' median expansions beside ours
 
 
 def test_paper_presets_cover_the_issue_instances():
@@ -292,3 +307,35 @@ def test_a_csv_of_other_columns_is_refused(tmp_path, fake_runs):
     with pytest.raises(InvalidInputError, match="other columns.*'settings'.*another --out"):
         sweep.run(_args(tmp_path))
     assert fake_runs == []
+
+
+def test_verify_cell_passes_solved_plans_and_names_a_planted_teleport(serial_rows):
+    from mdoc.solving import solve_scenario
+
+    (trial,) = sweep.make_trials(
+        SMOKE._replace(instances=(("empty-circle", (2,)),)), ["cbs"], 1, SMOKE.time_limit
+    )
+    scenario = sweep.trial_scenario(trial)
+    result = solve_scenario(scenario)
+    assert result.solved
+    ran = "+".join(available_checks())
+    assert verify_cell(scenario, result) == f"pass [{ran}]"
+    states = result.states.copy()
+    states[1, 5:] += 0.2  # robot 1 teleports: its controls no longer produce its states
+    moved = dataclasses.replace(result, states=states)
+    cell = verify_cell(scenario, moved)
+    assert cell.startswith("fail model.residual") and cell.endswith(f"[{ran}]")
+    unsolved = dataclasses.replace(result, status="time_limit")
+    assert verify_cell(scenario, unsolved) == ""
+
+
+def test_expansions_plot_covers_the_2x2_instances(tmp_path):
+    rows = [
+        {"instance": "empty-circle", "planner": p, "robots": str(n), "success": "1"}
+        | {"expansions": str(e)}
+        for p, n, e in [("cbs", 4, 0), ("cbs", 8, 6), ("cbs", 8, 9), ("cbs-paper", 8, 40)]
+    ]
+    reference = sweep.read_reference(sweep.REFERENCE_CSV)
+    path = plots.plot_expansions(rows, reference, sweep._PAPER_2X2, tmp_path)
+    assert path == tmp_path / "expansions_2x2.png" and path.stat().st_size > 10_000
+    assert plots.plot_expansions(rows, {}, ("empty-weave",), tmp_path / "none") is None
