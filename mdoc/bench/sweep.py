@@ -27,6 +27,7 @@ import logging
 import math
 import os
 import platform
+import re
 import shutil
 import statistics
 import sys
@@ -319,7 +320,16 @@ _COUNT_COLUMNS = {  # integer column -> least valid value
     "num_samples": 1,
     "num_steps": 1,
 }
-_FLOAT_COLUMNS = ("time_s", "warmup_s", "time_limit", "max_goal_error", "min_clearance")
+_FLOAT_COLUMNS = (
+    "time_s",
+    "warmup_s",
+    "time_limit",
+    "max_goal_error",
+    "min_clearance",
+    "overrun_s",
+)
+_VERIFY_CELL = re.compile(r"(pass|fail [\w.]+) \[[a-z+]+\]")
+"""A solved trial's ``verify`` cell (:func:`mdoc.bench.verification.verify_cell`)."""
 _PLAN_COLUMNS = ("path_length", "smoothness_1e4", "mean_acceleration", "mean_jerk")
 """Metrics of a plan: empty when the search stopped before every robot had one."""
 
@@ -396,6 +406,9 @@ def row_problem(row: dict) -> str | None:
         return f"success {row['success']!r} does not fit status {row['status']!r}"
     if not float(row["time_limit"]) > 0:
         return f"time_limit {row['time_limit']} is not positive"
+    solved = row["status"] == "solved"
+    if solved != bool(_VERIFY_CELL.fullmatch(row["verify"])) or (not solved and row["verify"]):
+        return f"verify {row['verify']!r} does not fit status {row['status']!r}"
     return None
 
 

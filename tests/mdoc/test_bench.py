@@ -202,7 +202,8 @@ TEMPLATE = dict(
     zip(
         sweep.COLUMNS,
         "empty-circle empty circle cbs 2 0 solved 1 0.5 1.0 1 2 0 1.6 3 0.1 0.2 0.01 0.1"
-        " 16 16 20 120.0 settings host cpu".split(),
+        " 16 16 20 120.0 settings host cpu 0.0".split()
+        + ["pass [model+fcl+mujoco]"],
         strict=True,
     )
 )
@@ -279,10 +280,15 @@ def test_every_planted_value_error_is_caught():
     assert sweep.row_problem(TEMPLATE) is None
     bad = {"instance": "nowhere", "map": "conveyor", "planner": "astar", "status": "done"}
     bad |= {c: "x" for c in ("robots", "seed", "time_s", "time_limit", "path_length")}
-    bad |= {"robots": "0", "success": "2", "time_limit": "-1", "seed": "-1"}
+    bad |= {"robots": "0", "success": "2", "time_limit": "-1", "seed": "-1", "overrun_s": "x"}
+    bad |= {"verify": "ok"}
     for column, value in bad.items():
         assert sweep.row_problem(TEMPLATE | {column: value}) is not None, column
-    assert sweep.row_problem(TEMPLATE | {"success": "0", "status": "time_limit"}) is None
+    unsolved = {"success": "0", "status": "time_limit", "verify": ""}
+    assert sweep.row_problem(TEMPLATE | unsolved) is None
+    assert sweep.row_problem(TEMPLATE | unsolved | {"verify": "pass [model]"}) is not None
+    assert sweep.row_problem(TEMPLATE | {"verify": "fail model.residual [model]"}) is None
+    assert sweep.row_problem(TEMPLATE | {"verify": ""}) is not None  # solved, never verified
     assert sweep.row_problem(TEMPLATE | {"success": "1", "status": "time_limit"}) is not None
     assert sweep.row_problem(TEMPLATE | {None: ["extra"]}) == "more fields than columns"
 
