@@ -25,7 +25,7 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.maps import Map, load_map
 from mdoc.planner import _plan_batch
 from mdoc.problem import stack_problems
-from mdoc.result import CONSTRAINT_VIOLATED, SOLVED
+from mdoc.result import CONSTRAINT_VIOLATED, FEASIBLE
 from mdoc.setups import make_setup
 
 RADIUS, MARGIN = 0.05, 0.005
@@ -391,7 +391,7 @@ def test_paths_guide_but_never_decide_feasibility(select):
     )
     assert int(np.asarray(direct.status)[0]) == CONSTRAINT_VIOLATED
     plans = low.replan([0], [PROBLEMS[0].spheres], keys, others, [paths])
-    assert plans.feasible[0] and plans.status[0] == SOLVED
+    assert plans.feasible[0] and plans.status[0] == FEASIBLE
     assert np.linalg.norm(plans.positions[0, -1] - GOALS[0]) <= RADIUS
 
 
