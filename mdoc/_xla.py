@@ -18,10 +18,11 @@ all three: docs/benchmarks.md, "XLA and kernel choices".
 
 Compilation cache. :func:`apply_compile_cache` turns JAX's persistent
 compilation cache on by default, under the user cache directory
-(``$MDOC_CACHE_DIR``, else ``$XDG_CACHE_HOME/mdoc/jax``, else
+(``$MDOC_COMPILE_CACHE``, else ``$XDG_CACHE_HOME/mdoc/jax``, else
 ``~/.cache/mdoc/jax``), so a second run of the same shapes loads the planner
 instead of compiling it; ``JAX_COMPILATION_CACHE_DIR`` set by the user wins,
-and ``MDOC_CACHE_DIR=none`` turns it off.
+and ``MDOC_COMPILE_CACHE=none`` turns it off (``MDOC_CACHE_DIR`` is the
+generated dynamics code's cache, :mod:`dynamics._cache`).
 
 GPU memory. By default every JAX process preallocates most of a GPU, so
 benchmark workers sharing one GPU crash. :func:`apply_gpu_memory` switches
@@ -89,8 +90,8 @@ GPU_MEMORY_SHARE = 0.9
 
 
 def cache_dir() -> Path | None:
-    """The default compilation cache directory (None: turned off by ``MDOC_CACHE_DIR=none``)."""
-    chosen = os.environ.get("MDOC_CACHE_DIR")
+    """The default compilation cache directory (None: turned off by ``MDOC_COMPILE_CACHE=none``)."""
+    chosen = os.environ.get("MDOC_COMPILE_CACHE")
     if chosen == "none":
         return None
     if chosen:

@@ -12,4 +12,4 @@ apply_cpu_flags()
 import os  # noqa: E402
 
 # The suite leaves the user's compilation cache alone (tests that need one pass their own).
-os.environ.setdefault("MDOC_CACHE_DIR", "none")
+os.environ.setdefault("MDOC_COMPILE_CACHE", "none")

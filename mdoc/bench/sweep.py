@@ -609,7 +609,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--compile-cache",
         metavar="DIR",
         help="JAX compilation cache shared by the workers (default: the user cache directory,"
-        " $MDOC_CACHE_DIR or ~/.cache/mdoc/jax; 'none' = off)",
+        " $MDOC_COMPILE_CACHE or ~/.cache/mdoc/jax; 'none' = off)",
     )
     parser.add_argument("--reference", default=str(REFERENCE_CSV), help="the authors' results CSV")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")

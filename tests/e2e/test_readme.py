@@ -127,7 +127,8 @@ def test_custom_model_walkthrough(tmp_path, tiny):
     listing, planned, verified = json.loads(proc.stdout.strip().splitlines()[-1])
 
     assert listing["code"] == 0
-    block = listing["stdout"].split("bicycle:", 1)[1].split("\n\n", 1)[0]
+    blocks = listing["stdout"].split("\n\n")
+    block = next(b for b in blocks if b.splitlines()[0].split(":")[0] == "bicycle")
     assert "source             plugin my_models.py" in block
     assert planned["code"] in (0, 1), proc.stderr[-2000:]
     plan = json.loads(plan_file.read_text(encoding="utf-8"))

@@ -56,13 +56,13 @@ def test_compile_cache_defaults_to_the_user_cache_dir_and_can_be_moved_or_off(
 ):
     import os
 
-    for name in ("JAX_COMPILATION_CACHE_DIR", "MDOC_CACHE_DIR"):
+    for name in ("JAX_COMPILATION_CACHE_DIR", "MDOC_COMPILE_CACHE"):
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert _xla.cache_dir() == tmp_path / "xdg" / "mdoc" / "jax"
-    monkeypatch.setenv("MDOC_CACHE_DIR", str(tmp_path / "mine"))
+    monkeypatch.setenv("MDOC_COMPILE_CACHE", str(tmp_path / "mine"))
     assert _xla.cache_dir() == tmp_path / "mine"
-    monkeypatch.setenv("MDOC_CACHE_DIR", "none")
+    monkeypatch.setenv("MDOC_COMPILE_CACHE", "none")
     assert _xla.cache_dir() is None
     # the test process's JAX keeps its own cache setting
     import jax
@@ -94,7 +94,7 @@ def test_a_second_process_loads_the_compiled_program_from_the_cache(tmp_path):
         "import jax, jax.numpy as jnp;"
         "print(float(jax.jit(lambda x: jnp.sin(x) @ x)(jnp.ones((7, 7))).sum()))"
     )
-    env = {**os.environ, "MDOC_CACHE_DIR": str(tmp_path / "cache")}
+    env = {**os.environ, "MDOC_COMPILE_CACHE": str(tmp_path / "cache")}
     env.pop("JAX_COMPILATION_CACHE_DIR", None)
     first = subprocess.run([sys.executable, "-c", program], env=env, capture_output=True)
     assert first.returncode == 0, first.stderr
