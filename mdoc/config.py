@@ -20,6 +20,7 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 
 PROPOSALS = ("paper", "mbd")
 INITS = ("noise", "zeros")
+WEIGHTED_MEANS = ("nominal", "projected")
 
 
 def _static(**kw):
@@ -37,6 +38,9 @@ class MDOCConfig:
       proposal: ``"paper"`` samples ``N(Y/sqrt(abar), (1/abar - 1) I)`` (paper eq. 6);
         ``"mbd"`` uses the same mean with std ``sqrt(1 - abar)`` (the MBD code).
       init: ``"noise"`` starts from ``Y_K ~ N(0, I)`` (paper), ``"zeros"`` from 0.
+      weighted_mean: the controls whose Boltzmann-weighted mean is ``Ybar_k``:
+        ``"nominal"`` the candidates as sampled, clipped to the control box;
+        ``"projected"`` the candidates after F (the paper's ``Ybar``).
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
@@ -59,6 +63,11 @@ class MDOCConfig:
         feasibility check and ``verify`` use no margin).
       goal_weight, progress_weight, path_weight, effort_weight, collision_weight:
         weights of the cost terms (see ``mdoc.cost``).
+      detour_weight: factor of the detour through free space added to the goal
+        distances of the cost (``mdoc.guide``); 0 = straight-line distance.
+      horizon_slack: time budget of the horizon rule over the straight
+        bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
+        not inside the compiled planner).
     """
 
     num_samples: int = _static(default=64)
@@ -66,6 +75,7 @@ class MDOCConfig:
     horizon: int = _static(default=64)
     proposal: str = _static(default="paper")
     init: str = _static(default="noise")
+    weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
     unroll: int = _static(default=0)
 
@@ -81,6 +91,8 @@ class MDOCConfig:
     effort_weight: jax.Array = 0.01
     smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
+    detour_weight: jax.Array = 1.0
+    horizon_slack: jax.Array = 2.5
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:
@@ -108,6 +120,11 @@ class MDOCConfig:
             raise UnknownNameError(
                 f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
             )
+        if values["weighted_mean"] not in WEIGHTED_MEANS:
+            raise UnknownNameError(
+                f"unknown weighted_mean {values['weighted_mean']!r};"
+                f" known: {', '.join(WEIGHTED_MEANS)}"
+            )
         if values["init"] not in INITS:
             raise UnknownNameError(f"unknown init {values['init']!r}; known: {', '.join(INITS)}")
         traced = [f.name for f in dataclasses.fields(cls) if not f.metadata.get("static")]
@@ -125,6 +142,10 @@ class MDOCConfig:
         for name in ("cbf_decay", "hocbf_decay"):
             if not 0.0 < float(values[name]) <= 1.0:
                 raise InvalidInputError(f"{name} must be in (0, 1], got {float(values[name])}")
+        if float(values["horizon_slack"]) < 1.0:
+            raise InvalidInputError(
+                f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
+            )
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:

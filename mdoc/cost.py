@@ -23,6 +23,7 @@ import jax
 import jax.numpy as jnp
 
 from mdoc.config import MDOCConfig
+from mdoc.guide import Guide, goal_distance
 
 
 def _norm(v: jax.Array) -> jax.Array:
@@ -51,6 +52,7 @@ def trajectory_cost(
     goal: jax.Array,
     clearance: jax.Array,
     config: MDOCConfig,
+    guide: Guide | None = None,
 ) -> jax.Array:
     """J for rollouts in the time-major layout, ``(*batch,)``.
 
@@ -65,7 +67,7 @@ def trajectory_cost(
     """
     y = normalized_controls
     horizon = positions.shape[0]
-    dist = _distances(positions, goal)
+    dist = goal_distance(positions, goal, guide, config.detour_weight)
     rate = jnp.diff(y, axis=0, prepend=y[:1])
     running = (
         config.path_weight * _norm(jnp.diff(positions, axis=0))

@@ -12,13 +12,18 @@ Symbols (paper -> code):
 ``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)``
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.trajectory_cost``, ``config.temperature``
-``Ybar_k``          weighted mean of the *projected* candidate controls
+``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
 ``S_k``             MCSA score ``-Y_k/(1-abar_k) + sqrt(abar_k)/(1-abar_k) Ybar_k``
 ==================  =========================================================
 
 The reverse update ``Y_{k-1} = (Y_k + (1 - abar_k) S_k) / sqrt(alpha_k)``
 (paper eq. 4) is applied as written; it equals ``sqrt(abar_{k-1}) Ybar_k``, so
-``Y_0`` is the weighted mean of the last step's feasible rollouts. The plan is
+``Y_0`` is the weighted mean of the last step's candidates. By default the mean
+is over the nominal candidate controls (clipped to the box), not over what F
+made of them: near an obstacle F slows every candidate that heads into it, and
+the mean of those slowed controls slows the plan itself, so a unicycle or a
+double integrator crawled along walls (docs/design.md, "Departures from the
+paper and the authors' code"). The plan is
 ``F(Y_0)``: the trajectory the feasibility operator actually produces.
 
 The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
@@ -111,7 +116,8 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         unroll=config.resolved_unroll(),
     )
     y_proj = (controls - centre) / half
-    cost = trajectory_cost(_positions(model, states), y_proj, problem.goal, clearance, config)
+    positions = _positions(model, states)
+    cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config, problem.guide)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 
@@ -152,7 +158,8 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
     ev = evaluate(model, env, problem, config, samples)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
-    y_bar = jnp.sum(w * ev.y, axis=-1)
+    averaged = ev.y if config.weighted_mean == "projected" else jnp.clip(samples, -1.0, 1.0)
+    y_bar = jnp.sum(w * averaged, axis=-1)
     noisy = 1.0 - abar_k
     score = -state.y / noisy + jnp.sqrt(abar_k) / noisy * y_bar
     alpha_k = abar_k / abar_prev

@@ -19,6 +19,7 @@ from dynamics import Model
 from mdoc import constraints
 from mdoc.constraints import Paths, Spheres
 from mdoc.errors import InvalidInputError
+from mdoc.guide import Guide, make_guide
 from mdoc.maps import Map, check_positions
 
 
@@ -33,6 +34,7 @@ class Problem:
       goal_tolerance: ``()`` success radius around the goal [m].
       spheres: the robot's CBS constraints (capacity C).
       paths: other robots' paths to keep away from (capacity P, default 0).
+      guide: the detour field of the goal terms of the cost (``mdoc.guide``).
     """
 
     start: jax.Array
@@ -41,6 +43,7 @@ class Problem:
     goal_tolerance: jax.Array
     spheres: Spheres
     paths: Paths = dataclasses.field(default_factory=Paths.empty)
+    guide: Guide | None = None
 
     @classmethod
     def create(
@@ -98,6 +101,7 @@ class Problem:
             goal_tolerance=np.float32(tol),
             spheres=Spheres.empty(1) if spheres is None else spheres,
             paths=Paths.empty() if paths is None else paths,
+            guide=make_guide(env, goal, radius),
         )
 
     def replace(self, **changes) -> Problem:
@@ -125,11 +129,20 @@ def stack_problems(problems: list[Problem], capacity: int | None = None) -> Prob
         goal_tolerance=np.stack([p.goal_tolerance for p in problems]),
         spheres=constraints.stack([p.spheres for p in problems], capacity),
         paths=constraints.stack_paths([p.paths for p in problems]),
+        guide=_stack_guides([p.guide for p in problems]),
     )
+
+
+def _stack_guides(guides: list[Guide | None]) -> Guide | None:
+    if all(g is None for g in guides):
+        return None
+    if any(g is None for g in guides):
+        raise InvalidInputError("cannot batch problems with and without a guide")
+    return jax.tree.map(lambda *leaves: np.stack(leaves), *guides)
 
 
 jax.tree_util.register_dataclass(
     Problem,
-    data_fields=["start", "goal", "radius", "goal_tolerance", "spheres", "paths"],
+    data_fields=["start", "goal", "radius", "goal_tolerance", "spheres", "paths", "guide"],
     meta_fields=[],
 )

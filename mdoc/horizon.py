@@ -1,0 +1,164 @@
+"""How many states a plan gets: the horizon H, from the model, the map and the distance.
+
+A fixed H per map size (the paper's 64 / 128 / 196) gives a slow model too
+little time and wastes steps on a fast one. The rule here:
+
+1. ``reach(model)[h]``: the farthest a robot gets from rest in ``h`` steps
+   with one constant control, the best of every control whose channels sit
+   at the box's lower end, centre or upper end (``3^nu - 1`` rollouts of the
+   generated dynamics in float64, the state clipped to its box after each step
+   as the planner's barriers would hold it). This is the bang-bang straight
+   line: it includes acceleration (double integrator) and the top speed.
+   ``turn``: for a model with a heading, the steps the same rollouts need to
+   turn by a quarter turn (a robot that drives both ways faces any goal
+   after at most that), else 0.
+2. ``steps = turn + min {h : reach[h] >= d}`` for the start–goal distance ``d``
+   through free space (straight line plus the detour around obstacles,
+   ``mdoc.guide``), the largest over the robots planned together.
+3. ``H = 1 + ceil(slack * steps)``, rounded up to a multiple of
+   :data:`ROUND_TO` (fewer distinct shapes to compile) and never below the
+   map's own horizon :func:`map_horizon`. ``slack`` (``MDOCConfig.horizon_slack``)
+   covers what a straight bang-bang line ignores: turning, slowing near
+   obstacles, braking at the goal.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mdoc.errors import InvalidInputError
+from mdoc.maps import Map
+
+#: H is rounded up to a multiple of this.
+ROUND_TO = 16
+
+#: Longest straight-line rollout [steps] tried before a model is declared unable to move.
+MAX_STEPS = 100_000
+
+
+def map_horizon(env: Map) -> int:
+    """H of the paper for a map's size: 64 on 2×2, 128 on 4×4, 196 on 6×6 maps."""
+    half = float(np.max(np.asarray(env.half_size)))
+    return 64 if half <= 1.0 + 1e-9 else 128 if half <= 2.0 + 1e-9 else 196
+
+
+def _corner_controls(model) -> np.ndarray:
+    """``(nu, C)``: every control with each channel at its lower end, centre or upper end."""
+    lo, hi = np.asarray(model.control_lower), np.asarray(model.control_upper)
+    levels = np.stack([lo, 0.5 * (lo + hi), hi], axis=1)  # (nu, 3)
+    combos = [c for c in itertools.product(range(3), repeat=model.nu) if any(i != 1 for i in c)]
+    return np.stack([levels[np.arange(model.nu), list(c)] for c in combos], axis=1)
+
+
+@functools.lru_cache(maxsize=64)
+def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(distance, turn)``, each ``(steps + 1,)``: the best over the corner controls so far."""
+    controls = _corner_controls(model)
+    lower, upper = np.asarray(model.state_lower)[:, None], np.asarray(model.state_upper)[:, None]
+    heading = model.heading_index
+    with jax.enable_x64(True):
+        x0 = jnp.asarray(model.state_from_position(np.zeros((2, controls.shape[1]))), jnp.float64)
+        u = jnp.asarray(controls, jnp.float64)
+
+        def body(x, _):
+            x = jnp.clip(model.step(x, u), lower, upper)
+            p = model.position(x)
+            turned = jnp.abs(x[heading] - x0[heading]) if heading is not None else 0.0 * p[0]
+            return x, (jnp.max(jnp.hypot(p[0], p[1])), jnp.max(turned))
+
+        _, (dist, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
+        dist, turn = np.asarray(dist, np.float64), np.asarray(turn, np.float64)
+    best = np.maximum.accumulate(np.concatenate([[0.0], dist]))
+    return best, np.maximum.accumulate(np.concatenate([[0.0], turn]))
+
+
+def reach(model, steps: int) -> np.ndarray:
+    """``(steps + 1,)`` [m]: the farthest straight-line distance from rest after 0 .. steps steps.
+
+    Non-decreasing by construction (the best so far), ``reach[0] = 0``.
+    """
+    return _rollouts(model, int(steps))[0]
+
+
+def steps_to_cover(model, distance: float) -> int:
+    """The fewest steps after which :func:`reach` is at least ``distance`` [m].
+
+    Raises:
+      InvalidInputError: the model does not cover it within :data:`MAX_STEPS`
+        steps (e.g. a control box that cannot move the robot).
+    """
+    if distance <= 0:
+        return 0
+    steps = 64
+    while True:
+        curve = reach(model, steps)
+        if curve[-1] >= distance:
+            return int(np.argmax(curve >= distance))
+        if steps >= MAX_STEPS:
+            raise InvalidInputError(
+                f"{model.name} moves at most {curve[-1]:.3g} m in {steps} steps from rest"
+                f" with any constant control; it cannot cover {distance:.3g} m"
+            )
+        steps *= 4
+
+
+def steps_to_turn(model) -> int:
+    """The fewest steps in which a model with a heading turns by a quarter turn (0 without one).
+
+    A robot that drives both ways never needs more than a quarter turn to face
+    its goal; taken from the same corner-control rollouts as :func:`reach`.
+    """
+    if model.heading_index is None:
+        return 0
+    steps = 64
+    while True:
+        turn = _rollouts(model, steps)[1]
+        if turn[-1] >= math.pi / 2:
+            return int(np.argmax(turn >= math.pi / 2))
+        if steps >= MAX_STEPS:
+            raise InvalidInputError(
+                f"{model.name} turns at most {turn[-1]:.3g} rad in {steps} steps with any"
+                " constant control; it cannot turn a quarter turn"
+            )
+        steps *= 4
+
+
+def horizon_for(model, distance: float, *, slack: float, minimum: int = 2) -> int:
+    """H for a robot that must cover ``distance`` [m]: ``1 + ceil(slack * steps)`` rounded up.
+
+    ``steps`` is :func:`steps_to_turn` plus :func:`steps_to_cover`; see the
+    module docstring; ``minimum`` is the smallest H returned.
+    """
+    steps = steps_to_turn(model) + steps_to_cover(model, distance)
+    raw = 1 + math.ceil(slack * steps - 1e-9)
+    return max(int(minimum), ROUND_TO * math.ceil(raw / ROUND_TO))
+
+
+def free_distance(env: Map, start, goal, radius: float) -> float:
+    """Start–goal distance [m] through free space: the straight line plus the detour."""
+    import jax.numpy as jnp
+
+    from mdoc.guide import goal_distance, make_guide
+
+    guide = make_guide(env, goal, radius)
+    p = jnp.asarray(np.asarray(start, np.float32).reshape(1, 2, 1))
+    return float(goal_distance(p, jnp.asarray(np.asarray(goal, np.float32)), guide)[0, 0])
+
+
+def planning_horizon(model, env: Map, starts, goals, *, slack: float, radius: float = 0.05) -> int:
+    """H for robots planned together on ``env``: the largest :func:`horizon_for` over them.
+
+    ``starts``, ``goals``: ``(N, 2)`` positions [m]. Never below :func:`map_horizon`.
+    """
+    starts = np.asarray(starts, np.float64).reshape(-1, 2)
+    goals = np.asarray(goals, np.float64).reshape(-1, 2)
+    if starts.shape != goals.shape:
+        raise InvalidInputError(f"{len(starts)} starts but {len(goals)} goals")
+    distance = max(free_distance(env, s, g, radius) for s, g in zip(starts, goals, strict=True))
+    return horizon_for(model, distance, slack=slack, minimum=map_horizon(env))
