@@ -128,10 +128,12 @@ def _compute(env: Map, goal: np.ndarray, radius: float) -> np.ndarray:
             seeds[i, j] = np.hypot(*(nodes[i, j] - goal))
     open_dist = _shortest(np.ones_like(free), seeds, spacing)
     detour = _shortest(free, seeds, spacing) - open_dist
-    detour = _fill_blocked(detour, np.isfinite(detour))
-    finite = np.isfinite(detour)
-    cap = (np.max(detour[finite]) if finite.any() else 0.0) + float(np.hypot(*(b[1::2] - b[::2])))
-    out = np.where(finite, detour, cap).astype(np.float32)
+    reachable = np.isfinite(detour)
+    cap = (np.max(detour[reachable]) if reachable.any() else 0.0) + float(
+        np.hypot(*(b[1::2] - b[::2]))
+    )
+    detour = np.where(free & ~reachable, cap, detour)
+    out = _fill_blocked(detour, free).astype(np.float32)
     out.setflags(write=False)
     return out
 

@@ -39,7 +39,7 @@ from mdoc.maps import Map
 ROUND_TO = 16
 
 #: Longest straight-line rollout [steps] tried before a model is declared unable to move.
-MAX_STEPS = 100_000
+MAX_STEPS = 16_384
 
 
 def map_horizon(env: Map) -> int:

@@ -1,0 +1,95 @@
+"""The horizon rule (``mdoc.horizon``): exact step counts of the built-in and test models."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc.config import MDOCConfig
+from mdoc.errors import InvalidInputError
+from mdoc.horizon import (
+    ROUND_TO,
+    horizon_for,
+    map_horizon,
+    planning_horizon,
+    reach,
+    steps_to_cover,
+    steps_to_turn,
+)
+from mdoc.maps import load_map
+
+DT = 5 / 64
+FIXTURES = Path(__file__).parent / "fixtures" / "custom_models.py"
+
+
+@pytest.fixture(scope="module")
+def custom():
+    dynamics.load_plugin(FIXTURES)
+    return {name: dynamics.get(name) for name in ("wheel_drive", "slow_point", "fast_point")}
+
+
+def test_single_integrator_covers_a_distance_along_the_box_diagonal():
+    model = dynamics.get("single_integrator")
+    np.testing.assert_allclose(reach(model, 5), math.sqrt(2) * DT * np.arange(6), rtol=1e-12)
+    assert steps_to_cover(model, 2.0) == math.ceil(2.0 / (math.sqrt(2) * DT)) == 19
+    assert steps_to_turn(model) == 0
+
+
+def test_double_integrator_accelerates_first():
+    # From rest with a = (1, 1): |p| = sqrt(2) (h dt)^2 / 2 while |v| < 1.
+    model = dynamics.get("double_integrator")
+    h = np.arange(6)
+    np.testing.assert_allclose(reach(model, 5), math.sqrt(2) * (h * DT) ** 2 / 2, rtol=1e-12)
+    assert steps_to_cover(model, 0.2) == math.ceil(math.sqrt(0.2 * math.sqrt(2)) / DT) == 7
+
+
+def test_unicycle_drives_straight_and_turns_a_quarter_turn():
+    model = dynamics.get("unicycle")
+    assert steps_to_cover(model, 2.0) == math.ceil(2.0 / DT) == 26
+    assert steps_to_turn(model) == math.ceil((math.pi / 2) / (2.0 * DT)) == 11
+
+
+def test_custom_models_use_their_own_control_box(custom):
+    # wheel_drive: 10 rad/s wheels of 0.05 m give 0.5 m/s and 5 rad/s.
+    assert steps_to_cover(custom["wheel_drive"], 1.0) == math.ceil(1.0 / (0.5 * DT)) == 26
+    assert steps_to_turn(custom["wheel_drive"]) == math.ceil((math.pi / 2) / (5.0 * DT)) == 5
+    slow = math.ceil(1.6 / (0.3 * math.sqrt(2) * DT))
+    assert steps_to_cover(custom["slow_point"], 1.6) == slow == 49
+    assert steps_to_cover(custom["fast_point"], 1.6) == math.ceil(1.6 / (3 * math.sqrt(2) * DT))
+
+
+def test_horizon_is_slack_times_steps_rounded_up():
+    model = dynamics.get("unicycle")
+    # 1 + ceil(2.5 * (11 + 26)) = 94 -> 96.
+    assert horizon_for(model, 2.0, slack=2.5) == 96
+    assert horizon_for(model, 2.0, slack=1.0) == 48  # 1 + 37 = 38 -> 48
+    assert horizon_for(model, 2.0, slack=1.0, minimum=64) == 64
+    assert horizon_for(model, 0.0, slack=2.5) == 2 * ROUND_TO  # 1 + ceil(2.5 * 11) = 29 -> 32
+
+
+def test_horizon_never_below_the_map_size_horizon():
+    model = dynamics.get("single_integrator")
+    env = load_map("empty")
+    slack = float(MDOCConfig.create().horizon_slack)
+    assert planning_horizon(model, env, [[-0.1, 0.0]], [[0.1, 0.0]], slack=slack) == 64
+    assert map_horizon(load_map("empty_large")) == 128
+    assert map_horizon(load_map("empty_xlarge")) == 196
+
+
+def test_horizon_counts_the_way_around_an_obstacle():
+    model = dynamics.get("single_integrator")
+    env = load_map("zigzag")
+    start, goal = [-0.6, -0.7], [0.6, 0.7]
+    straight = horizon_for(model, float(np.hypot(1.2, 1.4)), slack=2.5, minimum=64)
+    around = planning_horizon(model, env, [start], [goal], slack=2.5)
+    assert around > straight
+
+
+def test_a_model_that_cannot_move_is_refused():
+    model = dynamics.get("single_integrator")
+    with pytest.raises(InvalidInputError, match="cannot cover"):
+        steps_to_cover(model, 1e9)
