@@ -20,7 +20,7 @@ import jax
 import jax.numpy as jnp
 
 from mdoc.constraints import Paths, Spheres
-from mdoc.cost import goal_error
+from mdoc.cost import goal_error, state_error
 from mdoc.geometry import (
     box_signed_distance,
     circle_signed_distance,
@@ -85,7 +85,8 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
     """One robot's final trajectory ``states (H, nx)``, checked exactly, as a ``PlanResult``.
 
     The status is the first failure among collision (exact continuous check),
-    CBS sphere violation and goal missed (beyond ``problem.goal_tolerance``).
+    CBS sphere violation and goal missed (beyond ``problem.goal_tolerance``, or a
+    given goal-state component beyond its ``problem.goal_state_tolerance``).
     """
     positions = jax.vmap(model.position)(states)
     clearance, _ = path_clearance(positions, env, problem.radius)
@@ -93,8 +94,16 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
         sphere_clearance(positions, problem.spheres), path_clearance_to(positions, problem.paths)
     )
     err = goal_error(positions, problem.goal)
+    missed = err > problem.goal_tolerance
+    state_err = None
+    if problem.goal_state is not None:
+        free = jnp.isnan(problem.goal_state)
+        state_err = jnp.where(
+            free, jnp.nan, jnp.abs(state_error(model, states[-1], problem.goal_state))
+        )
+        missed = missed | jnp.any(~free & (state_err > problem.goal_state_tolerance))
     status = jnp.select(
-        [clearance < 0, sphere_clear < 0, err > problem.goal_tolerance],
+        [clearance < 0, sphere_clear < 0, missed],
         [COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED],
         SOLVED,
     ).astype(jnp.int32)
@@ -107,4 +116,5 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
         sphere_clearance=sphere_clear,
         feasible=status == SOLVED,
         status=status,
+        goal_state_error=state_err,
     )

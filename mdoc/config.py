@@ -65,6 +65,8 @@ class MDOCConfig:
         weights of the cost terms (see ``mdoc.cost``).
       detour_weight: factor of the detour through free space added to the goal
         distances of the cost (``mdoc.guide``); 0 = straight-line distance.
+      goal_state_weight: weight of the terminal error of the given goal-state
+        components (a heading, a zero velocity; ``mdoc.cost``).
       horizon_slack: time budget of the horizon rule over the straight
         bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
         not inside the compiled planner).
@@ -92,6 +94,7 @@ class MDOCConfig:
     smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
     detour_weight: jax.Array = 1.0
+    goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
 
     @classmethod

@@ -7,6 +7,11 @@
 ``  + smooth_weight * mean_h ||y_{h+1} - y_h||^2``  (control rate; 0 by default, see README)
 ``  + collision_weight * max(0, -clearance)``      (only for candidates F could not
                                                    keep safe; feasible ones pay 0)
+``  + goal_state_weight * ||s_H - s_g||_given``      (terminal error of the given
+                                                   goal-state components, if any)
+
+The goal distances ``||p - g||`` are measured through free space when the
+problem has a guide (``mdoc.guide``): straight line plus the detour.
 
 The running goal distance is the per-step part of paper eq. (1) that makes
 candidates which reach the goal early (and stay) cheaper than ones that drift
@@ -81,3 +86,27 @@ def trajectory_cost(
         + config.goal_weight * dist[-1]
         + config.collision_weight * jnp.maximum(-clearance, 0.0)
     )
+
+
+def state_error(model, states: jax.Array, goal_state: jax.Array) -> jax.Array:
+    """``s - s_g`` per component, the heading wrapped to [-pi, pi); 0 where ``s_g`` is NaN.
+
+    ``states (nx, *batch)``, ``goal_state (nx,)``; returns ``(nx, *batch)``.
+    """
+    g = jnp.reshape(goal_state, goal_state.shape + (1,) * (states.ndim - 1))
+    err = states - jnp.where(jnp.isnan(g), states, g)
+    if model.heading_index is not None:
+        h = model.heading_index
+        err = err.at[h].set(jnp.mod(err[h] + jnp.pi, 2 * jnp.pi) - jnp.pi)
+    return err
+
+
+def goal_state_cost(model, final: jax.Array, goal_state, config: MDOCConfig) -> jax.Array:
+    """``goal_state_weight * ||s_H - s_g||`` over the given components, ``(*batch,)``.
+
+    ``final (nx, *batch)`` terminal states; ``goal_state (nx,)`` or None (no term).
+    """
+    if goal_state is None:
+        return jnp.zeros(final.shape[1:], final.dtype)
+    err = state_error(model, final, goal_state)
+    return config.goal_state_weight * jnp.sqrt(jnp.sum(err * err, axis=0) + 1e-12)

@@ -41,7 +41,7 @@ import jax.numpy as jnp
 from dynamics import Model
 from mdoc import checks
 from mdoc.config import MDOCConfig
-from mdoc.cost import trajectory_cost
+from mdoc.cost import goal_state_cost, trajectory_cost
 from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
 from mdoc.noise import standard_normal
@@ -118,6 +118,7 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
     y_proj = (controls - centre) / half
     positions = _positions(model, states)
     cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config, problem.guide)
+    cost = cost + goal_state_cost(model, states[-1], problem.goal_state, config)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 

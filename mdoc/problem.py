@@ -30,6 +30,9 @@ class Problem:
     Attributes:
       start: ``(nx,)`` start state.
       goal: ``(2,)`` goal position [m].
+      goal_state: ``(nx,)`` goal state, NaN where a component is free (all NaN:
+        only the position matters).
+      goal_state_tolerance: ``(nx,)`` success band of each given component (its unit).
       radius: ``()`` robot radius [m].
       goal_tolerance: ``()`` success radius around the goal [m].
       spheres: the robot's CBS constraints (capacity C).
@@ -44,6 +47,8 @@ class Problem:
     spheres: Spheres
     paths: Paths = dataclasses.field(default_factory=Paths.empty)
     guide: Guide | None = None
+    goal_state: jax.Array | None = None
+    goal_state_tolerance: jax.Array | None = None
 
     @classmethod
     def create(
@@ -57,6 +62,8 @@ class Problem:
         goal_tolerance: float | None = None,
         spheres: Spheres | None = None,
         paths: Paths | None = None,
+        goal_state=None,
+        goal_state_tolerance=None,
         check: bool = True,
     ) -> Problem:
         """A validated problem.
@@ -64,12 +71,20 @@ class Problem:
         Args:
           start: a full state ``(nx,)`` or a position ``(2,)`` (then the robot
             starts at rest there, ``model.state_from_position``).
-          goal: a position ``(2,)`` or a full state ``(nx,)`` (its position is used).
+          goal: a position ``(2,)`` or a full state ``(nx,)``: its position is the
+            goal position and, unless ``goal_state`` is given, the whole state
+            is the goal state.
           radius: robot radius [m], positive.
           goal_tolerance: success radius [m]; defaults to ``radius``.
           spheres: CBS constraints; defaults to an empty set of capacity 1 (every
             slot is one more barrier row in F, active or not).
           paths: moving disks to keep away from; default none.
+          goal_state: ``(nx,)`` goal state with NaN for free components (e.g. a
+            unicycle's heading given, its position free); the planner adds a
+            terminal cost on the given components and a plan misses its goal
+            unless each is within its tolerance.
+          goal_state_tolerance: a number or ``(nx,)`` per component; defaults to
+            ``goal_tolerance`` in each component's own unit.
           check: verify that start and goal lie in the free workspace.
         """
         start = _vector(start, "start")
@@ -84,7 +99,9 @@ class Problem:
             raise InvalidInputError(
                 f"start must have {model.nx} state entries or 2 position entries, got {start.size}"
             )
+        target = np.full(model.nx, np.nan)
         if goal.shape == (model.nx,) and model.nx != 2:
+            target = goal
             goal = np.asarray(model.position(goal), np.float64)
         elif goal.shape != (2,):
             raise InvalidInputError(f"goal must be a position (2 entries), got {goal.size}")
@@ -94,6 +111,9 @@ class Problem:
         tol = radius if goal_tolerance is None else goal_tolerance
         if not (np.isfinite(tol) and tol > 0):
             raise InvalidInputError(f"goal tolerance must be positive, got {tol}")
+        if goal_state is not None:
+            target = _goal_state(goal_state, model.nx)
+        band = _tolerances(tol if goal_state_tolerance is None else goal_state_tolerance, model.nx)
         return cls(
             start=np.asarray(start, np.float32),
             goal=np.asarray(goal, np.float32),
@@ -102,6 +122,8 @@ class Problem:
             spheres=Spheres.empty(1) if spheres is None else spheres,
             paths=Paths.empty() if paths is None else paths,
             guide=make_guide(env, goal, radius),
+            goal_state=np.asarray(target, np.float32),
+            goal_state_tolerance=np.asarray(band, np.float32),
         )
 
     def replace(self, **changes) -> Problem:
@@ -118,6 +140,34 @@ def _vector(x, what: str) -> np.ndarray:
     return v
 
 
+def _goal_state(value, nx: int) -> np.ndarray:
+    """A goal state ``(nx,)``: finite numbers or NaN (free); anything else is refused."""
+    try:
+        v = np.asarray(value, np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"goal_state must be a list of numbers, got {value!r}") from None
+    if v.shape != (nx,):
+        raise InvalidInputError(f"goal_state must have {nx} entries (NaN = free), got {v.size}")
+    if np.any(np.isinf(v)):
+        raise InvalidInputError(f"goal_state has infinite entries: {v.tolist()}")
+    return v
+
+
+def _tolerances(value, nx: int) -> np.ndarray:
+    """``(nx,)`` positive tolerances from one number or ``nx`` of them."""
+    try:
+        v = np.asarray(value, np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        v = np.empty(0)
+    if v.size == 1:
+        v = np.full(nx, v[0])
+    if v.shape != (nx,) or not np.all(np.isfinite(v) & (v > 0)):
+        raise InvalidInputError(
+            f"goal_state_tolerance must be one positive number or {nx} of them, got {value!r}"
+        )
+    return v
+
+
 def stack_problems(problems: list[Problem], capacity: int | None = None) -> Problem:
     """Batch problems along a new leading axis; spheres (and paths) share one padded capacity."""
     if not problems:
@@ -130,7 +180,19 @@ def stack_problems(problems: list[Problem], capacity: int | None = None) -> Prob
         spheres=constraints.stack([p.spheres for p in problems], capacity),
         paths=constraints.stack_paths([p.paths for p in problems]),
         guide=_stack_guides([p.guide for p in problems]),
+        goal_state=_stack_optional([p.goal_state for p in problems], "goal state"),
+        goal_state_tolerance=_stack_optional(
+            [p.goal_state_tolerance for p in problems], "goal state tolerance"
+        ),
     )
+
+
+def _stack_optional(values: list, what: str):
+    if all(v is None for v in values):
+        return None
+    if any(v is None for v in values):
+        raise InvalidInputError(f"cannot batch problems with and without a {what}")
+    return np.stack(values)
 
 
 def _stack_guides(guides: list[Guide | None]) -> Guide | None:
@@ -143,6 +205,16 @@ def _stack_guides(guides: list[Guide | None]) -> Guide | None:
 
 jax.tree_util.register_dataclass(
     Problem,
-    data_fields=["start", "goal", "radius", "goal_tolerance", "spheres", "paths", "guide"],
+    data_fields=[
+        "start",
+        "goal",
+        "radius",
+        "goal_tolerance",
+        "spheres",
+        "paths",
+        "guide",
+        "goal_state",
+        "goal_state_tolerance",
+    ],
     meta_fields=[],
 )

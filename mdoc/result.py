@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import jax
+import numpy as np
 
 SOLVED = 0
 COLLISION = 1
@@ -53,6 +54,8 @@ class PlanResult(NamedTuple):
       status: int32, ``SOLVED`` or the first failure.
       candidates: final-step candidate rollouts, if requested.
       history: ``(S, M, H, 2)`` candidate positions at recorded reverse steps, if requested.
+      goal_state_error: ``(nx,)`` |final state - goal state| per component (heading
+        wrapped), NaN where the goal state leaves it free; None without a goal state.
     """
 
     states: jax.Array
@@ -65,3 +68,35 @@ class PlanResult(NamedTuple):
     status: jax.Array
     candidates: Candidates | None = None
     history: jax.Array | None = None
+    goal_state_error: jax.Array | None = None
+
+
+def goal_messages(result: PlanResult, horizon: int, dt: float, tolerance) -> list[str]:
+    """One line for every robot of a batched ``result`` that ended short of its goal.
+
+    Names the robot (its index in the batch), the distance left [m] and the
+    option that would help: a longer horizon when the position was missed, the
+    goal-state weight or tolerance when only given state components were.
+    ``tolerance``: the goal tolerance [m], one number or one per robot.
+    """
+    status = np.asarray(result.status).reshape(-1)
+    errors = np.asarray(result.goal_error, np.float64).reshape(-1)
+    tols = np.broadcast_to(np.asarray(tolerance, np.float64), status.shape)
+    state_errors = result.goal_state_error
+    lines = []
+    for i in np.flatnonzero(status == GOAL_MISSED):
+        if errors[i] > tols[i]:
+            seconds = (horizon - 1) * dt
+            lines.append(
+                f"robot {i} ends {errors[i]:.3g} m from its goal (tolerance {tols[i]:.3g} m)"
+                f" after H = {horizon} states ({seconds:.3g} s); a longer horizon may help,"
+                f" e.g. --horizon {2 * horizon} (planner option horizon or horizon_slack)"
+            )
+        else:
+            err = np.asarray(state_errors[i], np.float64)
+            worst = int(np.nanargmax(err))
+            lines.append(
+                f"robot {i} reaches its goal position but state component {worst} is off by"
+                f" {err[worst]:.3g}; raise goal_state_weight or goal_state_tolerance"
+            )
+    return lines
