@@ -13,7 +13,10 @@ Instance files (``environment`` + ``robots``) become mdoc scenarios::
 Robot types map to mdoc models by prefix (:data:`ROBOT_TYPES`); all robots of
 one instance must share a model, since mdoc plans a team of one model. Starts
 are full states in the model's state order (dynobench and mdoc agree for these
-three models); goals keep only their position, the first two entries. Extra
+three models); the scenario's goals are their positions, the first two entries,
+and :func:`instance_goal_states` gives the full goal states (a unicycle's
+heading, a double integrator's zero velocity) for ``Problem.create(goal_state=...)``,
+so that a plan can reach what db-CBS checks. Extra
 coordinates of 3-D obstacles (a z centre / height) are dropped. Robot radius,
 planner and search options come from the caller (dynobench describes robots by
 type, not by a disk radius).
@@ -33,7 +36,14 @@ from mdoc._output import atomic_output
 from mdoc.errors import InvalidInputError
 from mdoc.scenario import DEFAULT_RADIUS, Scenario, read_yaml, scenario_from_dict
 
-__all__ = ["ROBOT_TYPES", "instance_to_scenario", "is_instance", "load_instance", "write_result"]
+__all__ = [
+    "ROBOT_TYPES",
+    "instance_goal_states",
+    "instance_to_scenario",
+    "is_instance",
+    "load_instance",
+    "write_result",
+]
 
 ROBOT_TYPES: tuple[tuple[str, str], ...] = (
     ("unicycle_first_order", "unicycle"),
@@ -152,6 +162,30 @@ def instance_to_scenario(
         "seed": seed,
     }
     return scenario_from_dict(scenario, source=source, name=name)
+
+
+def instance_goal_states(data: Any, nx: int, *, source: str = "instance") -> list[list[float]]:
+    """Each robot's goal state as the instance gives it, ``nx`` numbers per robot.
+
+    A goal of only 2 entries (a position) gets NaN (free) in the other
+    components, the convention of ``Problem.create(goal_state=...)``.
+
+    Raises:
+      InvalidInputError: a goal that is not a list of 2 or ``nx`` numbers.
+    """
+    robots = data.get("robots") if isinstance(data, Mapping) else None
+    if not isinstance(robots, list):
+        raise InvalidInputError(f"{source}: robots must be a non-empty list")
+    states = []
+    for i, robot in enumerate(robots):
+        goal = robot.get("goal") if isinstance(robot, Mapping) else None
+        where = f"{source}: robots[{i}].goal"
+        if not isinstance(goal, list) or len(goal) not in (2, nx):
+            raise InvalidInputError(f"{where} must be a list of 2 or {nx} numbers, got {goal!r}")
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in goal):
+            raise InvalidInputError(f"{where} must be a list of numbers, got {goal!r}")
+        states.append([float(v) for v in goal] + [float("nan")] * (nx - len(goal)))
+    return states
 
 
 def load_instance(path: str | os.PathLike, **options: Any) -> Scenario:

@@ -1,0 +1,70 @@
+"""The coverage benchmark on tiny configs, and the defaults it relies on."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc.bench import coverage
+from mdoc.config import MDOCConfig
+from mdoc.diffusion import evaluate
+from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.maps import load_map
+from mdoc.problem import Problem
+
+TINY = {"num_samples": 32, "num_steps": 30}
+FIXTURES = Path(__file__).parent / "fixtures" / "custom_models.py"
+
+
+@pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
+def test_small_coverage_run_solves_and_verifies(name):
+    row = coverage.coverage_row(dynamics.get(name), load_map("empty"), 2, TINY)
+    assert row["solved"] == row["problems"] == 2
+    assert row["verify_failed"] == 0
+    assert row["H"] >= 64
+
+
+def test_markdown_table_counts_every_row():
+    rows = [
+        dict.fromkeys(coverage.FIELDS, 0) | {"map": "a", "model": "m", "problems": 4, "solved": 3},
+        dict.fromkeys(coverage.FIELDS, 0) | {"map": "b", "model": "m", "problems": 4, "solved": 4},
+    ]
+    text = coverage.markdown(rows, "cmd")
+    assert "| a | 3/4 |" in text and "| b | 4/4 |" in text
+    assert "Overall 7/8 (87.5 %); worst row a × m 3/4" in text
+
+
+def test_proposals_are_scaled_by_each_control_box():
+    # y in normalised units becomes centre + half_range * y: wheel speeds in [-10, 10] rad/s
+    # get ten times the spread of a [-1, 1] box. The robot sits in the open, so F keeps it.
+    dynamics.load_plugin(FIXTURES)
+    model = dynamics.get("wheel_drive")
+    env = load_map("empty")
+    problem = Problem.create(model, env, [0.0, 0.0], [0.5, 0.0])
+    y = jnp.asarray(np.linspace(-0.3, 0.3, 2 * 4 * 3).reshape(4, 2, 3), jnp.float32)
+    ev = evaluate(model, env, problem, MDOCConfig.create(horizon=5), y)
+    np.testing.assert_allclose(np.asarray(ev.controls), 10.0 * np.asarray(y), rtol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "match"),
+    [
+        ({"weighted_mean": "median"}, UnknownNameError, "unknown weighted_mean"),
+        ({"horizon_slack": 0.5}, InvalidInputError, "horizon_slack must be at least 1"),
+        ({"detour_weight": -1.0}, InvalidInputError, "detour_weight must be non-negative"),
+    ],
+)
+def test_new_options_are_validated(options, error, match):
+    with pytest.raises(error, match=match):
+        MDOCConfig.create(**options)
+
+
+def test_new_defaults():
+    config = MDOCConfig.create()
+    assert config.weighted_mean == "nominal"
+    assert float(config.detour_weight) == 1.0 and float(config.horizon_slack) == 2.5
+    assert float(config.goal_state_weight) == 10.0

@@ -1,0 +1,120 @@
+"""Goal states (NaN = free component): problem input, cost, status, messages, dynobench."""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc import checks
+from mdoc.config import MDOCConfig
+from mdoc.cost import goal_state_cost, state_error
+from mdoc.dynobench import instance_goal_states
+from mdoc.errors import InvalidInputError
+from mdoc.maps import load_map
+from mdoc.planner import plan
+from mdoc.problem import Problem, stack_problems
+from mdoc.result import GOAL_MISSED, SOLVED, PlanResult, goal_messages
+
+ENV = load_map("empty")
+UNICYCLE = dynamics.get("unicycle")
+
+
+def test_a_full_goal_is_the_goal_state_and_a_position_leaves_it_free():
+    p = Problem.create(UNICYCLE, ENV, [-0.5, 0.0], [0.5, 0.2, 1.0])
+    np.testing.assert_array_equal(p.goal, np.float32([0.5, 0.2]))
+    np.testing.assert_array_equal(p.goal_state, np.float32([0.5, 0.2, 1.0]))
+    np.testing.assert_array_equal(p.goal_state_tolerance, np.float32([0.05] * 3))
+    q = Problem.create(UNICYCLE, ENV, [-0.5, 0.0], [0.5, 0.2], goal_state_tolerance=[1, 2, 3])
+    assert np.all(np.isnan(q.goal_state))
+    np.testing.assert_array_equal(q.goal_state_tolerance, np.float32([1, 2, 3]))
+    assert stack_problems([p, q]).goal_state.shape == (2, 3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"goal_state": [0.5, 0.2]}, "goal_state must have 3 entries"),
+        ({"goal_state": [0.5, 0.2, math.inf]}, "infinite"),
+        ({"goal_state_tolerance": [0.1, 0.1]}, "goal_state_tolerance must be"),
+        ({"goal_state_tolerance": -1.0}, "goal_state_tolerance must be"),
+    ],
+)
+def test_bad_goal_state_input_is_one_line(kwargs, match):
+    with pytest.raises(InvalidInputError, match=match):
+        Problem.create(UNICYCLE, ENV, [-0.5, 0.0], [0.5, 0.2], **kwargs)
+
+
+def test_state_error_wraps_the_heading_and_ignores_free_components():
+    states = jnp.asarray([[0.1, 0.0], [0.0, 0.0], [1.5 * math.pi, 0.25]])  # (nx, 2)
+    err = np.asarray(state_error(UNICYCLE, states, jnp.asarray([np.nan, 0.0, 0.0])))
+    np.testing.assert_allclose(err, [[0, 0], [0, 0], [-0.5 * math.pi, 0.25]], atol=1e-6)
+    config = MDOCConfig.create(goal_state_weight=2.0)
+    cost = np.asarray(goal_state_cost(UNICYCLE, states, jnp.asarray([np.nan, 0, 0]), config))
+    np.testing.assert_allclose(cost, [2 * 0.5 * math.pi, 2 * 0.25], rtol=1e-5)
+
+
+def test_a_missed_heading_is_goal_missed():
+    problem = Problem.create(UNICYCLE, ENV, [0.0, 0.0], [0.0, 0.0, 0.5], goal_state_tolerance=0.1)
+    states = jnp.zeros((3, 3))
+    controls = jnp.zeros((2, 2))
+    result = checks.checked_plan(UNICYCLE, ENV, problem, states, controls, jnp.float32(0))
+    assert int(result.status) == GOAL_MISSED
+    np.testing.assert_allclose(np.asarray(result.goal_state_error), [0, 0, 0.5], atol=1e-6)
+    turned = states.at[-1, 2].set(0.45)
+    result = checks.checked_plan(UNICYCLE, ENV, problem, turned, controls, jnp.float32(0))
+    assert int(result.status) == SOLVED
+
+
+def test_planner_reaches_a_goal_heading():
+    goal = [0.4, 0.0, 1.0]
+    problems = [Problem.create(UNICYCLE, ENV, [-0.3, 0.0], goal, goal_state_tolerance=0.1)]
+    config = MDOCConfig.create(num_samples=32, num_steps=40, horizon=48)
+    result = plan(UNICYCLE, ENV, problems, config, key=jax.random.key(0))
+    assert int(result.status[0]) == SOLVED
+    assert abs(float(result.states[0, -1, 2]) - 1.0) <= 0.1
+
+
+def _result(status, goal_error, state_error):
+    n = len(status)
+    zeros = np.zeros(n)
+    return PlanResult(
+        states=np.zeros((n, 2, 3)),
+        controls=np.zeros((n, 1, 2)),
+        cost=zeros,
+        goal_error=np.asarray(goal_error),
+        clearance=zeros,
+        sphere_clearance=zeros,
+        feasible=np.asarray(status) == SOLVED,
+        status=np.asarray(status),
+        goal_state_error=np.asarray(state_error),
+    )
+
+
+def test_goal_messages_name_the_robot_the_distance_and_the_option():
+    nan = np.nan
+    result = _result(
+        [SOLVED, GOAL_MISSED, GOAL_MISSED],
+        [0.01, 0.74, 0.02],
+        [[nan] * 3, [nan] * 3, [0.0, 0.0, 0.4]],
+    )
+    lines = goal_messages(result, horizon=64, dt=5 / 64, tolerance=0.05)
+    assert lines == [
+        "robot 1 ends 0.74 m from its goal (tolerance 0.05 m) after H = 64 states (4.92 s);"
+        " a longer horizon may help, e.g. --horizon 128 (planner option horizon or horizon_slack)",
+        "robot 2 reaches its goal position but state component 2 is off by 0.4;"
+        " raise goal_state_weight or goal_state_tolerance",
+    ]
+
+
+def test_dynobench_goal_states_keep_every_component():
+    data = {"robots": [{"goal": [1.0, 2.0, 0.5]}, {"goal": [1.0, 2.0]}]}
+    states = instance_goal_states(data, 3)
+    assert states[0] == [1.0, 2.0, 0.5] and states[1][:2] == [1.0, 2.0]
+    assert math.isnan(states[1][2])
+    with pytest.raises(InvalidInputError, match=r"robots\[0\].goal must be a list of 2 or 4"):
+        instance_goal_states(data, 4)
