@@ -93,3 +93,15 @@ def test_a_model_that_cannot_move_is_refused():
     model = dynamics.get("single_integrator")
     with pytest.raises(InvalidInputError, match="cannot cover"):
         steps_to_cover(model, 1e9)
+
+
+def test_the_slow_model_gets_time_for_the_circle(custom):
+    # Empty-map circle: every robot crosses 1.6 m; 0.3 m/s per axis covers it in 49 steps.
+    from mdoc.setups import make_setup
+
+    env = load_map("empty")
+    starts, goals = make_setup(env, "circle", 4)
+    slack = float(MDOCConfig.create().horizon_slack)
+    expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 49)) / ROUND_TO)
+    assert planning_horizon(custom["slow_point"], env, starts, goals, slack=slack) == expected
+    assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64

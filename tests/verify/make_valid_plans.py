@@ -1,7 +1,7 @@
 """Regenerate ``tests/verify/data/valid/*.json``: planner plans for the no-false-alarm test.
 
 One plan file per (built-in map, built-in dynamics model), made by ``mdoc.planner.plan``
-with the default ``MDOCConfig`` (horizon 64 / 128 / 196 on 2x2 / 4x4 / 6x6 maps).
+with the default ``MDOCConfig`` and the horizon rule of ``mdoc.horizon``.
 Robots are planned independently (no CBS), so for each pair we take the first
 instance seed whose plans are all solved and conflict-free (up to ``--seeds``);
 the seed used is recorded in the file's ``planner`` statistics. Narrow maps use
@@ -25,6 +25,7 @@ import numpy as np
 import dynamics
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import count_conflicts
+from mdoc.horizon import planning_horizon
 from mdoc.maps import available_maps, load_map
 from mdoc.planner import plan
 from mdoc.problem import Problem
@@ -40,17 +41,13 @@ def _instance(env, seed: int):
     return make_setup(env, "random", 2, seed=seed, radius=RADIUS)
 
 
-def _horizon(env) -> int:
-    half = float(np.max(np.abs(np.asarray(env.bounds))))
-    return {1: 64, 2: 128, 3: 196}[round(half)]
-
-
 def generate(model_name: str, map_name: str, seeds: int) -> tuple[Plan | None, str]:
     model = dynamics.get(model_name)
     env = load_map(map_name)
-    config = MDOCConfig.create(horizon=_horizon(env))
     for seed in range(seeds):
         starts, goals = _instance(env, seed)
+        slack = float(MDOCConfig.create().horizon_slack)
+        config = MDOCConfig.create(horizon=planning_horizon(model, env, starts, goals, slack=slack))
         problems = [
             Problem.create(model, env, s, g, radius=RADIUS)
             for s, g in zip(starts, goals, strict=True)
