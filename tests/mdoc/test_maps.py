@@ -61,8 +61,29 @@ def _sorted_rows(a, width):
     return a[np.lexsort(a.T[::-1])]
 
 
-def test_available_maps_are_the_spec_maps():
-    assert set(available_maps()) == set(PAPER_BOXES)
+# Maps whose obstacles block the straight line between their default start and goal.
+BLOCKING_BOXES = {
+    "wall": [[0, 0, 0.2, 1.4]],
+    "cup": [[0.3, 0, 0.1, 1.1], [-0.05, 0.5, 0.8, 0.1], [-0.05, -0.5, 0.8, 0.1]],
+    "zigzag": [[-0.3, -0.3, 1.4, 0.1], [0.3, 0.3, 1.4, 0.1]],
+}
+
+
+def test_available_maps_are_the_spec_maps_and_the_blocking_maps():
+    assert set(available_maps()) == set(PAPER_BOXES) | set(BLOCKING_BOXES)
+
+
+@pytest.mark.parametrize("name", sorted(BLOCKING_BOXES))
+def test_blocking_maps_block_the_line_from_start_to_goal(name):
+    m = load_map(name)
+    np.testing.assert_allclose(m.bounds, [-1, 1, -1, 1])
+    np.testing.assert_allclose(
+        _sorted_rows(m.boxes, 4), _sorted_rows(BLOCKING_BOXES[name], 4), atol=1e-7
+    )
+    check_positions(m, [m.default_start, m.default_goal], R, 0.005)
+    t = np.linspace(0.0, 1.0, 201)[:, None]
+    line = (1 - t) * np.asarray(m.default_start) + t * np.asarray(m.default_goal)
+    assert np.min(point_clearance(m, line)) < 0  # the straight line runs into an obstacle
 
 
 @pytest.mark.parametrize("name", sorted(PAPER_BOXES))
