@@ -29,7 +29,9 @@ from mdoc.setups import make_setup
 RADIUS, MARGIN = 0.05, 0.005
 MODEL = dynamics.get("single_integrator", dt=0.2)
 ENV = load_map("empty")
-CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
+# The search-mechanics tests count expansions and batches of this exact tiny setup, found
+# with the mean of the projected candidates (the nominal mean finds other search paths).
+CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16, weighted_mean="projected")
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
 PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
