@@ -29,17 +29,18 @@ from mdoc.setups import make_setup
 RADIUS, MARGIN = 0.05, 0.005
 MODEL = dynamics.get("single_integrator", dt=0.2)
 ENV = load_map("empty")
-# The search-mechanics tests count expansions and batches of this exact tiny setup, found
-# with the mean of the projected candidates (the nominal mean finds other search paths).
-CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16, weighted_mean="projected")
+CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
+# Three search-mechanics tests count expansions and batches of this exact tiny setup, found
+# with the mean of the projected candidates (the nominal mean takes other search paths).
+PROJECTED = CONFIG.replace(weighted_mean="projected")
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
 PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
 
 
-def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, env=ENV, **options):
+def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, env=ENV, config=CONFIG, **options):
     opts = cbs.SearchOptions.create(**{"time_limit": 120.0, **options})
-    return solver(MODEL, env, problems, CONFIG, key=jax.random.key(seed), options=opts)
+    return solver(MODEL, env, problems, config, key=jax.random.key(seed), options=opts)
 
 
 @pytest.fixture(scope="module")
@@ -84,7 +85,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, max_expansions=3)
+    result = _solve(0, max_expansions=3, config=PROJECTED)
     assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
     root, children = calls[0][0], [c[0] for c in calls[1:]]
     assert len(children) == result.expansions  # no root retries needed here
@@ -121,7 +122,7 @@ def _root_positions():
     """The root's positions as the search planned them (same keys, same batch)."""
     root_key = jax.random.fold_in(jax.random.key(0), 0)
     keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, CONFIG, cbs.SearchOptions.create())
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, PROJECTED, cbs.SearchOptions.create())
     unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
     return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 
@@ -275,12 +276,12 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
 
 
 def test_no_recompilation_over_twenty_expansions():
-    _solve(100)  # warm-up: root and child calls compiled
+    _solve(100, config=PROJECTED)  # warm-up: root and child calls compiled
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
     before = [f._cache_size() for f in caches]
     expansions = 0
     for seed in range(101, 161):
-        expansions += _solve(seed, max_expansions=25).expansions
+        expansions += _solve(seed, max_expansions=25, config=PROJECTED).expansions
         if expansions >= 20:
             break
     assert expansions >= 20
@@ -335,7 +336,7 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2)
     # key 1: an instance whose search takes several expansions (key 0 is solved by the first)
     result = cbs.solve(
-        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(1), options=opts, callback=seen.append
+        MODEL, ENV, PROBLEMS, PROJECTED, key=jax.random.key(1), options=opts, callback=seen.append
     )
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
