@@ -7,9 +7,10 @@ adds models) it draws ``--seeds`` start/goal pairs in free space (the
 ``random`` setup with one robot, seeds ``0 .. n-1``: the same pairs for every
 model), plans them in one batched :func:`mdoc.planner.plan` call at the
 default :class:`~mdoc.config.MDOCConfig` (``--option NAME=VALUE`` changes an
-option) and checks every plan with ``verify`` (model re-integration, bounds,
-start and goal, FCL discrete and continuous clearance; ``--mujoco`` adds the
-MuJoCo kinematic replay). A row reports
+option), the horizon from the rule of ``mdoc.horizon`` (``--map-horizon``: the
+paper's horizon by map size, for before/after comparisons) and checks every plan
+with ``verify`` (model re-integration, bounds, start and goal, FCL discrete and
+continuous clearance; ``--mujoco`` adds the MuJoCo kinematic replay). A row reports
 
 * ``solved``: plans the planner called solved, out of ``problems``;
 * ``verify_failed``: solved plans that ``verify`` rejects (must be 0);
