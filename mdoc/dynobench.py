@@ -13,7 +13,9 @@ Instance files (``environment`` + ``robots``) become mdoc scenarios::
 Robot types map to mdoc models by prefix (:data:`ROBOT_TYPES`); all robots of
 one instance must share a model, since mdoc plans a team of one model. Starts
 are full states in the model's state order (dynobench and mdoc agree for these
-three models); goals keep only their position, the first two entries. The
+three models); a goal is a position or, where the instance gives one, a full
+state (a unicycle's heading, a double integrator's zero velocity), which the
+planner reaches and ``verify`` checks (``model.goal_state``). The
 environment is read by the map parser (:func:`mdoc.maps.map_from_dict`), which
 refuses unknown keys at every level -- the instance, ``environment``, each
 obstacle, each robot entry -- with a suggestion, so a misspelt ``obstacle:``
@@ -153,6 +155,30 @@ def instance_to_scenario(
         raise InvalidInputError("give either overrides or keyword options, not both")
     scenario = instance_to_dict(data, source=source, name=name, dynamics=overrides.dynamics)
     return scenario_from_dict(scenario, source=source, name=name, overrides=overrides)
+
+
+def instance_goal_states(data: Any, nx: int, *, source: str = "instance") -> list[list[float]]:
+    """Each robot's goal state as the instance gives it, ``nx`` numbers per robot.
+
+    A goal of only 2 entries (a position) gets NaN (free) in the other
+    components, the convention of ``Problem.create(goal_state=...)``.
+
+    Raises:
+      InvalidInputError: a goal that is not a list of 2 or ``nx`` numbers.
+    """
+    robots = data.get("robots") if isinstance(data, Mapping) else None
+    if not isinstance(robots, list):
+        raise InvalidInputError(f"{source}: robots must be a non-empty list")
+    states = []
+    for i, robot in enumerate(robots):
+        goal = robot.get("goal") if isinstance(robot, Mapping) else None
+        where = f"{source}: robots[{i}].goal"
+        if not isinstance(goal, list) or len(goal) not in (2, nx):
+            raise InvalidInputError(f"{where} must be a list of 2 or {nx} numbers, got {goal!r}")
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in goal):
+            raise InvalidInputError(f"{where} must be a list of numbers, got {goal!r}")
+        states.append([float(v) for v in goal] + [float("nan")] * (nx - len(goal)))
+    return states
 
 
 def load_instance(path: str | os.PathLike, **options: Any) -> Scenario:
