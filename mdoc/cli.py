@@ -424,13 +424,27 @@ def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> N
     if args.quiet:
         sys.stdout.write(f"{summary}; verification {verdict_word}; plan {written['plan']}\n")
         return
-    lines = [_table(rows), "", f"search: {summary}"]
+    lines = [_table(rows), "", f"search: {summary}", *_goal_hints(scenario, result, rows)]
     if verdict is not None:
         lines += ["", verdict.table()]
     else:
         lines.append("verification: skipped (--no-verify)")
     lines.append("wrote " + ", ".join(written.values()))
     sys.stdout.write("\n".join(lines) + "\n")
+
+
+def _goal_hints(scenario, result, rows: list[dict[str, Any]]) -> list[str]:
+    """What to try for each robot that ended short of its goal (none when solved)."""
+    from mdoc.result import goal_messages
+
+    if result.solved:
+        return []
+    tolerance = scenario.radii if scenario.goal_tolerance is None else scenario.goal_tolerance
+    errors = [row["goal error [m]"] for row in rows]
+    messages = goal_messages(
+        result.robot_status, errors, scenario.config.horizon, scenario.model.dt, tolerance
+    )
+    return [f"hint: {line}" for line in messages]
 
 
 # ---------------------------------------------------------------------------------- show

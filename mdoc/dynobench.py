@@ -76,12 +76,6 @@ def _model_for(robot_type: Any, where: str) -> str:
     )
 
 
-def _pair(value: Any, where: str) -> list:
-    if not isinstance(value, list) or len(value) < 2:
-        raise InvalidInputError(f"{where} must be a list of at least 2 numbers, got {value!r}")
-    return value[:2]
-
-
 def instance_to_dict(
     data: Any, *, source: str = "instance", name: str = "instance", dynamics: str | None = None
 ) -> dict[str, Any]:
@@ -110,7 +104,7 @@ def instance_to_dict(
             raise InvalidInputError(f"{where} needs 'start' and 'goal'")
         if dynamics is None:
             models.add(_model_for(robot.get("type"), where))
-        entries.append({"start": robot["start"], "goal": _pair(robot["goal"], f"{where}.goal")})
+        entries.append({"start": robot["start"], "goal": robot["goal"]})  # position or state
     if len(models) > 1:
         raise InvalidInputError(
             f"{source}: robots use different models ({', '.join(sorted(models))});"
@@ -155,30 +149,6 @@ def instance_to_scenario(
         raise InvalidInputError("give either overrides or keyword options, not both")
     scenario = instance_to_dict(data, source=source, name=name, dynamics=overrides.dynamics)
     return scenario_from_dict(scenario, source=source, name=name, overrides=overrides)
-
-
-def instance_goal_states(data: Any, nx: int, *, source: str = "instance") -> list[list[float]]:
-    """Each robot's goal state as the instance gives it, ``nx`` numbers per robot.
-
-    A goal of only 2 entries (a position) gets NaN (free) in the other
-    components, the convention of ``Problem.create(goal_state=...)``.
-
-    Raises:
-      InvalidInputError: a goal that is not a list of 2 or ``nx`` numbers.
-    """
-    robots = data.get("robots") if isinstance(data, Mapping) else None
-    if not isinstance(robots, list):
-        raise InvalidInputError(f"{source}: robots must be a non-empty list")
-    states = []
-    for i, robot in enumerate(robots):
-        goal = robot.get("goal") if isinstance(robot, Mapping) else None
-        where = f"{source}: robots[{i}].goal"
-        if not isinstance(goal, list) or len(goal) not in (2, nx):
-            raise InvalidInputError(f"{where} must be a list of 2 or {nx} numbers, got {goal!r}")
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in goal):
-            raise InvalidInputError(f"{where} must be a list of numbers, got {goal!r}")
-        states.append([float(v) for v in goal] + [float("nan")] * (nx - len(goal)))
-    return states
 
 
 def load_instance(path: str | os.PathLike, **options: Any) -> Scenario:

@@ -75,21 +75,29 @@ class PlanResult(NamedTuple):
     goal_state_error: jax.Array | None = None
 
 
-def goal_messages(result: PlanResult, horizon: int, dt: float, tolerance) -> list[str]:
-    """One line for every robot of a batched ``result`` that ended short of its goal.
+def goal_messages(
+    status, goal_error, horizon: int, dt: float, tolerance, goal_state_error=None
+) -> list[str]:
+    """One line for every robot that ended short of its goal.
 
-    Names the robot (its index in the batch), the distance left [m] and the
-    option that would help: a longer horizon when the position was missed, the
-    goal-state weight or tolerance when only given state components were.
-    ``tolerance``: the goal tolerance [m], one number or one per robot.
+    Names the robot (its index), the distance left [m] and the option that
+    would help: a longer horizon when the position was missed, the goal-state
+    weight or tolerance when only given state components were.
+
+    Args:
+      status: ``(N,)`` status codes; robots with ``GOAL_MISSED`` get a line.
+      goal_error: ``(N,)`` distance of the last position from the goal [m].
+      horizon, dt: the plan's H (states) and step [s].
+      tolerance: the goal tolerance [m], one number or one per robot.
+      goal_state_error: ``(N, nx)`` per-component error of the last state (NaN
+        where free), or None when the robots have no goal states.
     """
-    status = np.asarray(result.status).reshape(-1)
-    errors = np.asarray(result.goal_error, np.float64).reshape(-1)
+    status = np.asarray(status).reshape(-1)
+    errors = np.asarray(goal_error, np.float64).reshape(-1)
     tols = np.broadcast_to(np.asarray(tolerance, np.float64), status.shape)
-    state_errors = result.goal_state_error
     lines = []
     for i in np.flatnonzero(status == GOAL_MISSED):
-        if errors[i] > tols[i]:
+        if errors[i] > tols[i] or goal_state_error is None:
             seconds = (horizon - 1) * dt
             lines.append(
                 f"robot {i} ends {errors[i]:.3g} m from its goal (tolerance {tols[i]:.3g} m)"
@@ -97,7 +105,7 @@ def goal_messages(result: PlanResult, horizon: int, dt: float, tolerance) -> lis
                 f" e.g. --horizon {2 * horizon} (planner option horizon or horizon_slack)"
             )
         else:
-            err = np.asarray(state_errors[i], np.float64)
+            err = np.asarray(goal_state_error[i], np.float64)
             worst = int(np.nanargmax(err))
             lines.append(
                 f"robot {i} reaches its goal position but state component {worst} is off by"

@@ -30,7 +30,8 @@ obstacles, no two closer than ``R_i + R_j + margin``) and returns the immutable
 :class:`~mdoc.task.Scenario`. Robots may differ in radius.
 
 A start is a position ``[x, y]`` (the robot starts at rest) or a full state of
-the model; a goal is a position. :class:`Overrides` replace a scenario's values
+the model; a goal is a position or a full goal state (the planner reaches it,
+``verify`` checks it). :class:`Overrides` replace a scenario's values
 (the ``mdoc plan`` flags), and :func:`load_target` turns what ``mdoc plan`` is
 given -- a map, a scenario or a dynobench instance -- into a scenario.
 """
@@ -439,13 +440,17 @@ def _parse_robots(value: Any, radius: float, model: dynamics.Model) -> Listed:
                 f" {model.nx} numbers, got {start.shape[0]}"
             )
         goal = _vector(entry["goal"], f"{where}.goal")
-        if goal.shape[0] != 2:
-            raise InvalidInputError(f"{where}.goal must be a position [x, y], got {goal.tolist()}")
+        if goal.shape[0] not in (2, model.nx):
+            raise InvalidInputError(
+                f"{where}.goal must be a position [x, y] or a {model.name} state of"
+                f" {model.nx} numbers, got {goal.shape[0]}"
+            )
         starts.append(start)
         goals.append(goal)
         radii.append(entry.get("radius", radius))  # checked by build_task, as robots[i].radius
-    if len({s.shape[0] for s in starts}) > 1:
-        raise InvalidInputError(
-            "robots[*].start: give every start as a position or every as a state"
-        )
+    for what, values in (("start", starts), ("goal", goals)):
+        if len({v.shape[0] for v in values}) > 1:
+            raise InvalidInputError(
+                f"robots[*].{what}: give every {what} as a position or every as a state"
+            )
     return Listed(np.stack(starts), np.stack(goals), radii)

@@ -124,4 +124,20 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         goal_tolerance=scenario.goal_tolerance,
         planner=stats,
         created=created,
+        **_goal_state_keys(scenario),
     )
+
+
+def _goal_state_keys(scenario: Scenario) -> dict[str, np.ndarray]:
+    """The plan file's goal states, with the band the planner held each component to.
+
+    ``mdoc.problem.Problem`` holds each given component to the goal tolerance
+    (default: the robot's radius) in that component's own unit; writing the
+    band down makes ``verify`` check exactly what the planner promised.
+    """
+    if scenario.goal_states is None:
+        return {}
+    states = np.asarray(scenario.goal_states, np.float64)
+    tol = scenario.radii if scenario.goal_tolerance is None else scenario.goal_tolerance
+    band = np.broadcast_to(np.asarray(tol, np.float64).reshape(-1, 1), states.shape)
+    return {"goal_states": states, "goal_state_tolerance": np.where(np.isnan(states), np.nan, band)}

@@ -45,7 +45,7 @@ class Listed(NamedTuple):
     Attributes:
       starts: ``(N, 2)`` start positions [m] (the robot starts at rest) or
         ``(N, nx)`` full start states of the model.
-      goals: ``(N, 2)`` goal positions [m].
+      goals: ``(N, 2)`` goal positions [m] or ``(N, nx)`` full goal states.
       radii: a radius [m] for all, or ``(N,)`` one per robot (``robots[i].radius``
         in messages).
     """
@@ -91,6 +91,9 @@ class Scenario:
       search: MDOC-CBS options (``time_limit`` [s], ``margin`` [m], ...).
       seed: PRNG seed of the planner.
       setup: ``(type, seed)`` of the generating setup, or None for listed robots.
+      goal_states: ``(N, nx)`` full goal states where the task gives them (a
+        unicycle's heading, a double integrator's zero velocity; the planner
+        reaches them and ``verify`` checks them), or None for goal positions only.
     """
 
     name: str
@@ -104,6 +107,7 @@ class Scenario:
     search: SearchOptions
     seed: int
     setup: tuple[str, int] | None = None
+    goal_states: np.ndarray | None = None
 
     @property
     def num_robots(self) -> int:
@@ -116,7 +120,7 @@ class Scenario:
                 self.model,
                 self.map,
                 self.starts[i],
-                self.goals[i],
+                self.goals[i] if self.goal_states is None else self.goal_states[i],
                 radius=float(self.radii[i]),
                 goal_tolerance=self.goal_tolerance,
                 check=False,
@@ -125,17 +129,22 @@ class Scenario:
         ]
 
 
-def default_horizon(model: dynamics.Model, map: Map, starts: Any, goals: Any) -> int:
-    """The horizon H (states per trajectory) when a task gives none.
+def default_horizon(
+    model: dynamics.Model, map: Map, starts: Any, goals: Any, *, slack: float, radius: float
+) -> int:
+    """The horizon H (states per trajectory) when a task gives none: the one place that decides.
 
-    Today H depends on the map's size only, as in the paper: 64 on 2×2, 128 on
-    4×4, 196 on 6×6 maps. The model, starts ``(N, 2 or nx)`` and goals
-    ``(N, 2)`` [m] are the inputs a model-aware rule needs; this is the one
-    place that decides.
+    The model-aware rule of :func:`mdoc.horizon.planning_horizon`: the time the
+    model needs to cover the longest start-goal distance through free space at
+    its reachable speed, times ``slack`` (``MDOCConfig.horizon_slack``), never
+    below the paper's horizon for the map's size (64 / 128 / 196). Starts
+    ``(N, 2 or nx)`` and goals ``(N, 2)`` [m]; ``radius`` [m] the largest robot's.
     """
-    del model, starts, goals  # not used by the map-size rule
-    half = float(np.max(np.asarray(map.half_size)))
-    return 64 if half <= 1.0 + 1e-9 else 128 if half <= 2.0 + 1e-9 else 196
+    from mdoc.horizon import planning_horizon
+
+    return planning_horizon(
+        model, map, _start_positions(model, starts), goals, slack=slack, radius=radius
+    )
 
 
 def build_task(
@@ -181,19 +190,25 @@ def build_task(
         )
         radii = np.full(len(starts), float(robots.radius))
         setup: tuple[str, int] | None = (robots.type, int(robots.seed))
+        goal_states = None
     else:
-        starts, goals, radii = _listed(model, map, robots, search.margin)
+        starts, goals, goal_states, radii = _listed(model, map, robots, search.margin)
         setup = None
     options = dict(planner or {})
-    options.setdefault("horizon", default_horizon(model, map, starts, goals))
     try:
+        if "horizon" not in options:
+            slack = float(MDOCConfig.create(**options).horizon_slack)
+            radius = float(np.max(radii))
+            options["horizon"] = default_horizon(
+                model, map, starts, goals, slack=slack, radius=radius
+            )
         config = MDOCConfig.create(**options)
     except MdocError as err:
         raise type(err)(f"planner: {err}") from None
-    for array in (starts, goals, radii):
+    for array in (starts, goals, radii) + (() if goal_states is None else (goal_states,)):
         array.flags.writeable = False
     fields = (str(name), map, starts, goals, radii, goal_tolerance, model, config, search)
-    return Scenario(*fields, seed=int(seed), setup=setup)
+    return Scenario(*fields, seed=int(seed), setup=setup, goal_states=goal_states)
 
 
 def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):
@@ -205,26 +220,35 @@ def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):
             f"starts must be (N, 2) positions or (N, {model.nx}) {model.name} states,"
             f" got shape {starts.shape}"
         )
-    if goals.shape != (count, 2):
-        raise InvalidInputError(f"goals must be ({count}, 2) positions, got shape {goals.shape}")
+    goal_states = None
+    if model.nx != 2 and goals.shape == (count, model.nx):
+        goal_states, goals = goals, _start_positions(model, goals)
+    elif goals.shape != (count, 2):
+        raise InvalidInputError(
+            f"goals must be (N, 2) positions or (N, {model.nx}) {model.name} states,"
+            f" got shape {goals.shape}"
+        )
     radii = robot_radii(robots.radii, count, "radius", each="robots[{i}].radius")
-    _check_state_bounds(model, starts)
+    _check_state_bounds(model, starts, "start")
+    if goal_states is not None:
+        _check_state_bounds(model, goal_states, "goal")
     check_positions(map, _start_positions(model, starts), radii, margin, "start")
     check_positions(map, goals, radii, margin, "goal")
-    return starts, goals, radii
+    return starts, goals, goal_states, radii
 
 
-def _check_state_bounds(model: dynamics.Model, starts: np.ndarray) -> None:
-    """Full-state starts must lie within the model's state box (no plan could leave them)."""
-    if starts.shape[1] != model.nx:
+def _check_state_bounds(model: dynamics.Model, states: np.ndarray, what: str) -> None:
+    """Full start (goal) states must lie within the model's state box (no plan could leave
+    or reach them)."""
+    if states.shape[1] != model.nx:
         return  # positions: the robots start at rest there
     lower, upper = np.asarray(model.state_lower), np.asarray(model.state_upper)
-    for i, start in enumerate(starts):
+    for i, start in enumerate(states):
         bad = np.flatnonzero((start < lower) | (start > upper))
         if bad.size:
             k = int(bad[0])
             raise InvalidInputError(
-                f"robots[{i}].start: {model.state_names[k]} = {start[k]:g} is outside the"
+                f"robots[{i}].{what}: {model.state_names[k]} = {start[k]:g} is outside the"
                 f" {model.name} state bounds [{lower[k]:g}, {upper[k]:g}]"
             )
 

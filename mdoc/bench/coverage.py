@@ -43,7 +43,7 @@ from mdoc.errors import InvalidInputError
 from mdoc.horizon import map_horizon, planning_horizon
 from mdoc.maps import Map, available_maps, load_map
 from mdoc.problem import Problem, stack_problems
-from mdoc.result import GOAL_MISSED, SOLVED
+from mdoc.result import FEASIBLE, GOAL_MISSED
 from mdoc.setups import make_setup
 
 FIELDS = (
@@ -123,7 +123,7 @@ def coverage_row(
     result = jax.block_until_ready(planner.plan(model, env, problems, config, key=keys))
     plan_s = time.perf_counter() - began
     status = np.asarray(result.status)
-    solved = status == SOLVED
+    solved = status == FEASIBLE
     failed = 0
     if check:
         failed = sum(
@@ -137,7 +137,7 @@ def coverage_row(
         "problems": seeds,
         "solved": int(np.sum(solved)),
         "verify_failed": int(failed),
-        "collisions": int(np.sum((status != SOLVED) & (status != GOAL_MISSED))),
+        "collisions": int(np.sum((status != FEASIBLE) & (status != GOAL_MISSED))),
         "median_miss_m": round(float(np.median(misses)), 3) if misses.size else "",
         "compile_s": round(compile_s, 1),
         "plan_s": round(plan_s, 2),

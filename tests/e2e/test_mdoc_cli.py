@@ -491,3 +491,13 @@ def test_console_script_prints_no_traceback(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         "mdoc: error: scenario bad.yaml: robots[0].radius must be positive, got -1"
     ]
+
+
+def test_a_robot_short_of_its_goal_is_told_which_option_helps(run_cli, tmp_path):
+    argv = ["plan", "--robots", "2", "--samples", "8", "--steps", "4", "--horizon", "8"]
+    argv += ["--no-verify", "--no-pictures", "--out", str(tmp_path / "plan.json")]
+    code, out, _ = run_cli(argv)
+    assert code == 1
+    hints = [line for line in out.splitlines() if line.startswith("hint: ")]
+    assert [h.split()[2] for h in hints] == ["0", "1"]  # both robots named
+    assert all("after H = 8 states" in h and "--horizon 16" in h for h in hints)

@@ -13,12 +13,11 @@ import dynamics
 from mdoc import checks
 from mdoc.config import MDOCConfig
 from mdoc.cost import goal_state_cost, state_error
-from mdoc.dynobench import instance_goal_states
 from mdoc.errors import InvalidInputError
 from mdoc.maps import load_map
 from mdoc.planner import plan
 from mdoc.problem import Problem, stack_problems
-from mdoc.result import GOAL_MISSED, SOLVED, PlanResult, goal_messages
+from mdoc.result import FEASIBLE, GOAL_MISSED, PlanResult, goal_messages
 
 ENV = load_map("empty")
 UNICYCLE = dynamics.get("unicycle")
@@ -67,7 +66,7 @@ def test_a_missed_heading_is_goal_missed():
     np.testing.assert_allclose(np.asarray(result.goal_state_error), [0, 0, 0.5], atol=1e-6)
     turned = states.at[-1, 2].set(0.45)
     result = checks.checked_plan(UNICYCLE, ENV, problem, turned, controls, jnp.float32(0))
-    assert int(result.status) == SOLVED
+    assert int(result.status) == FEASIBLE
 
 
 def test_planner_reaches_a_goal_heading():
@@ -75,7 +74,7 @@ def test_planner_reaches_a_goal_heading():
     problems = [Problem.create(UNICYCLE, ENV, [-0.3, 0.0], goal, goal_state_tolerance=0.1)]
     config = MDOCConfig.create(num_samples=32, num_steps=40, horizon=48)
     result = plan(UNICYCLE, ENV, problems, config, key=jax.random.key(0))
-    assert int(result.status[0]) == SOLVED
+    assert int(result.status[0]) == FEASIBLE
     assert abs(float(result.states[0, -1, 2]) - 1.0) <= 0.1
 
 
@@ -89,7 +88,7 @@ def _result(status, goal_error, state_error):
         goal_error=np.asarray(goal_error),
         clearance=zeros,
         sphere_clearance=zeros,
-        feasible=np.asarray(status) == SOLVED,
+        feasible=np.asarray(status) == FEASIBLE,
         status=np.asarray(status),
         goal_state_error=np.asarray(state_error),
     )
@@ -98,11 +97,13 @@ def _result(status, goal_error, state_error):
 def test_goal_messages_name_the_robot_the_distance_and_the_option():
     nan = np.nan
     result = _result(
-        [SOLVED, GOAL_MISSED, GOAL_MISSED],
+        [FEASIBLE, GOAL_MISSED, GOAL_MISSED],
         [0.01, 0.74, 0.02],
         [[nan] * 3, [nan] * 3, [0.0, 0.0, 0.4]],
     )
-    lines = goal_messages(result, horizon=64, dt=5 / 64, tolerance=0.05)
+    lines = goal_messages(
+        result.status, result.goal_error, 64, 5 / 64, 0.05, result.goal_state_error
+    )
     assert lines == [
         "robot 1 ends 0.74 m from its goal (tolerance 0.05 m) after H = 64 states (4.92 s);"
         " a longer horizon may help, e.g. --horizon 128 (planner option horizon or horizon_slack)",
@@ -111,10 +112,43 @@ def test_goal_messages_name_the_robot_the_distance_and_the_option():
     ]
 
 
-def test_dynobench_goal_states_keep_every_component():
-    data = {"robots": [{"goal": [1.0, 2.0, 0.5]}, {"goal": [1.0, 2.0]}]}
-    states = instance_goal_states(data, 3)
-    assert states[0] == [1.0, 2.0, 0.5] and states[1][:2] == [1.0, 2.0]
-    assert math.isnan(states[1][2])
-    with pytest.raises(InvalidInputError, match=r"robots\[0\].goal must be a list of 2 or 4"):
-        instance_goal_states(data, 4)
+def test_dynobench_goal_states_reach_the_task_and_the_plan_file(tmp_path):
+    import verify
+    from mdoc.cbs import SearchResult
+    from mdoc.dynobench import instance_to_scenario
+    from mdoc.solving import to_plan
+
+    instance = {
+        "environment": {"min": [0, 0], "max": [2, 2], "obstacles": []},
+        "robots": [
+            {"type": "unicycle1_v0", "start": [0.5, 0.5, 0.0], "goal": [1.5, 1.5, 1.2]},
+            {"type": "unicycle1_v0", "start": [1.5, 0.5, 0.0], "goal": [0.5, 1.5, -0.4]},
+        ],
+    }
+    scenario = instance_to_scenario(instance, planner={"horizon": 8})
+    np.testing.assert_allclose(scenario.goals, [[1.5, 1.5], [0.5, 1.5]])
+    np.testing.assert_allclose(scenario.goal_states, [[1.5, 1.5, 1.2], [0.5, 1.5, -0.4]])
+    problems = scenario.problems()
+    np.testing.assert_allclose(np.asarray(problems[0].goal_state), [1.5, 1.5, 1.2], atol=1e-6)
+    states = np.zeros((2, 8, 3))
+    result = SearchResult(
+        status="solved",
+        states=states,
+        controls=np.zeros((2, 7, 2)),
+        costs=np.zeros(2),
+        robot_status=np.zeros(2, np.int32),
+        conflicts=0,
+        expansions=0,
+        low_level_calls=1,
+        nodes=1,
+        wall_time=0.0,
+        planner="cbs",
+    )
+    verify.write_plan(to_plan(scenario, result), tmp_path / "plan.json")
+    plan = verify.read_plan(tmp_path / "plan.json")
+    np.testing.assert_allclose(plan.goal_states, scenario.goal_states)
+    np.testing.assert_allclose(plan.goal_state_tolerance, np.full((2, 3), 0.05))
+    with pytest.raises(InvalidInputError, match=r"robots\[0\].goal must be a position"):
+        instance_to_scenario(
+            instance | {"robots": [dict(instance["robots"][0], goal=[1.5, 1.5, 1.2, 0.0])]}
+        )
