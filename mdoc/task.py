@@ -224,9 +224,9 @@ def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):
     if model.nx != 2 and goals.shape == (count, model.nx):
         goal_states, goals = goals, _start_positions(model, goals)
     elif goals.shape != (count, 2):
+        states = "" if model.nx == 2 else f" or ({count}, {model.nx}) {model.name} states"
         raise InvalidInputError(
-            f"goals must be (N, 2) positions or (N, {model.nx}) {model.name} states,"
-            f" got shape {goals.shape}"
+            f"goals must be ({count}, 2) positions{states}, got shape {goals.shape}"
         )
     radii = robot_radii(robots.radii, count, "radius", each="robots[{i}].radius")
     _check_state_bounds(model, starts, "start")

@@ -117,7 +117,7 @@ def coverage_row(
         config = config.replace(horizon=horizon)
     keys = planner.problem_keys(jax.random.key(seed), seeds)
     began = time.perf_counter()
-    planner._plan_batch.lower(model, env, problems, config, keys, False, False).compile()
+    planner.lower(model, env, problems, config, key=keys).compile()
     compile_s = time.perf_counter() - began
     began = time.perf_counter()
     result = jax.block_until_ready(planner.plan(model, env, problems, config, key=keys))

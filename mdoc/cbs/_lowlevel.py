@@ -182,7 +182,9 @@ class LowLevel:
             states, controls, costs, status, feasible = self._select(
                 stacked, result, robots, others, size, (states, controls, costs, status, feasible)
             )
-        positions = np.asarray(_positions(self.model, jnp.asarray(states)))
+        # positions of the padded batch, so that every call of one batch size shares a shape
+        padded = np.concatenate([states, np.repeat(states[-1:], pad, axis=0)])
+        positions = np.asarray(_positions(self.model, jnp.asarray(padded)))[:count]
         return Plans(states, controls, positions, costs, status, feasible)
 
     def _select(self, stacked, result, robots, others, size, plain):

@@ -62,7 +62,19 @@ def test_the_task_is_immutable():
 
 def test_default_horizon_takes_model_map_starts_goals():
     s = scenario_from_dict({"map": "empty_large", "setup": {"type": "random", "robots": 2}})
-    assert task.default_horizon(s.model, s.map, s.starts, s.goals) == s.config.horizon == 128
+    rule = task.default_horizon(s.model, s.map, s.starts, s.goals, slack=2.5, radius=0.05)
+    assert rule == s.config.horizon == 128  # never below the paper's horizon for a 4x4 map
+    # The unicycle must turn before it drives: the task builder gives it a longer horizon.
+    u = scenario_from_dict(
+        {"map": "empty", "setup": {"type": "circle", "robots": 4}, "dynamics": "unicycle"}
+    )
+    rule = task.default_horizon(u.model, u.map, u.starts, u.goals, slack=2.5, radius=0.05)
+    assert u.config.horizon == rule > 64
+    given = scenario_from_dict(
+        {"map": "empty", "setup": {"type": "circle", "robots": 4}, "dynamics": "unicycle"}
+        | {"planner": {"horizon": 48}}
+    )
+    assert given.config.horizon == 48  # a given horizon is never replaced
 
 
 # ---------------------------------------------------------------------------- mixed fleets

@@ -278,7 +278,10 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
 
 
 def test_no_recompilation_over_twenty_expansions():
-    _solve(100, config=PROJECTED)  # warm-up: root and child calls compiled
+    # Warm-up: the root and the child programs, guided and (the fallback of a guided
+    # child without a plan) unguided, each compiled once.
+    _solve(100, config=PROJECTED)
+    _solve(100, config=PROJECTED, avoid_paths=False)
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
     before = [f._cache_size() for f in caches]
     expansions = 0
@@ -357,11 +360,12 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(1, max_expansions=1)
+    # the weighted mean this instance was found with: its root needs no retry
+    result = _solve(1, max_expansions=1, config=PROJECTED)
     assert result.expansions == 1
     (_, root_paths), (starts, paths) = calls[0], calls[1]
     assert not root_paths.active.any()  # the root plans every robot alone
-    root_positions = _root_positions_of_key(1)
+    root_positions = _root_positions_of_key(1, PROJECTED)
     for b in range(2):  # each child: every other robot's parent path, its own row off
         robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
         expected = np.arange(N) != robot
@@ -370,10 +374,10 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
         np.testing.assert_allclose(paths.radii[b][expected], 2 * RADIUS + MARGIN, rtol=1e-6)
 
 
-def _root_positions_of_key(seed):
+def _root_positions_of_key(seed, config=CONFIG):
     root_key = jax.random.fold_in(jax.random.key(seed), 0)
     keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, CONFIG, cbs.SearchOptions.create())
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, config, cbs.SearchOptions.create())
     unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
     return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 

@@ -179,7 +179,7 @@ def _write(tmp_path, text):
         (lambda d: d["robots"][0]["states"][0].append(1.0), r"robots\[0\].states: expected a rect"),
         (lambda d: d["robots"][0].update(start="x"), r"robots\[0\].start"),
         (lambda d: d.update(robots=[]), "robots: expected a non-empty list"),
-        (lambda d: d["robots"][1].update(radius=-0.1), r"robots\[1\].radius must be positive"),
+        (lambda d: d["robots"][1].update(radius=-0.1), r"robots\[1\].radius: must be a positive"),
     ],
 )
 def test_malformed_file_one_line_error(tmp_path, edit, message):
