@@ -20,6 +20,8 @@ from mdoc.errors import InvalidInputError, UnknownNameError
 
 PROPOSALS = ("paper", "mbd")
 INITS = ("noise", "zeros")
+#: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
+MAX_NOISE_BETA = 4.0
 
 
 def _static(**kw):
@@ -40,6 +42,9 @@ class MDOCConfig:
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
+      noise_modes: random draws per control channel of a proposal, the modes of
+        the coloured noise (``mdoc.colour``); 0 = one per control step (H - 1).
+        Fewer need ``noise_beta > 0`` and leave out the highest frequencies.
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -59,6 +64,10 @@ class MDOCConfig:
         feasibility check and ``verify`` use no margin).
       goal_weight, progress_weight, path_weight, effort_weight, collision_weight:
         weights of the cost terms (see ``mdoc.cost``).
+      hold_weight: weight of the goal-hold term (``mdoc.cost.hold_cost``): the
+        distance travelled after the robot first came within its goal tolerance.
+      noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
+        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper).
     """
 
     num_samples: int = _static(default=64)
@@ -67,6 +76,7 @@ class MDOCConfig:
     proposal: str = _static(default="paper")
     init: str = _static(default="noise")
     projection_passes: int = _static(default=2)
+    noise_modes: int = _static(default=0)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -81,6 +91,8 @@ class MDOCConfig:
     effort_weight: jax.Array = 0.01
     smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
+    hold_weight: jax.Array = 0.0
+    noise_beta: jax.Array = 0.0
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:
@@ -99,7 +111,7 @@ class MDOCConfig:
             values[name] = int(v)
         if values["horizon"] < 2:
             raise InvalidInputError(f"horizon must be at least 2 states, got {values['horizon']}")
-        for name in ("unroll",):
+        for name in ("unroll", "noise_modes"):
             v = values[name]
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
@@ -125,6 +137,17 @@ class MDOCConfig:
         for name in ("cbf_decay", "hocbf_decay"):
             if not 0.0 < float(values[name]) <= 1.0:
                 raise InvalidInputError(f"{name} must be in (0, 1], got {float(values[name])}")
+        if float(values["noise_beta"]) > MAX_NOISE_BETA:
+            raise InvalidInputError(
+                f"noise_beta must be in [0, {MAX_NOISE_BETA:g}], got {float(values['noise_beta'])}"
+            )
+        if values["noise_modes"] > values["horizon"] - 1:
+            raise InvalidInputError(
+                f"noise_modes must be at most horizon - 1 = {values['horizon'] - 1},"
+                f" got {values['noise_modes']}"
+            )
+        if values["noise_modes"] and float(values["noise_beta"]) == 0.0:
+            raise InvalidInputError("noise_modes needs coloured noise: set noise_beta > 0")
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:
@@ -140,6 +163,10 @@ class MDOCConfig:
     def decay_for(self, relative_degree: int) -> jax.Array:
         """The CBF decay used for a model of this relative degree."""
         return self.cbf_decay if relative_degree == 1 else self.hocbf_decay
+
+    def noise_length(self) -> int:
+        """Random draws per control channel of one proposal (see ``noise_modes``)."""
+        return self.noise_modes or self.horizon - 1
 
     def resolved_unroll(self) -> int:
         """The scan unroll factor for the current default backend."""

@@ -35,8 +35,9 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc import checks
+from mdoc.colour import colour
 from mdoc.config import MDOCConfig
-from mdoc.cost import trajectory_cost
+from mdoc.cost import hold_cost, trajectory_cost
 from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
 from mdoc.noise import standard_normal
@@ -75,13 +76,13 @@ class Evaluation(NamedTuple):
 
 
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
-    """``Y_K``: standard normal noise (paper) or zeros."""
+    """``Y_K``: standard normal noise (paper; coloured along time as the proposals) or zeros."""
     key, sub = jax.random.split(key)
-    shape = (config.horizon - 1, model.nu)
     if config.init == "noise":
-        y = jax.random.normal(sub, shape, jnp.float32)
+        white = jax.random.normal(sub, (config.noise_length(), model.nu), jnp.float32)
+        y = colour(white, config.noise_beta, axis=0, length=config.horizon - 1)
     else:
-        y = jnp.zeros(shape, jnp.float32)
+        y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
 
 
@@ -111,7 +112,9 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         unroll=config.resolved_unroll(),
     )
     y_proj = (controls - centre) / half
-    cost = trajectory_cost(_positions(model, states), y_proj, problem.goal, clearance, config)
+    positions = _positions(model, states)
+    cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config)
+    cost = cost + config.hold_weight * hold_cost(positions, problem.goal, problem.goal_tolerance)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 
@@ -142,7 +145,8 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
     ``noise (H-1, nu, M)`` is the standard normal draw of this step's
-    proposal (see :func:`noise_blocks`). At ``k = 0`` the proposal has zero
+    proposal (see :func:`noise_blocks`), coloured along time by
+    ``config.noise_beta`` (``mdoc.colour``). At ``k = 0`` the proposal has zero
     spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
     the plan; the state is then returned unchanged. Running that last
     evaluation as one more iteration of the same scan keeps a single copy of
@@ -176,7 +180,7 @@ def noise_blocks(config: MDOCConfig, nu: int) -> tuple[int, int]:
     M = 256, H = 196: 6 blocks of 17 steps, one padded step in 102).
     """
     total = config.num_steps + 1
-    per_step = (config.horizon - 1) * nu * config.num_samples
+    per_step = config.noise_length() * nu * config.num_samples
     fewest = -(-total // max(1, min(total, NOISE_BLOCK_ENTRIES // per_step)))
     # Up to twice as many (smaller) blocks: the count that pads the fewest steps.
     blocks = min(range(fewest, 2 * fewest + 1), key=lambda b: (-(-total // b) * b - total, b))
@@ -235,7 +239,8 @@ def solve(
     def one_block(carry, ks):
         state = carry[0]
         key, sub = jax.random.split(state.key)
-        noise = standard_normal(sub, ks.shape + shape.y.shape)
+        white = standard_normal(sub, (ks.shape[0], config.noise_length()) + shape.y.shape[1:])
+        noise = colour(white, config.noise_beta, axis=1, length=config.horizon - 1)
         carry = (state._replace(key=key),) + carry[1:]
         return jax.lax.scan(one_step, carry, (ks, noise))
 

@@ -1,0 +1,86 @@
+"""Temporally coloured proposal noise: Gaussian sequences with a ``1/f^beta`` spectrum.
+
+White noise (``beta = 0``) draws every control of a candidate independently, so
+the part of it that the Boltzmann-weighted mean keeps is a zig-zag at the
+highest frequency the horizon allows. Noise whose power falls as ``1/f^beta``
+(as iCEM uses for CEM/MPPI: Pinneri et al., "Sample-efficient cross-entropy
+method for real-time planning", CoRL 2020) perturbs whole stretches of the
+sequence together, so the candidates, and the mean kept from them, are smooth.
+
+The sequences are stationary: each entry has unit variance and the
+correlation of two entries depends on their distance in time only. Their
+covariance is the Toeplitz matrix of the autocorrelation of the spectrum
+``S(f) = max(|f|, f_min)^-beta`` on a grid twice the sequence length (so the
+sequence is not forced to wrap around from its end to its start; the floor at
+``f_min``, the lowest non-zero frequency, keeps the constant component
+finite); a square root of it colours white noise by one matrix product along
+the time axis. ``beta = 0`` returns the white noise itself, bit for bit.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+
+def spectrum_covariance(beta: jax.Array, length: int) -> jax.Array:
+    """``(length, length)`` correlation matrix of stationary ``1/f^beta`` noise (unit diagonal).
+
+    Args:
+      beta: spectral exponent (>= 0; traced scalar).
+      length: number of time steps n (static).
+    """
+    grid = 2 * length
+    freq = jnp.abs(jnp.fft.fftfreq(grid)).astype(jnp.float32)  # cycles per step
+    power = jnp.maximum(freq, 1.0 / grid) ** (-beta)
+    lags = jnp.arange(length, dtype=jnp.float32)
+    # Autocorrelation = inverse Fourier transform of the (even) power spectrum.
+    phase = 2.0 * jnp.pi * freq[None, :] * lags[:, None]
+    acf = jnp.sum(power[None, :] * jnp.cos(phase), axis=1)
+    acf = acf / acf[0]
+    index = jnp.abs(jnp.arange(length)[:, None] - jnp.arange(length)[None, :])
+    return acf[index]
+
+
+def colouring_matrix(beta: jax.Array, length: int, modes: int) -> jax.Array:
+    """``R (length, modes)``: ``R w`` is ``1/f^beta`` noise for white ``w (modes,)``.
+
+    The columns are the ``modes`` leading eigenvectors of
+    :func:`spectrum_covariance` scaled by the square roots of their eigenvalues
+    (a truncated Karhunen-Loeve expansion); with ``modes == length``,
+    ``R R^T`` is the covariance itself. Fewer modes drop the weakest,
+    highest-frequency components (for beta = 2, 16 of 63 modes keep 98 % of the
+    variance) and need fewer random draws and a smaller product. The rows are
+    rescaled to unit norm, so every entry has unit variance either way.
+    An eigendecomposition, not a Cholesky factor: for steep spectra the
+    smallest eigenvalues are near float32 rounding, where Cholesky can fail.
+    """
+    vals, vecs = jnp.linalg.eigh(spectrum_covariance(beta, length))  # ascending
+    root = vecs[:, length - modes :] * jnp.sqrt(jnp.maximum(vals[length - modes :], 0.0))
+    return root / jnp.linalg.norm(root, axis=1, keepdims=True)
+
+
+def colour(white: jax.Array, beta: jax.Array, axis: int, length: int) -> jax.Array:
+    """Coloured noise of ``length`` steps along ``axis`` from white noise.
+
+    Args:
+      white: independent N(0, 1) draws, any shape; along ``axis`` one entry per
+        mode (``modes <= length``, see :func:`colouring_matrix`).
+      beta: spectral exponent (traced scalar). With ``modes == length`` and
+        beta 0 nothing is computed and ``white`` is returned as it is; fewer
+        modes need beta > 0 (checked by ``MDOCConfig.create``).
+      length: time steps of the result.
+
+    Returns:
+      ``white``'s shape with ``length`` along ``axis``; every entry N(0, 1),
+      correlated along ``axis``.
+    """
+    modes = white.shape[axis]
+
+    def coloured(w):
+        matrix = colouring_matrix(beta, length, modes)
+        return jnp.moveaxis(jnp.tensordot(matrix, w, axes=((1,), (axis,))), 0, axis)
+
+    if modes < length:
+        return coloured(white)
+    return jax.lax.cond(beta > 0, coloured, lambda w: w, white)
