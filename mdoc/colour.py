@@ -60,27 +60,25 @@ def colouring_matrix(beta: jax.Array, length: int, modes: int) -> jax.Array:
     return root / jnp.linalg.norm(root, axis=1, keepdims=True)
 
 
-def colour(white: jax.Array, beta: jax.Array, axis: int, length: int) -> jax.Array:
-    """Coloured noise of ``length`` steps along ``axis`` from white noise.
+def colour(white: jax.Array, matrix: jax.Array, beta: jax.Array) -> jax.Array:
+    """Coloured noise ``matrix @ white`` along the leading (time) axis.
 
     Args:
-      white: independent N(0, 1) draws, any shape; along ``axis`` one entry per
-        mode (``modes <= length``, see :func:`colouring_matrix`).
-      beta: spectral exponent (traced scalar). With ``modes == length`` and
-        beta 0 nothing is computed and ``white`` is returned as it is; fewer
-        modes need beta > 0 (checked by ``MDOCConfig.create``).
-      length: time steps of the result.
+      white: independent N(0, 1) draws ``(modes, ...)``.
+      matrix: :func:`colouring_matrix` ``(length, modes)`` of the same beta.
+      beta: the spectral exponent (traced scalar). With ``modes == length``
+        and beta 0 the product is skipped and ``white`` returned as it is (the
+        paper's white noise, bit for bit); fewer modes need beta > 0 (checked
+        by ``MDOCConfig.create``).
 
     Returns:
-      ``white``'s shape with ``length`` along ``axis``; every entry N(0, 1),
-      correlated along ``axis``.
+      ``(length, ...)``: every entry N(0, 1), correlated along time.
     """
-    modes = white.shape[axis]
+    flat = white.reshape(white.shape[0], -1)
 
     def coloured(w):
-        matrix = colouring_matrix(beta, length, modes)
-        return jnp.moveaxis(jnp.tensordot(matrix, w, axes=((1,), (axis,))), 0, axis)
+        return (matrix @ w).reshape(matrix.shape[:1] + white.shape[1:])
 
-    if modes < length:
-        return coloured(white)
-    return jax.lax.cond(beta > 0, coloured, lambda w: w, white)
+    if matrix.shape[0] != matrix.shape[1]:
+        return coloured(flat)
+    return jax.lax.cond(beta > 0, coloured, lambda w: w.reshape(white.shape), flat)

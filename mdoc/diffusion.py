@@ -35,7 +35,7 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc import checks
-from mdoc.colour import colour
+from mdoc.colour import colour, colouring_matrix
 from mdoc.config import MDOCConfig
 from mdoc.cost import hold_cost, trajectory_cost
 from mdoc.feasibility import control_box, rollout
@@ -80,10 +80,15 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
     key, sub = jax.random.split(key)
     if config.init == "noise":
         white = jax.random.normal(sub, (config.noise_length(), model.nu), jnp.float32)
-        y = colour(white, config.noise_beta, axis=0, length=config.horizon - 1)
+        y = colour(white, noise_colouring(config), config.noise_beta)
     else:
         y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
+
+
+def noise_colouring(config: MDOCConfig) -> jax.Array:
+    """``(H-1, modes)`` matrix that colours the white draws along time (``mdoc.colour``)."""
+    return colouring_matrix(config.noise_beta, config.horizon - 1, config.noise_length())
 
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
@@ -224,10 +229,12 @@ def solve(
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
+    colouring = noise_colouring(config)
 
     def one_step(carry, inputs):
         state, _, kept = carry
-        k, noise = inputs
+        k, white = inputs
+        noise = colour(white, colouring, config.noise_beta)
         state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with
@@ -239,8 +246,7 @@ def solve(
     def one_block(carry, ks):
         state = carry[0]
         key, sub = jax.random.split(state.key)
-        white = standard_normal(sub, (ks.shape[0], config.noise_length()) + shape.y.shape[1:])
-        noise = colour(white, config.noise_beta, axis=1, length=config.horizon - 1)
+        noise = standard_normal(sub, (ks.shape[0], config.noise_length()) + shape.y.shape[1:])
         carry = (state._replace(key=key),) + carry[1:]
         return jax.lax.scan(one_step, carry, (ks, noise))
 
