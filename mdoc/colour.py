@@ -42,43 +42,32 @@ def spectrum_covariance(beta: jax.Array, length: int) -> jax.Array:
     return acf[index]
 
 
-def colouring_matrix(beta: jax.Array, length: int, modes: int) -> jax.Array:
-    """``R (length, modes)``: ``R w`` is ``1/f^beta`` noise for white ``w (modes,)``.
+def colouring_matrix(beta: jax.Array, length: int) -> jax.Array:
+    """``R (length, length)`` with ``R R^T`` = :func:`spectrum_covariance`.
 
-    The columns are the ``modes`` leading eigenvectors of
-    :func:`spectrum_covariance` scaled by the square roots of their eigenvalues
-    (a truncated Karhunen-Loeve expansion); with ``modes == length``,
-    ``R R^T`` is the covariance itself. Fewer modes drop the weakest,
-    highest-frequency components (for beta = 2, 16 of 63 modes keep 98 % of the
-    variance) and need fewer random draws and a smaller product. The rows are
-    rescaled to unit norm, so every entry has unit variance either way.
-    An eigendecomposition, not a Cholesky factor: for steep spectra the
+    The eigenvectors scaled by the square roots of their eigenvalues (floored
+    at 0). An eigendecomposition, not a Cholesky factor: for steep spectra the
     smallest eigenvalues are near float32 rounding, where Cholesky can fail.
     """
-    vals, vecs = jnp.linalg.eigh(spectrum_covariance(beta, length))  # ascending
-    root = vecs[:, length - modes :] * jnp.sqrt(jnp.maximum(vals[length - modes :], 0.0))
-    return root / jnp.linalg.norm(root, axis=1, keepdims=True)
+    vals, vecs = jnp.linalg.eigh(spectrum_covariance(beta, length))
+    return vecs * jnp.sqrt(jnp.maximum(vals, 0.0))[None, :]
 
 
 def colour(white: jax.Array, matrix: jax.Array, beta: jax.Array) -> jax.Array:
     """Coloured noise ``matrix @ white`` along the leading (time) axis.
 
     Args:
-      white: independent N(0, 1) draws ``(modes, ...)``.
-      matrix: :func:`colouring_matrix` ``(length, modes)`` of the same beta.
-      beta: the spectral exponent (traced scalar). With ``modes == length``
-        and beta 0 the product is skipped and ``white`` returned as it is (the
-        paper's white noise, bit for bit); fewer modes need beta > 0 (checked
-        by ``MDOCConfig.create``).
+      white: independent N(0, 1) draws ``(length, ...)``.
+      matrix: :func:`colouring_matrix` ``(length, length)`` of the same beta.
+      beta: the spectral exponent (traced scalar). At 0 the product is skipped
+        and ``white`` returned as it is: the paper's white noise, bit for bit.
 
     Returns:
-      ``(length, ...)``: every entry N(0, 1), correlated along time.
+      ``white``'s shape: every entry N(0, 1), correlated along time.
     """
     flat = white.reshape(white.shape[0], -1)
 
     def coloured(w):
-        return (matrix @ w).reshape(matrix.shape[:1] + white.shape[1:])
+        return (matrix @ w).reshape(white.shape)
 
-    if matrix.shape[0] != matrix.shape[1]:
-        return coloured(flat)
     return jax.lax.cond(beta > 0, coloured, lambda w: w.reshape(white.shape), flat)

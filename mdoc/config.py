@@ -24,6 +24,18 @@ INITS = ("noise", "zeros")
 MAX_NOISE_BETA = 4.0
 
 
+def _flag(name: str, value) -> bool:
+    """A yes/no option: a bool, 0 or 1, or the words true / false (command line)."""
+    words = {"true": True, "false": False}
+    if isinstance(value, str) and value.lower() in words:
+        return words[value.lower()]
+    if isinstance(value, (bool, np.bool_)) or (
+        isinstance(value, (int, np.integer)) and value in (0, 1)
+    ):
+        return bool(value)
+    raise InvalidInputError(f"{name} must be true or false, got {value!r}")
+
+
 def _static(**kw):
     return field(metadata={"static": True}, **kw)
 
@@ -42,9 +54,9 @@ class MDOCConfig:
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
-      noise_modes: random draws per control channel of a proposal, the modes of
-        the coloured noise (``mdoc.colour``); 0 = one per control step (H - 1).
-        Fewer need ``noise_beta > 0`` and leave out the highest frequencies.
+      goal_hold: near its goal a candidate's control is the one that keeps
+        the robot there (``mdoc.hold``), so robots that arrive early stop
+        instead of dithering.
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -64,10 +76,9 @@ class MDOCConfig:
         feasibility check and ``verify`` use no margin).
       goal_weight, progress_weight, path_weight, effort_weight, collision_weight:
         weights of the cost terms (see ``mdoc.cost``).
-      hold_weight: weight of the goal-hold term (``mdoc.cost.hold_cost``): the
-        distance travelled after the robot first came within its goal tolerance.
       noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
-        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper).
+        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper). Models
+        of relative degree 2 always get white noise (``mdoc.diffusion.noise_exponent``).
     """
 
     num_samples: int = _static(default=64)
@@ -76,7 +87,7 @@ class MDOCConfig:
     proposal: str = _static(default="paper")
     init: str = _static(default="noise")
     projection_passes: int = _static(default=2)
-    noise_modes: int = _static(default=0)
+    goal_hold: bool = _static(default=False)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -91,7 +102,6 @@ class MDOCConfig:
     effort_weight: jax.Array = 0.01
     smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
-    hold_weight: jax.Array = 0.0
     noise_beta: jax.Array = 0.0
 
     @classmethod
@@ -111,11 +121,12 @@ class MDOCConfig:
             values[name] = int(v)
         if values["horizon"] < 2:
             raise InvalidInputError(f"horizon must be at least 2 states, got {values['horizon']}")
-        for name in ("unroll", "noise_modes"):
+        for name in ("unroll",):
             v = values[name]
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
             values[name] = int(v)
+        values["goal_hold"] = _flag("goal_hold", values["goal_hold"])
         if values["proposal"] not in PROPOSALS:
             raise UnknownNameError(
                 f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
@@ -141,13 +152,6 @@ class MDOCConfig:
             raise InvalidInputError(
                 f"noise_beta must be in [0, {MAX_NOISE_BETA:g}], got {float(values['noise_beta'])}"
             )
-        if values["noise_modes"] > values["horizon"] - 1:
-            raise InvalidInputError(
-                f"noise_modes must be at most horizon - 1 = {values['horizon'] - 1},"
-                f" got {values['noise_modes']}"
-            )
-        if values["noise_modes"] and float(values["noise_beta"]) == 0.0:
-            raise InvalidInputError("noise_modes needs coloured noise: set noise_beta > 0")
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:
@@ -163,10 +167,6 @@ class MDOCConfig:
     def decay_for(self, relative_degree: int) -> jax.Array:
         """The CBF decay used for a model of this relative degree."""
         return self.cbf_decay if relative_degree == 1 else self.hocbf_decay
-
-    def noise_length(self) -> int:
-        """Random draws per control channel of one proposal (see ``noise_modes``)."""
-        return self.noise_modes or self.horizon - 1
 
     def resolved_unroll(self) -> int:
         """The scan unroll factor for the current default backend."""

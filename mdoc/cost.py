@@ -15,9 +15,6 @@ instead of 2/8 (M = 64, K = 100).
 
 Costs are z-scored across the M candidates before the Boltzmann weights, so
 only the ratios of the weights matter.
-
-:func:`hold_cost` is a separate term (weighted by ``hold_weight`` in
-``mdoc.diffusion``) because it needs the goal tolerance of the problem.
 """
 
 from __future__ import annotations
@@ -82,18 +79,3 @@ def trajectory_cost(
         + config.goal_weight * dist[-1]
         + config.collision_weight * jnp.maximum(-clearance, 0.0)
     )
-
-
-def hold_cost(positions: jax.Array, goal: jax.Array, tolerance: jax.Array) -> jax.Array:
-    """Distance [m] travelled after first coming within ``tolerance`` of ``goal``, ``(*batch,)``.
-
-    ``positions (H, 2, *batch)``. A robot that has arrived and holds still pays
-    0; one that arrives early and then dithers around its goal pays for every
-    step of the dither, however late in the horizon: the running goal distance
-    barely sees motion inside the tolerance, and the path-length term weighs it
-    no more than the approach. Measured on the position, so it means "stop"
-    for every model whatever its controls (zero velocity for an integrator or
-    unicycle, braking for a double integrator).
-    """
-    arrived = jnp.cumsum(_distances(positions[:-1], goal) <= tolerance, axis=0) > 0
-    return jnp.sum(jnp.where(arrived, _norm(jnp.diff(positions, axis=0)), 0.0), axis=0)

@@ -37,7 +37,7 @@ from dynamics import Model
 from mdoc import checks
 from mdoc.colour import colour, colouring_matrix
 from mdoc.config import MDOCConfig
-from mdoc.cost import hold_cost, trajectory_cost
+from mdoc.cost import trajectory_cost
 from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
 from mdoc.noise import standard_normal
@@ -79,16 +79,26 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
     """``Y_K``: standard normal noise (paper; coloured along time as the proposals) or zeros."""
     key, sub = jax.random.split(key)
     if config.init == "noise":
-        white = jax.random.normal(sub, (config.noise_length(), model.nu), jnp.float32)
-        y = colour(white, noise_colouring(config), config.noise_beta)
+        white = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
+        beta = noise_exponent(model, config)
+        y = colour(white, colouring_matrix(beta, config.horizon - 1), beta)
     else:
         y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
 
 
-def noise_colouring(config: MDOCConfig) -> jax.Array:
-    """``(H-1, modes)`` matrix that colours the white draws along time (``mdoc.colour``)."""
-    return colouring_matrix(config.noise_beta, config.horizon - 1, config.noise_length())
+def noise_exponent(model: Model, config: MDOCConfig) -> jax.Array:
+    """The ``1/f^beta`` exponent of this model's proposal noise (``mdoc.colour``).
+
+    ``config.noise_beta`` for models whose controls set the velocity (relative
+    degree 1); 0, white noise, for models whose controls are integrated twice
+    before they move the position (the double integrator). Their position is
+    already smooth under white controls (a ``1/f^4`` spectrum), and coloured
+    accelerations keep pushing the same way for seconds: the robot overshoots
+    its goal by tens of centimetres and the reverse steps cannot take it back
+    (docs/design.md, "Diffusion").
+    """
+    return config.noise_beta if model.relative_degree == 1 else jnp.zeros_like(config.noise_beta)
 
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
@@ -115,11 +125,10 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         centre + half * y,
         passes=config.projection_passes,
         unroll=config.resolved_unroll(),
+        hold=(problem.goal, problem.goal_tolerance) if config.goal_hold else None,
     )
     y_proj = (controls - centre) / half
-    positions = _positions(model, states)
-    cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config)
-    cost = cost + config.hold_weight * hold_cost(positions, problem.goal, problem.goal_tolerance)
+    cost = trajectory_cost(_positions(model, states), y_proj, problem.goal, clearance, config)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 
@@ -150,8 +159,8 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
     ``noise (H-1, nu, M)`` is the standard normal draw of this step's
-    proposal (see :func:`noise_blocks`), coloured along time by
-    ``config.noise_beta`` (``mdoc.colour``). At ``k = 0`` the proposal has zero
+    proposal (see :func:`noise_blocks`), coloured along time
+    (:func:`noise_exponent`). At ``k = 0`` the proposal has zero
     spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
     the plan; the state is then returned unchanged. Running that last
     evaluation as one more iteration of the same scan keeps a single copy of
@@ -185,7 +194,7 @@ def noise_blocks(config: MDOCConfig, nu: int) -> tuple[int, int]:
     M = 256, H = 196: 6 blocks of 17 steps, one padded step in 102).
     """
     total = config.num_steps + 1
-    per_step = config.noise_length() * nu * config.num_samples
+    per_step = (config.horizon - 1) * nu * config.num_samples
     fewest = -(-total // max(1, min(total, NOISE_BLOCK_ENTRIES // per_step)))
     # Up to twice as many (smaller) blocks: the count that pads the fewest steps.
     blocks = min(range(fewest, 2 * fewest + 1), key=lambda b: (-(-total // b) * b - total, b))
@@ -229,12 +238,13 @@ def solve(
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
-    colouring = noise_colouring(config)
+    beta = noise_exponent(model, config)
+    colouring = colouring_matrix(beta, config.horizon - 1)
 
     def one_step(carry, inputs):
         state, _, kept = carry
         k, white = inputs
-        noise = colour(white, colouring, config.noise_beta)
+        noise = colour(white, colouring, beta)
         state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with
@@ -246,7 +256,7 @@ def solve(
     def one_block(carry, ks):
         state = carry[0]
         key, sub = jax.random.split(state.key)
-        noise = standard_normal(sub, (ks.shape[0], config.noise_length()) + shape.y.shape[1:])
+        noise = standard_normal(sub, ks.shape + shape.y.shape)
         carry = (state._replace(key=key),) + carry[1:]
         return jax.lax.scan(one_step, carry, (ks, noise))
 

@@ -45,6 +45,7 @@ import jax.numpy as jnp
 from dynamics import Model
 from mdoc.barriers import Barriers, all_barriers, barrier_sets
 from mdoc.constraints import Paths, Spheres
+from mdoc.hold import held_nominal
 from mdoc.maps import Map
 
 _EPS = 1e-12
@@ -241,6 +242,7 @@ def rollout(
     *,
     passes: int,
     unroll: int = 1,
+    hold: tuple[jax.Array, jax.Array] | None = None,
 ):
     """Apply F to M nominal control sequences from one start state (time-major layout).
 
@@ -249,6 +251,8 @@ def rollout(
       radius: [m] robot radius, for the reported clearance.
       start: ``(nx,)`` initial state.
       controls: ``(H-1, nu, M)`` nominal controls in physical units.
+      hold: ``(goal (2,), tolerance)``: near its goal a robot's nominal control is
+        the one that keeps it there (``mdoc.hold``); None: the controls as given.
 
     Returns:
       ``states (H, nx, M)``, the projected ``controls (H-1, nu, M)`` (every
@@ -265,6 +269,8 @@ def rollout(
     def body(s, inputs):
         u_bar, h = inputs
         u_bar = jnp.clip(u_bar, lo[:, None], hi[:, None])
+        if hold is not None:
+            u_bar = held_nominal(model, s, u_bar, *hold, lo, hi)
         a, d, active, now = cbf_halfspaces(model, env, rho, spheres, paths, decay, s, u_bar, h)
         u = project_control(a, d, active, u_bar, lo, hi, passes)
         s_next = model.step(s, u)

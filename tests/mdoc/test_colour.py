@@ -20,16 +20,16 @@ N = 63  # control steps of the default horizon
 SEQUENCES = 4000
 
 
-def _coloured(beta: float, modes: int, seed: int = 0) -> np.ndarray:
+def _coloured(beta: float, seed: int = 0) -> np.ndarray:
     """``(SEQUENCES, N)`` coloured sequences as float64."""
     b = jnp.float32(beta)
-    white = standard_normal(jax.random.key(seed), (modes, SEQUENCES))
-    return np.asarray(colour(white, colouring_matrix(b, N, modes), b), np.float64).T
+    white = standard_normal(jax.random.key(seed), (N, SEQUENCES))
+    return np.asarray(colour(white, colouring_matrix(b, N), b), np.float64).T
 
 
 @pytest.mark.parametrize(("beta", "slack"), [(0.5, 0.15), (1.0, 0.15), (2.0, 0.25), (3.0, 0.45)])
 def test_power_spectrum_falls_as_one_over_f_to_the_beta(beta, slack):
-    x = _coloured(beta, N)
+    x = _coloured(beta)
     # Hann window: without one the leakage of the periodogram caps the slope near -2.
     power = np.mean(np.abs(np.fft.rfft(x * np.hanning(N), axis=1)) ** 2, axis=0)
     f = np.fft.rfftfreq(N)
@@ -38,9 +38,9 @@ def test_power_spectrum_falls_as_one_over_f_to_the_beta(beta, slack):
     assert abs(slope + beta) < slack, slope
 
 
-@pytest.mark.parametrize(("beta", "modes"), [(0.5, N), (2.0, N), (3.0, N), (2.0, 16), (3.0, 8)])
-def test_every_entry_has_zero_mean_and_unit_variance(beta, modes):
-    x = _coloured(beta, modes, seed=1)
+@pytest.mark.parametrize("beta", [0.5, 2.0, 3.0, 4.0])
+def test_every_entry_has_zero_mean_and_unit_variance(beta):
+    x = _coloured(beta, seed=1)
     se = math.sqrt(2.0 / SEQUENCES)
     # Per entry within 5 standard errors (63 entries; correlated entries make the
     # maximum deviation smaller than for independent ones, not larger).
@@ -54,7 +54,7 @@ def test_full_rank_matrix_is_a_square_root_of_the_stationary_covariance():
     for beta in (0.0, 1.0, 2.5, 4.0):
         b = jnp.float32(beta)
         cov = np.asarray(spectrum_covariance(b, N))
-        root = np.asarray(colouring_matrix(b, N, N))
+        root = np.asarray(colouring_matrix(b, N))
         np.testing.assert_allclose(np.diag(cov), 1.0, atol=1e-6)
         np.testing.assert_allclose(root @ root.T, cov, atol=2e-5)
         # Stationary: the correlation depends on the lag only (Toeplitz).
@@ -62,20 +62,10 @@ def test_full_rank_matrix_is_a_square_root_of_the_stationary_covariance():
         assert np.all(np.isfinite(root))
 
 
-def test_fewer_modes_keep_most_of_the_variance_of_a_steep_spectrum():
-    b = jnp.float32(2.0)
-    cov = np.asarray(spectrum_covariance(b, N))
-    root = np.asarray(colouring_matrix(b, N, 16))
-    np.testing.assert_allclose(np.linalg.norm(root, axis=1), 1.0, atol=1e-5)
-    # Rescaled rows: close to the full covariance, not equal (the weakest modes are gone).
-    err = np.max(np.abs(root @ root.T - cov))
-    assert 1e-4 < err < 0.1
-
-
 def test_beta_zero_returns_the_white_noise_bit_for_bit():
     white = standard_normal(jax.random.key(5), (N, 2, 64))
     zero = jnp.float32(0.0)
-    out = jax.jit(colour)(white, colouring_matrix(zero, N, N), zero)
+    out = jax.jit(colour)(white, colouring_matrix(zero, N), zero)
     np.testing.assert_array_equal(np.asarray(out), np.asarray(white))
 
 
@@ -87,6 +77,10 @@ def test_white_noise_config_starts_from_the_papers_normal_draw():
     np.testing.assert_array_equal(np.asarray(y), np.asarray(want))
     coloured = diffusion.init(model, MDOCConfig.create(noise_beta=2.0), key=key).y
     assert coloured.shape == (63, 2) and not np.array_equal(np.asarray(coloured), np.asarray(y))
+    # Relative degree 2: white noise whatever noise_beta says.
+    double = dynamics.get("double_integrator")
+    white = diffusion.init(double, MDOCConfig.create(noise_beta=2.0), key=key).y
+    np.testing.assert_array_equal(np.asarray(white), np.asarray(want))
 
 
 @pytest.mark.parametrize(
@@ -94,9 +88,8 @@ def test_white_noise_config_starts_from_the_papers_normal_draw():
     [
         ({"noise_beta": -1.0}, "noise_beta must be non-negative"),
         ({"noise_beta": 4.5}, "noise_beta must be in [0, 4]"),
-        ({"noise_beta": 2.0, "noise_modes": 64}, "noise_modes must be at most horizon - 1 = 63"),
-        ({"noise_modes": 8, "noise_beta": 0.0}, "noise_modes needs coloured noise"),
-        ({"noise_modes": -2, "noise_beta": 2.0}, "noise_modes must be a non-negative integer"),
+        ({"goal_hold": 2}, "goal_hold must be true or false"),
+        ({"goal_hold": "maybe"}, "goal_hold must be true or false"),
     ],
 )
 def test_bad_noise_options_are_one_line_errors(options, message):

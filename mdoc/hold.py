@@ -1,0 +1,79 @@
+"""Goal hold: once a robot is at its goal, F's nominal control is the one that keeps it there.
+
+Without it a robot that arrives early keeps the noise of its candidates for the
+rest of the horizon and dithers around its goal. A cost on that motion does not
+help: every candidate is noisy, so a cost paid only after arrival makes the
+candidates that arrive *late* cheapest (measured: arrival moved from step ~25
+to ~62 of 63). Holding is instead part of the rollout: inside the trigger
+radius the candidate's control is replaced, before the CBF projection, by the
+control that to first order leaves the position where it is, so every
+candidate that reaches its goal stops there and the weighted mean learns the
+stop. The plan is still F's rollout; the projection can still move a held robot
+out of the way of an obstacle or a constraint.
+
+"Where it is" is judged at the first position the control moves (see
+:func:`hold_control`): for a single integrator the hold is ``u = 0``; for a
+unicycle ``v = 0`` (it may turn on the spot, the minimum-norm correction
+leaves the turn rate alone); for a double integrator it is the braking
+acceleration ``-v / dt``, clipped to the control box, so it stops as fast as
+it can.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from dynamics import Model
+
+#: Fraction of the goal tolerance inside which a robot is held: stopping there
+#: leaves the rest of the tolerance for the braking of a model that cannot stop at once.
+TRIGGER = 0.5
+
+
+def _matmul(a: jax.Array, b: jax.Array) -> jax.Array:
+    """``(i, k, M) x (k, j, M) -> (i, j, M)``: matrix product per candidate."""
+    return jnp.einsum("ikm,kjm->ijm", a, b)
+
+
+def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Array:
+    """``(nu, M)`` controls that keep the position of states ``s (nx, M)`` to first order.
+
+    One Gauss-Newton step from ``u_bar (nu, M)`` on the displacement ``r(u)`` of
+    the first step whose position ``u`` moves: step 1 for relative degree 1;
+    step 2 for relative degree 2, with the box centre as the control of step 2,
+    so that ``r = 0`` means the robot would stay put without further input (zero
+    velocity). ``u = u_bar - J^T (J J^T)^-1 r(u_bar)``, ``J = dr/du``, the
+    minimum-norm change; clipped to the box ``lo, hi (nu,)``. Exact when the
+    position is affine in the control (the integrators).
+    """
+    s1, _, b1 = model.step_with_jacobians(s, u_bar)
+    if model.relative_degree == 1:
+        p0 = model.position(s)
+        p1, dp1 = model.position_with_jacobian(s1)
+        r, jac = p1 - p0, _matmul(dp1, b1)
+    else:
+        centre = jnp.broadcast_to((0.5 * (lo + hi))[:, None], u_bar.shape)
+        s2, a2, _ = model.step_with_jacobians(s1, centre)
+        p1, dp1 = model.position_with_jacobian(s1)
+        p2, dp2 = model.position_with_jacobian(s2)
+        r = p2 - p1
+        jac = _matmul(dp2, _matmul(a2, b1)) - _matmul(dp1, b1)
+    # (J J^T + eps I)^-1 r in closed form for the 2 x 2 system.
+    g = _matmul(jac, jnp.swapaxes(jac, 0, 1))
+    eps = 1e-9 + 1e-6 * (g[0, 0] + g[1, 1])
+    g00, g01, g11 = g[0, 0] + eps, g[0, 1], g[1, 1] + eps
+    det = g00 * g11 - g01 * g01
+    z = jnp.stack([(g11 * r[0] - g01 * r[1]) / det, (g00 * r[1] - g01 * r[0]) / det])
+    u = u_bar - jnp.einsum("ium,im->um", jac, z)
+    return jnp.clip(u, lo[:, None], hi[:, None])
+
+
+def held_nominal(model: Model, s, u_bar, goal: jax.Array, tolerance, lo, hi) -> jax.Array:
+    """``u_bar (nu, M)``, with :func:`hold_control` for the candidates near ``goal (2,)``.
+
+    Near: within ``TRIGGER * tolerance`` [m] of the goal at state ``s (nx, M)``.
+    """
+    p = model.position(s)
+    near = jnp.sum((p - goal[:, None]) ** 2, axis=0) <= (TRIGGER * tolerance) ** 2
+    return jnp.where(near[None], hold_control(model, s, u_bar, lo, hi), u_bar)

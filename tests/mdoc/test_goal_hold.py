@@ -1,0 +1,73 @@
+"""Goal hold: the hold control, and robots that stay at their goal once they got there."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc import planner
+from mdoc.config import MDOCConfig
+from mdoc.hold import held_nominal, hold_control
+from mdoc.maps import load_map
+from mdoc.problem import Problem
+from mdoc.result import SOLVED, status_name
+
+
+def _box(model):
+    return jnp.asarray(model.control_lower), jnp.asarray(model.control_upper)
+
+
+def test_hold_control_stops_every_built_in_model():
+    rng = np.random.default_rng(0)
+    m = 6
+    si = dynamics.get("single_integrator", dt=0.1)
+    u = jnp.asarray(rng.uniform(-1, 1, (2, m)), jnp.float32)
+    s = jnp.asarray(rng.uniform(-1, 1, (2, m)), jnp.float32)
+    np.testing.assert_allclose(hold_control(si, s, u, *_box(si)), 0.0, atol=1e-5)
+
+    uni = dynamics.get("unicycle", dt=0.1)
+    s = jnp.asarray(rng.uniform(-1, 1, (3, m)), jnp.float32)
+    held = np.asarray(hold_control(uni, s, u, *_box(uni)))
+    np.testing.assert_allclose(held[0], 0.0, atol=5e-5)  # no forward speed
+    np.testing.assert_allclose(held[1], u[1], atol=5e-5)  # the turn is left alone
+    np.testing.assert_allclose(uni.position(uni.step(s, held)), uni.position(s), atol=1e-5)
+
+    di = dynamics.get("double_integrator", dt=0.1)
+    s = jnp.asarray(np.r_[rng.uniform(-1, 1, (2, m)), rng.uniform(-0.3, 0.3, (2, m))], jnp.float32)
+    held = np.asarray(hold_control(di, s, u, *_box(di)))
+    want = np.clip(-np.asarray(s[2:]) / di.dt, -1.0, 1.0)  # brake as hard as the box allows
+    np.testing.assert_allclose(held, want, atol=1e-4)
+
+
+def test_only_candidates_near_their_goal_are_held():
+    si = dynamics.get("single_integrator", dt=0.1)
+    goal = jnp.array([0.5, 0.0])
+    s = jnp.array([[0.5, 0.51, 0.6], [0.0, 0.01, 0.0]])  # at, near (1.4 cm), far (10 cm)
+    u = jnp.full((2, 3), 0.7)
+    out = np.asarray(held_nominal(si, s, u, goal, 0.05, *_box(si)))
+    np.testing.assert_allclose(out[:, :2], 0.0, atol=1e-5)
+    np.testing.assert_allclose(out[:, 2], 0.7)
+
+
+# A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
+HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64, goal_hold=True)
+
+
+@pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
+def test_a_robot_that_arrived_holds_still_at_its_goal(name):
+    model = dynamics.get(name, dt=5 / 64)
+    env = load_map("empty")
+    start, goal = np.array([-0.3, -0.1]), np.array([0.3, 0.1])
+    problem = Problem.create(model, env, start, goal)
+    result = planner.plan(model, env, [problem] * 3, HOLD, key=jax.random.key(0))
+    for b in range(3):
+        assert int(result.status[b]) == SOLVED, status_name(int(result.status[b]))
+        p = np.asarray(jax.vmap(model.position)(result.states[b]))
+        d = np.linalg.norm(p - goal, axis=1)
+        arrival = int(np.argmax(d <= 0.05))
+        assert arrival < 50, arrival  # reached with at least 1 s of the horizon left
+        after = np.sum(np.linalg.norm(np.diff(p[arrival:], axis=0), axis=1))
+        assert after < 0.1, (arrival, after)
