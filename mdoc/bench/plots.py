@@ -1,7 +1,9 @@
-"""Benchmark plots: success rate, median time and median expansions against N.
+"""Benchmark plots: success rate, median time, median expansions, P and G against N.
 
 One PNG per quantity, one panel per instance; each planner of ours is a solid
 line and the authors' MDOC-CBS (``reference_results.csv``) a dashed grey line.
+P (path length) and G (geometric smoothness, ×1e4) are means over the solved
+trials, as in the authors' table (docs/design.md, "Metrics").
 """
 
 from __future__ import annotations
@@ -9,15 +11,18 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+# (our summary key, the reference CSV column, axis label, y scale)
 _QUANTITIES = (
-    ("success_rate", "success_rate", "success rate", False),
-    ("median_time_s", "median_time_s", "median time of successes [s]", True),
-    ("median_expansions", "median_expansions", "median expansions", True),
+    ("success_rate", "success_rate", "success rate", "rate"),
+    ("median_time_s", "median_time_s", "median time of successes [s]", "log"),
+    ("median_expansions", "median_expansions", "median expansions", "log"),
+    ("path_length", "mean_path_length", "mean path length P [m]", "linear"),
+    ("smoothness_1e4", "mean_geo_1e4", "mean smoothness G ×1e4 [m²]", "log"),
 )
 
 
 def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
-    """Write ``success_rate.png``, ``median_time_s.png``, ``median_expansions.png`` to ``out``.
+    """Write one PNG per quantity (``success_rate.png``, ..., ``smoothness_1e4.png``) to ``out``.
 
     Args:
       summary: records of :func:`mdoc.bench.sweep.summarize`.
@@ -38,7 +43,7 @@ def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
         return paths
     cols = min(3, len(instances))
     rows = math.ceil(len(instances) / cols)
-    for ours, theirs, label, log in _QUANTITIES:
+    for ours, theirs, label, scale in _QUANTITIES:
         fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
         for ax, instance in zip(axes.flat, instances, strict=False):
             for planner in planners:
@@ -60,9 +65,9 @@ def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
             ax.set_title(instance)
             ax.set_xlabel("robots N")
             ax.set_ylabel(label)
-            if log:
+            if scale == "log":
                 ax.set_yscale("log")
-            else:
+            elif scale == "rate":
                 ax.set_ylim(-0.05, 1.05)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
