@@ -56,7 +56,7 @@ class MDOCConfig:
         control box.
       goal_hold: near its goal a candidate's control is the one that keeps
         the robot there (``mdoc.hold``), so robots that arrive early stop
-        instead of dithering.
+        instead of dithering (on by default; off is the paper's F).
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -77,7 +77,8 @@ class MDOCConfig:
       goal_weight, progress_weight, path_weight, effort_weight, collision_weight:
         weights of the cost terms (see ``mdoc.cost``).
       noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
-        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper). Models
+        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper), the
+        default 3 gives smooth candidates and plans. Models
         of relative degree 2 always get white noise (``mdoc.diffusion.noise_exponent``).
     """
 
@@ -87,7 +88,7 @@ class MDOCConfig:
     proposal: str = _static(default="paper")
     init: str = _static(default="noise")
     projection_passes: int = _static(default=2)
-    goal_hold: bool = _static(default=False)
+    goal_hold: bool = _static(default=True)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -102,7 +103,7 @@ class MDOCConfig:
     effort_weight: jax.Array = 0.01
     smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
-    noise_beta: jax.Array = 0.0
+    noise_beta: jax.Array = 3.0
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:

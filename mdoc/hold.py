@@ -31,9 +31,18 @@ from dynamics import Model
 TRIGGER = 0.5
 
 
-def _matmul(a: jax.Array, b: jax.Array) -> jax.Array:
-    """``(i, k, M) x (k, j, M) -> (i, j, M)``: matrix product per candidate."""
-    return jnp.einsum("ikm,kjm->ijm", a, b)
+def _matmul(a, b) -> list[list[jax.Array]]:
+    """``(i, k, M) x (k, j, M) -> (i, j, M)`` per candidate, as nested lists of ``(M,)`` rows.
+
+    Written out element by element (the dimensions are 2 to 4) so that XLA
+    fuses the whole hold control into one kernel per step of the rollout: a
+    ``dot_general`` per product would be several kernels inside the sequential
+    scan, where each launch costs more than the arithmetic.
+    """
+    inner = range(len(b))
+    return [
+        [sum(a[i][k] * b[k][j] for k in inner) for j in range(len(b[0]))] for i in range(len(a))
+    ]
 
 
 def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Array:
@@ -48,24 +57,29 @@ def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Ar
     position is affine in the control (the integrators).
     """
     s1, _, b1 = model.step_with_jacobians(s, u_bar)
+    p1, dp1 = model.position_with_jacobian(s1)
     if model.relative_degree == 1:
-        p0 = model.position(s)
-        p1, dp1 = model.position_with_jacobian(s1)
-        r, jac = p1 - p0, _matmul(dp1, b1)
+        r = p1 - model.position(s)
+        jac = _matmul(dp1, b1)
     else:
         centre = jnp.broadcast_to((0.5 * (lo + hi))[:, None], u_bar.shape)
         s2, a2, _ = model.step_with_jacobians(s1, centre)
-        p1, dp1 = model.position_with_jacobian(s1)
         p2, dp2 = model.position_with_jacobian(s2)
         r = p2 - p1
-        jac = _matmul(dp2, _matmul(a2, b1)) - _matmul(dp1, b1)
-    # (J J^T + eps I)^-1 r in closed form for the 2 x 2 system.
-    g = _matmul(jac, jnp.swapaxes(jac, 0, 1))
-    eps = 1e-9 + 1e-6 * (g[0, 0] + g[1, 1])
-    g00, g01, g11 = g[0, 0] + eps, g[0, 1], g[1, 1] + eps
+        ahead, now = _matmul(dp2, _matmul(a2, b1)), _matmul(dp1, b1)
+        jac = [
+            [x - y for x, y in zip(ra, rn, strict=True)] for ra, rn in zip(ahead, now, strict=True)
+        ]
+    nu = u_bar.shape[0]
+    # z = (J J^T + eps I)^-1 r in closed form for the 2 x 2 system.
+    g00, g01, g11 = (
+        sum(jac[i][c] * jac[j][c] for c in range(nu)) for i, j in ((0, 0), (0, 1), (1, 1))
+    )
+    eps = 1e-9 + 1e-6 * (g00 + g11)
+    g00, g11 = g00 + eps, g11 + eps
     det = g00 * g11 - g01 * g01
-    z = jnp.stack([(g11 * r[0] - g01 * r[1]) / det, (g00 * r[1] - g01 * r[0]) / det])
-    u = u_bar - jnp.einsum("ium,im->um", jac, z)
+    z0, z1 = (g11 * r[0] - g01 * r[1]) / det, (g00 * r[1] - g01 * r[0]) / det
+    u = jnp.stack([u_bar[c] - jac[0][c] * z0 - jac[1][c] * z1 for c in range(nu)])
     return jnp.clip(u, lo[:, None], hi[:, None])
 
 

@@ -53,7 +53,7 @@ def test_only_candidates_near_their_goal_are_held():
 
 
 # A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
-HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64, goal_hold=True)
+HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64)  # defaults: goal_hold on
 
 
 @pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
