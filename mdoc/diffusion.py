@@ -9,7 +9,9 @@ Symbols (paper -> code):
 ``Y_k``             ``state.y (H-1, nu)``, the noisy iterate at step k, in
                     normalised control units: ``u = centre + half_range * y``
 ``abar_k``          ``abar[k]``, ``abar[0] = 1`` (see ``mdoc.schedule``)
-``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)``
+``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 C)``; ``C`` = I
+                    (white, the paper) or the ``1/f^beta`` correlation over
+                    time of each control channel (``mdoc.colour``)
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.trajectory_cost``, ``config.temperature``
 ``Ybar_k``          weighted mean of the *projected* candidate controls

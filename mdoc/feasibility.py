@@ -3,7 +3,9 @@
 For ``h = 0 .. H-2`` inside one ``lax.scan`` (paper section IV-A;
 docs/design.md, "Feasibility operator"):
 
-1. ``u_bar`` = the candidate control, clipped to the control box;
+1. ``u_bar`` = the candidate control, clipped to the control box (with the
+   goal hold: the control that keeps the robot in place once it is near its
+   goal, ``mdoc.hold``);
 2. ``s_hat = f(s_h, u_bar)``, ``B = df/du (s_h, u_bar)`` from the dynamics model;
 3. every barrier active at the next step gives a half-space ``a_j^T u >= d_j``
    with ``a_j = grad psi_j(s_hat)^T B`` and
