@@ -5,11 +5,14 @@ rest of the horizon and dithers around its goal. A cost on that motion does not
 help: every candidate is noisy, so a cost paid only after arrival makes the
 candidates that arrive *late* cheapest (measured: arrival moved from step ~25
 to ~62 of 63). Holding is instead part of the rollout: inside the trigger
-radius the candidate's control is replaced, before the CBF projection, by the
-control that to first order leaves the position where it is, so every
-candidate that reaches its goal stops there and the weighted mean learns the
-stop. The plan is still F's rollout; the projection can still move a held robot
-out of the way of an obstacle or a constraint.
+radius, a candidate whose control would keep it there gets, before the CBF
+projection, the control that to first order leaves the position where it is,
+so the small motions around the goal stop and the weighted mean learns the
+stop. A candidate whose control leaves the goal keeps it: a robot at its goal
+must still be able to step aside for another one (a robot waiting in a dead
+end found no way out when every candidate was held). The plan is still F's
+rollout; the projection can still move a held robot out of the way of an
+obstacle or a constraint.
 
 "Where it is" is judged at the first position the control moves (see
 :func:`hold_control`): for a single integrator the hold is ``u = 0``; for a
@@ -45,7 +48,7 @@ def _matmul(a, b) -> list[list[jax.Array]]:
     ]
 
 
-def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Array:
+def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi):
     """``(nu, M)`` controls that keep the position of states ``s (nx, M)`` to first order.
 
     One Gauss-Newton step from ``u_bar (nu, M)`` on the displacement ``r(u)`` of
@@ -54,17 +57,20 @@ def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Ar
     so that ``r = 0`` means the robot would stay put without further input (zero
     velocity). ``u = u_bar - J^T (J J^T)^-1 r(u_bar)``, ``J = dr/du``, the
     minimum-norm change; clipped to the box ``lo, hi (nu,)``. Exact when the
-    position is affine in the control (the integrators).
+    position is affine in the control (the integrators). Also returns where
+    ``u_bar`` would take that position, ``(2, M)``.
     """
     s1, _, b1 = model.step_with_jacobians(s, u_bar)
     p1, dp1 = model.position_with_jacobian(s1)
     if model.relative_degree == 1:
+        reached = p1
         r = p1 - model.position(s)
         jac = _matmul(dp1, b1)
     else:
         centre = jnp.broadcast_to((0.5 * (lo + hi))[:, None], u_bar.shape)
         s2, a2, _ = model.step_with_jacobians(s1, centre)
         p2, dp2 = model.position_with_jacobian(s2)
+        reached = p2
         r = p2 - p1
         ahead, now = _matmul(dp2, _matmul(a2, b1)), _matmul(dp1, b1)
         jac = [
@@ -80,14 +86,20 @@ def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi) -> jax.Ar
     det = g00 * g11 - g01 * g01
     z0, z1 = (g11 * r[0] - g01 * r[1]) / det, (g00 * r[1] - g01 * r[0]) / det
     u = jnp.stack([u_bar[c] - jac[0][c] * z0 - jac[1][c] * z1 for c in range(nu)])
-    return jnp.clip(u, lo[:, None], hi[:, None])
+    return jnp.clip(u, lo[:, None], hi[:, None]), reached
 
 
 def held_nominal(model: Model, s, u_bar, goal: jax.Array, tolerance, lo, hi) -> jax.Array:
-    """``u_bar (nu, M)``, with :func:`hold_control` for the candidates near ``goal (2,)``.
+    """``u_bar (nu, M)``, with :func:`hold_control` for the candidates that stay near ``goal (2,)``.
 
-    Near: within ``TRIGGER * tolerance`` [m] of the goal at state ``s (nx, M)``.
+    Held: within ``TRIGGER * tolerance`` [m] of the goal at state ``s (nx, M)``
+    and still within it where ``u_bar`` would take it. A candidate whose control
+    leaves the goal keeps that control, so a robot already at its goal can still
+    try making room for another one (and the weights decide whether it should);
+    the small motions that stay near the goal, the dithering, are held.
     """
-    p = model.position(s)
-    near = jnp.sum((p - goal[:, None]) ** 2, axis=0) <= (TRIGGER * tolerance) ** 2
-    return jnp.where(near[None], hold_control(model, s, u_bar, lo, hi), u_bar)
+    held, reached = hold_control(model, s, u_bar, lo, hi)
+    radius2 = (TRIGGER * tolerance) ** 2
+    near = jnp.sum((model.position(s) - goal[:, None]) ** 2, axis=0) <= radius2
+    stays = jnp.sum((reached - goal[:, None]) ** 2, axis=0) <= radius2
+    return jnp.where((near & stays)[None], held, u_bar)

@@ -331,9 +331,11 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     monkeypatch.setattr(lowlevel, "plan", spy)
     seen = []
     opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2)
-    # key 1: an instance whose search takes several expansions (key 0 is solved by the first)
+    # key 1 with white noise and no goal hold: an instance whose search takes several
+    # expansions (key 0 is solved by the first; with the defaults so is key 1)
+    paper = CONFIG.replace(noise_beta=0.0, goal_hold=False)
     result = cbs.solve(
-        MODEL, ENV, PROBLEMS, CONFIG, key=jax.random.key(1), options=opts, callback=seen.append
+        MODEL, ENV, PROBLEMS, paper, key=jax.random.key(1), options=opts, callback=seen.append
     )
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success

@@ -26,30 +26,32 @@ def test_hold_control_stops_every_built_in_model():
     si = dynamics.get("single_integrator", dt=0.1)
     u = jnp.asarray(rng.uniform(-1, 1, (2, m)), jnp.float32)
     s = jnp.asarray(rng.uniform(-1, 1, (2, m)), jnp.float32)
-    np.testing.assert_allclose(hold_control(si, s, u, *_box(si)), 0.0, atol=1e-5)
+    np.testing.assert_allclose(hold_control(si, s, u, *_box(si))[0], 0.0, atol=1e-5)
 
     uni = dynamics.get("unicycle", dt=0.1)
     s = jnp.asarray(rng.uniform(-1, 1, (3, m)), jnp.float32)
-    held = np.asarray(hold_control(uni, s, u, *_box(uni)))
+    held = np.asarray(hold_control(uni, s, u, *_box(uni))[0])
     np.testing.assert_allclose(held[0], 0.0, atol=5e-5)  # no forward speed
     np.testing.assert_allclose(held[1], u[1], atol=5e-5)  # the turn is left alone
     np.testing.assert_allclose(uni.position(uni.step(s, held)), uni.position(s), atol=1e-5)
 
     di = dynamics.get("double_integrator", dt=0.1)
     s = jnp.asarray(np.r_[rng.uniform(-1, 1, (2, m)), rng.uniform(-0.3, 0.3, (2, m))], jnp.float32)
-    held = np.asarray(hold_control(di, s, u, *_box(di)))
+    held = np.asarray(hold_control(di, s, u, *_box(di))[0])
     want = np.clip(-np.asarray(s[2:]) / di.dt, -1.0, 1.0)  # brake as hard as the box allows
     np.testing.assert_allclose(held, want, atol=1e-4)
 
 
-def test_only_candidates_near_their_goal_are_held():
+def test_only_candidates_that_stay_near_their_goal_are_held():
     si = dynamics.get("single_integrator", dt=0.1)
     goal = jnp.array([0.5, 0.0])
-    s = jnp.array([[0.5, 0.51, 0.6], [0.0, 0.01, 0.0]])  # at, near (1.4 cm), far (10 cm)
-    u = jnp.full((2, 3), 0.7)
+    # at the goal, 1.4 cm from it (both with a small step: held), at the goal with a step
+    # that leaves (kept: the robot may make room), 10 cm away (kept)
+    s = jnp.array([[0.5, 0.51, 0.5, 0.6], [0.0, 0.01, 0.0, 0.0]])
+    u = jnp.array([[0.05, -0.05, 0.7, 0.7], [0.05, 0.0, 0.0, 0.0]])
     out = np.asarray(held_nominal(si, s, u, goal, 0.05, *_box(si)))
     np.testing.assert_allclose(out[:, :2], 0.0, atol=1e-5)
-    np.testing.assert_allclose(out[:, 2], 0.7)
+    np.testing.assert_allclose(out[:, 2:], np.asarray(u[:, 2:]))
 
 
 # A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
@@ -70,4 +72,4 @@ def test_a_robot_that_arrived_holds_still_at_its_goal(name):
         arrival = int(np.argmax(d <= 0.05))
         assert arrival < 50, arrival  # reached with at least 1 s of the horizon left
         after = np.sum(np.linalg.norm(np.diff(p[arrival:], axis=0), axis=1))
-        assert after < 0.1, (arrival, after)
+        assert after < 0.25, (arrival, after)  # the paper's F: 1.1-1.7 m here
