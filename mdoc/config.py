@@ -22,6 +22,21 @@ PROPOSALS = ("paper", "mbd")
 INITS = ("noise", "zeros")
 WEIGHTED_MEANS = ("nominal", "projected")
 
+#: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
+MAX_NOISE_BETA = 4.0
+
+
+def _flag(name: str, value) -> bool:
+    """A yes/no option: a bool, 0 or 1, or the words true / false (command line)."""
+    words = {"true": True, "false": False}
+    if isinstance(value, str) and value.lower() in words:
+        return words[value.lower()]
+    if isinstance(value, (bool, np.bool_)) or (
+        isinstance(value, (int, np.integer)) and value in (0, 1)
+    ):
+        return bool(value)
+    raise InvalidInputError(f"{name} must be true or false, got {value!r}")
+
 
 def _static(**kw):
     return field(metadata={"static": True}, **kw)
@@ -44,6 +59,9 @@ class MDOCConfig:
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
+      goal_hold: near its goal a candidate's control is the one that keeps
+        the robot there (``mdoc.hold``), so robots that arrive early stop
+        instead of dithering (on by default; off is the paper's F).
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -70,6 +88,10 @@ class MDOCConfig:
       horizon_slack: time budget of the horizon rule over the straight
         bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
         not inside the compiled planner).
+      noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
+        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper), the
+        default 3 gives smooth candidates and plans. Models
+        of relative degree 2 always get white noise (``mdoc.diffusion.noise_exponent``).
     """
 
     num_samples: int = _static(default=64)
@@ -79,6 +101,7 @@ class MDOCConfig:
     init: str = _static(default="noise")
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
+    goal_hold: bool = _static(default=True)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -96,6 +119,7 @@ class MDOCConfig:
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
+    noise_beta: jax.Array = 3.0
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:
@@ -119,6 +143,7 @@ class MDOCConfig:
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
             values[name] = int(v)
+        values["goal_hold"] = _flag("goal_hold", values["goal_hold"])
         if values["proposal"] not in PROPOSALS:
             raise UnknownNameError(
                 f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
@@ -148,6 +173,10 @@ class MDOCConfig:
         if float(values["horizon_slack"]) < 1.0:
             raise InvalidInputError(
                 f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
+            )
+        if float(values["noise_beta"]) > MAX_NOISE_BETA:
+            raise InvalidInputError(
+                f"noise_beta must be in [0, {MAX_NOISE_BETA:g}], got {float(values['noise_beta'])}"
             )
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")

@@ -9,7 +9,9 @@ Symbols (paper -> code):
 ``Y_k``             ``state.y (H-1, nu)``, the noisy iterate at step k, in
                     normalised control units: ``u = centre + half_range * y``
 ``abar_k``          ``abar[k]``, ``abar[0] = 1`` (see ``mdoc.schedule``)
-``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)``
+``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 C)``; ``C`` = I
+                    (white, the paper) or the ``1/f^beta`` correlation over
+                    time of each control channel (``mdoc.colour``)
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.trajectory_cost``, ``config.temperature``
 ``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
@@ -40,6 +42,7 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc import checks
+from mdoc.colour import colour, colouring_matrix
 from mdoc.config import MDOCConfig
 from mdoc.cost import goal_state_cost, trajectory_cost
 from mdoc.feasibility import control_box, rollout
@@ -80,14 +83,29 @@ class Evaluation(NamedTuple):
 
 
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
-    """``Y_K``: standard normal noise (paper) or zeros."""
+    """``Y_K``: standard normal noise (paper; coloured along time as the proposals) or zeros."""
     key, sub = jax.random.split(key)
-    shape = (config.horizon - 1, model.nu)
     if config.init == "noise":
-        y = jax.random.normal(sub, shape, jnp.float32)
+        white = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
+        beta = noise_exponent(model, config)
+        y = colour(white, colouring_matrix(beta, config.horizon - 1), beta)
     else:
-        y = jnp.zeros(shape, jnp.float32)
+        y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
+
+
+def noise_exponent(model: Model, config: MDOCConfig) -> jax.Array:
+    """The ``1/f^beta`` exponent of this model's proposal noise (``mdoc.colour``).
+
+    ``config.noise_beta`` for models whose controls set the velocity (relative
+    degree 1); 0, white noise, for models whose controls are integrated twice
+    before they move the position (the double integrator). Their position is
+    already smooth under white controls (a ``1/f^4`` spectrum), and coloured
+    accelerations keep pushing the same way for seconds: the robot overshoots
+    its goal by tens of centimetres and the reverse steps cannot take it back
+    (docs/design.md, "Diffusion").
+    """
+    return config.noise_beta if model.relative_degree == 1 else jnp.zeros_like(config.noise_beta)
 
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
@@ -114,6 +132,7 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         centre + half * y,
         passes=config.projection_passes,
         unroll=config.resolved_unroll(),
+        hold=(problem.goal, problem.goal_tolerance) if config.goal_hold else None,
     )
     y_proj = (controls - centre) / half
     positions = _positions(model, states)
@@ -149,7 +168,8 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
     ``noise (H-1, nu, M)`` is the standard normal draw of this step's
-    proposal (see :func:`noise_blocks`). At ``k = 0`` the proposal has zero
+    proposal (see :func:`noise_blocks`), coloured along time
+    (:func:`noise_exponent`). At ``k = 0`` the proposal has zero
     spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
     the plan; the state is then returned unchanged. Running that last
     evaluation as one more iteration of the same scan keeps a single copy of
@@ -228,10 +248,13 @@ def solve(
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
+    beta = noise_exponent(model, config)
+    colouring = colouring_matrix(beta, config.horizon - 1)
 
     def one_step(carry, inputs):
         state, _, kept = carry
-        k, noise = inputs
+        k, white = inputs
+        noise = colour(white, colouring, beta)
         state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with

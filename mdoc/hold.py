@@ -1,0 +1,105 @@
+"""Goal hold: once a robot is at its goal, F's nominal control is the one that keeps it there.
+
+Without it a robot that arrives early keeps the noise of its candidates for the
+rest of the horizon and dithers around its goal. A cost on that motion does not
+help: every candidate is noisy, so a cost paid only after arrival makes the
+candidates that arrive *late* cheapest (measured: arrival moved from step ~25
+to ~62 of 63). Holding is instead part of the rollout: inside the trigger
+radius, a candidate whose control would keep it there gets, before the CBF
+projection, the control that to first order leaves the position where it is,
+so the small motions around the goal stop and the weighted mean learns the
+stop. A candidate whose control leaves the goal keeps it: a robot at its goal
+must still be able to step aside for another one (a robot waiting in a dead
+end found no way out when every candidate was held). The plan is still F's
+rollout; the projection can still move a held robot out of the way of an
+obstacle or a constraint.
+
+"Where it is" is judged at the first position the control moves (see
+:func:`hold_control`): for a single integrator the hold is ``u = 0``; for a
+unicycle ``v = 0`` (it may turn on the spot, the minimum-norm correction
+leaves the turn rate alone); for a double integrator it is the braking
+acceleration ``-v / dt``, clipped to the control box, so it stops as fast as
+it can.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from dynamics import Model
+
+#: Fraction of the goal tolerance inside which a robot is held: stopping there
+#: leaves the rest of the tolerance for the braking of a model that cannot stop at once.
+TRIGGER = 0.5
+
+
+def _matmul(a, b) -> list[list[jax.Array]]:
+    """``(i, k, M) x (k, j, M) -> (i, j, M)`` per candidate, as nested lists of ``(M,)`` rows.
+
+    Written out element by element (the dimensions are 2 to 4) so that XLA
+    fuses the whole hold control into one kernel per step of the rollout: a
+    ``dot_general`` per product would be several kernels inside the sequential
+    scan, where each launch costs more than the arithmetic.
+    """
+    inner = range(len(b))
+    return [
+        [sum(a[i][k] * b[k][j] for k in inner) for j in range(len(b[0]))] for i in range(len(a))
+    ]
+
+
+def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi):
+    """``(nu, M)`` controls that keep the position of states ``s (nx, M)`` to first order.
+
+    One Gauss-Newton step from ``u_bar (nu, M)`` on the displacement ``r(u)`` of
+    the first step whose position ``u`` moves: step 1 for relative degree 1;
+    step 2 for relative degree 2, with the box centre as the control of step 2,
+    so that ``r = 0`` means the robot would stay put without further input (zero
+    velocity). ``u = u_bar - J^T (J J^T)^-1 r(u_bar)``, ``J = dr/du``, the
+    minimum-norm change; clipped to the box ``lo, hi (nu,)``. Exact when the
+    position is affine in the control (the integrators). Also returns where
+    ``u_bar`` would take that position, ``(2, M)``.
+    """
+    s1, _, b1 = model.step_with_jacobians(s, u_bar)
+    p1, dp1 = model.position_with_jacobian(s1)
+    if model.relative_degree == 1:
+        reached = p1
+        r = p1 - model.position(s)
+        jac = _matmul(dp1, b1)
+    else:
+        centre = jnp.broadcast_to((0.5 * (lo + hi))[:, None], u_bar.shape)
+        s2, a2, _ = model.step_with_jacobians(s1, centre)
+        p2, dp2 = model.position_with_jacobian(s2)
+        reached = p2
+        r = p2 - p1
+        ahead, now = _matmul(dp2, _matmul(a2, b1)), _matmul(dp1, b1)
+        jac = [
+            [x - y for x, y in zip(ra, rn, strict=True)] for ra, rn in zip(ahead, now, strict=True)
+        ]
+    nu = u_bar.shape[0]
+    # z = (J J^T + eps I)^-1 r in closed form for the 2 x 2 system.
+    g00, g01, g11 = (
+        sum(jac[i][c] * jac[j][c] for c in range(nu)) for i, j in ((0, 0), (0, 1), (1, 1))
+    )
+    eps = 1e-9 + 1e-6 * (g00 + g11)
+    g00, g11 = g00 + eps, g11 + eps
+    det = g00 * g11 - g01 * g01
+    z0, z1 = (g11 * r[0] - g01 * r[1]) / det, (g00 * r[1] - g01 * r[0]) / det
+    u = jnp.stack([u_bar[c] - jac[0][c] * z0 - jac[1][c] * z1 for c in range(nu)])
+    return jnp.clip(u, lo[:, None], hi[:, None]), reached
+
+
+def held_nominal(model: Model, s, u_bar, goal: jax.Array, tolerance, lo, hi) -> jax.Array:
+    """``u_bar (nu, M)``, with :func:`hold_control` for the candidates that stay near ``goal (2,)``.
+
+    Held: within ``TRIGGER * tolerance`` [m] of the goal at state ``s (nx, M)``
+    and still within it where ``u_bar`` would take it. A candidate whose control
+    leaves the goal keeps that control, so a robot already at its goal can still
+    try making room for another one (and the weights decide whether it should);
+    the small motions that stay near the goal, the dithering, are held.
+    """
+    held, reached = hold_control(model, s, u_bar, lo, hi)
+    radius2 = (TRIGGER * tolerance) ** 2
+    near = jnp.sum((model.position(s) - goal[:, None]) ** 2, axis=0) <= radius2
+    stays = jnp.sum((reached - goal[:, None]) ** 2, axis=0) <= radius2
+    return jnp.where((near & stays)[None], held, u_bar)
