@@ -18,6 +18,13 @@ def key_value(text: str) -> tuple[str, float | int | str]:
     return key, raw
 
 
+def add_options(parser, help: str) -> None:
+    """``--option NAME=VALUE`` (repeatable): planner options (``mdoc.config.MDOCConfig``)."""
+    parser.add_argument(
+        "--option", type=key_value, action="append", default=[], metavar="NAME=VALUE", help=help
+    )
+
+
 def add_cpus(parser: argparse.ArgumentParser) -> None:
     """``--cpus CORE ...``: see :func:`pin_from_args`."""
     parser.add_argument(

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from dynamics.errors import DynamicsError
-from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._args import add_cpus, add_options, key_value, pin_from_args
 from mdoc._signals import exit_status, stop_on_signals
 from mdoc._xla import apply_compile_cache, apply_cpu_flags, apply_gpu_memory
 from mdoc.defaults import ROBOT_RADIUS
@@ -195,14 +195,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     opts.add_argument("--samples", type=int, metavar="M", help="candidates per step (64)")
     opts.add_argument("--steps", type=int, metavar="K", help="reverse diffusion steps (100)")
     opts.add_argument("--horizon", type=int, metavar="H", help="states per trajectory (by map)")
-    opts.add_argument(
-        "--option",
-        type=key_value,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3",
-    )
+    add_options(opts, "any other planner option (mdoc.config.MDOCConfig), e.g. temperature=0.3")
     opts.add_argument(
         "--time-limit",
         type=float,

@@ -61,7 +61,9 @@ class MDOCConfig:
         control box.
       goal_hold: near its goal a candidate's control is the one that keeps
         the robot there (``mdoc.hold``), so robots that arrive early stop
-        instead of dithering (on by default; off is the paper's F).
+        instead of dithering. It needs smooth candidates (``noise_beta`` 3): with
+        white noise few candidates stay near the goal and nothing is held, so
+        it is off by default (the paper's F); docs/design.md, "Defaults".
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -89,9 +91,11 @@ class MDOCConfig:
         bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
         not inside the compiled planner).
       noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
-        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise (the paper), the
-        default 3 gives smooth candidates and plans. Models
-        of relative degree 2 always get white noise (``mdoc.diffusion.noise_exponent``).
+        horizon (``mdoc.colour``), in [0, 4]; 0 (default) is white noise, the
+        paper's. 3 gives much smoother plans but, with the nominal weighted
+        mean, costs success on obstacle maps (docs/design.md, "Defaults"), so
+        it is an option. Models of relative degree 2 always get white noise
+        (``mdoc.diffusion.noise_exponent``).
     """
 
     num_samples: int = _static(default=64)
@@ -101,7 +105,7 @@ class MDOCConfig:
     init: str = _static(default="noise")
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
-    goal_hold: bool = _static(default=True)
+    goal_hold: bool = _static(default=False)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -119,7 +123,7 @@ class MDOCConfig:
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
-    noise_beta: jax.Array = 3.0
+    noise_beta: jax.Array = 0.0
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:

@@ -35,7 +35,7 @@ import numpy as np
 
 import dynamics
 from mdoc import planner
-from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._args import add_cpus, add_options, pin_from_args
 from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
 from mdoc.config import MDOCConfig
@@ -183,14 +183,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--plugin", metavar="FILE", action="append", default=[], help="file registering models"
     )
-    parser.add_argument(
-        "--option",
-        type=key_value,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="planner option over the defaults (repeatable), e.g. horizon=128",
-    )
+    add_options(parser, "planner option over the defaults (repeatable), e.g. horizon=128")
     parser.add_argument("--seed", type=int, default=0, help="planner PRNG seed")
     parser.add_argument(
         "--map-horizon", action="store_true", help="H by map size (the paper's) instead of the rule"

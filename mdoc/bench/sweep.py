@@ -36,7 +36,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import NamedTuple
 
-from mdoc._args import add_cpus, key_value, pin_from_args
+from mdoc._args import add_cpus, add_options, pin_from_args
 from mdoc._output import atomic_output, check_writable
 from mdoc._xla import apply_compile_cache
 from mdoc.errors import InvalidInputError, UnknownNameError
@@ -582,14 +582,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="[s] per trial (default: preset's), checked between planner calls: a running call"
         " is finished first (column overrun_s)",
     )
-    parser.add_argument(
-        "--option",
-        type=key_value,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="planner option (mdoc.config.MDOCConfig) over the preset's, e.g. smooth_weight=1",
-    )
+    add_options(parser, "planner option (MDOCConfig) over the preset's, e.g. temperature=0.3")
     parser.add_argument(
         "--out",
         default="bench_results/cbs",

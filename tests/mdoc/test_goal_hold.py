@@ -13,7 +13,7 @@ from mdoc.config import MDOCConfig
 from mdoc.hold import held_nominal, hold_control
 from mdoc.maps import load_map
 from mdoc.problem import Problem
-from mdoc.result import SOLVED, status_name
+from mdoc.result import FEASIBLE, status_name
 
 
 def _box(model):
@@ -55,7 +55,8 @@ def test_only_candidates_that_stay_near_their_goal_are_held():
 
 
 # A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
-HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64)  # defaults: goal_hold on
+# The smooth planner: coloured proposal noise and the goal hold (both options, off by default).
+HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64, noise_beta=3.0, goal_hold=True)
 
 
 @pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
@@ -66,7 +67,7 @@ def test_a_robot_that_arrived_holds_still_at_its_goal(name):
     problem = Problem.create(model, env, start, goal)
     result = planner.plan(model, env, [problem] * 3, HOLD, key=jax.random.key(0))
     for b in range(3):
-        assert int(result.status[b]) == SOLVED, status_name(int(result.status[b]))
+        assert int(result.status[b]) == FEASIBLE, status_name(int(result.status[b]))
         p = np.asarray(jax.vmap(model.position)(result.states[b]))
         d = np.linalg.norm(p - goal, axis=1)
         arrival = int(np.argmax(d <= 0.05))
