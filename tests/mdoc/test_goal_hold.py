@@ -55,8 +55,16 @@ def test_only_candidates_that_stay_near_their_goal_are_held():
 
 
 # A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
-# The smooth planner: coloured proposal noise and the goal hold (both options, off by default).
-HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64, noise_beta=3.0, goal_hold=True)
+# The smooth planner as it was measured: coloured proposal noise and the goal hold (options,
+# off by default) with the projected weighted mean.
+HOLD = MDOCConfig.create(
+    num_samples=32,
+    num_steps=50,
+    horizon=64,
+    noise_beta=3.0,
+    goal_hold=True,
+    weighted_mean="projected",
+)
 
 
 @pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
