@@ -111,3 +111,24 @@ def goal_state_cost(model, final: jax.Array, goal_state, config: MDOCConfig) -> 
         return jnp.zeros(final.shape[1:], final.dtype)
     err = state_error(model, final, goal_state)
     return config.goal_state_weight * jnp.sqrt(jnp.sum(err * err, axis=0) + 1e-12)
+
+
+def rollout_cost(
+    model,
+    problem,
+    final: jax.Array,
+    positions: jax.Array,
+    normalized_controls: jax.Array,
+    clearance: jax.Array,
+    config: MDOCConfig,
+) -> jax.Array:
+    """J of rollouts for ``problem``: the trajectory terms (with the problem's detour
+    guide) plus the goal-state term, ``(*batch,)``.
+
+    The one cost MDOC and the sampling baselines share. ``final (nx, *batch)``
+    terminal states; the other arguments as for :func:`trajectory_cost`.
+    """
+    cost = trajectory_cost(
+        positions, normalized_controls, problem.goal, clearance, config, problem.guide
+    )
+    return cost + goal_state_cost(model, final, problem.goal_state, config)

@@ -13,7 +13,7 @@ Symbols (paper -> code):
                     (white, the paper) or the ``1/f^beta`` correlation over
                     time of each control channel (``mdoc.colour``)
 ``F``               ``mdoc.feasibility.rollout``
-``J``, ``lambda``   ``mdoc.cost.trajectory_cost``, ``config.temperature``
+``J``, ``lambda``   ``mdoc.cost.rollout_cost``, ``config.temperature``
 ``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
 ``S_k``             MCSA score ``-Y_k/(1-abar_k) + sqrt(abar_k)/(1-abar_k) Ybar_k``
 ==================  =========================================================
@@ -44,7 +44,7 @@ from dynamics import Model
 from mdoc import checks
 from mdoc.colour import colour, colouring_matrix
 from mdoc.config import MDOCConfig
-from mdoc.cost import goal_state_cost, trajectory_cost
+from mdoc.cost import rollout_cost
 from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
 from mdoc.noise import standard_normal
@@ -136,8 +136,7 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
     )
     y_proj = (controls - centre) / half
     positions = _positions(model, states)
-    cost = trajectory_cost(positions, y_proj, problem.goal, clearance, config, problem.guide)
-    cost = cost + goal_state_cost(model, states[-1], problem.goal_state, config)
+    cost = rollout_cost(model, problem, states[-1], positions, y_proj, clearance, config)
     return Evaluation(states, controls, y_proj, cost, clearance)
 
 

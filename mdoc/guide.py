@@ -182,7 +182,7 @@ def goal_distance(
     i0 = i0.astype(jnp.int32)
     ix, iy = i0[:, 0], i0[:, 1]
     fx, fy = f[:, 0], f[:, 1]
-    e = guide.detour
+    e = jnp.asarray(guide.detour)  # a NumPy leaf outside jit cannot take traced indices
     detour = (
         (1 - fx) * (1 - fy) * e[ix, iy]
         + fx * (1 - fy) * e[ix + 1, iy]

@@ -1,7 +1,7 @@
 """What the sampling baselines (CEM, MPPI) share with MDOC and with each other.
 
 The baselines score candidates exactly like MDOC does -- the same cost
-(:func:`mdoc.cost.trajectory_cost` with the weights of an :class:`MDOCConfig`),
+(:func:`mdoc.cost.rollout_cost` with the weights of an :class:`MDOCConfig`),
 the same discrete clearance at the states (:func:`mdoc.checks.discrete_clearance`),
 the same horizon H and the same budget of M samples per iteration for K
 iterations -- but they roll out the *plain* dynamics
@@ -27,7 +27,7 @@ import numpy as np
 from dynamics import Model
 from mdoc import checks
 from mdoc.config import MDOCConfig
-from mdoc.cost import trajectory_cost
+from mdoc.cost import rollout_cost
 from mdoc.errors import InvalidInputError
 from mdoc.feasibility import control_box
 from mdoc.maps import Map
@@ -67,7 +67,7 @@ def evaluate(model: Model, env: Map, problem: Problem, base: MDOCConfig, y: jax.
         states = plain_rollout(model, problem.start, controls)
         positions = jax.vmap(model.position)(states)
         clearance = checks.discrete_clearance(positions, env, problem.radius, problem.spheres)
-        cost = trajectory_cost(positions, y_m, problem.goal, clearance, base)
+        cost = rollout_cost(model, problem, states[-1], positions, y_m, clearance, base)
         return states, controls, cost, clearance
 
     states, controls, cost, clearance = jax.vmap(one)(y)
