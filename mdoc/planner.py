@@ -22,6 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from dynamics import Model
+from mdoc import _programs
 from mdoc.config import MDOCConfig
 from mdoc.diffusion import solve
 from mdoc.errors import InvalidInputError
@@ -104,7 +105,8 @@ def plan_with(
       A ``PlanResult`` whose leaves have leading axis B.
     """
     problems, keys = _arguments(config_type, model, problems, config, key)
-    return _plan_batch(solve, model, env, problems, config, keys, _static(flags))
+    static = {"solve": solve, "model": model, "flags": _static(flags)}
+    return _programs.call(_plan_batch, static, env=env, problems=problems, config=config, keys=keys)
 
 
 def plan(

@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from dynamics import Model
-from mdoc import checks
+from mdoc import _programs, checks
 from mdoc.cbs._types import SearchOptions
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import cross_conflicts
@@ -210,14 +210,15 @@ class LowLevel:
         padded = list(robots) + [robots[-1]] * (size - count)
         limits = self.radii[padded][:, None] + self.radii[None] + self.options.margin
         safe_others = np.where(np.isfinite(others), others, 0.0)
-        ok, hits = _score(
-            self.model,
-            self.env,
-            stacked,
-            all_states,
-            jnp.asarray(safe_others),
-            jnp.asarray(mask),
-            jnp.asarray(limits, jnp.float32),
+        ok, hits = _programs.call(
+            _score,
+            {"model": self.model},
+            env=self.env,
+            problems=stacked,
+            states=all_states,
+            others=jnp.asarray(safe_others),
+            other_mask=jnp.asarray(mask),
+            limits=jnp.asarray(limits, jnp.float32),
         )
         ok, hits = np.asarray(ok), np.asarray(hits)
         all_states = np.asarray(all_states)
