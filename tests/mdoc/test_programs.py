@@ -1,0 +1,105 @@
+"""Traced programs kept on disk (mdoc._programs): same results, no retracing in a new process."""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import dynamics
+from mdoc import _programs, planner
+from mdoc.config import MDOCConfig
+from mdoc.maps import load_map
+from mdoc.problem import Problem
+
+TRACES: list[float] = []  # one entry per trace of _affine's Python body
+
+
+@partial(jax.jit, static_argnames=("scale",))
+def _affine(x, shift, scale):
+    TRACES.append(scale)
+    return {"y": x * scale + shift, "n": jnp.sum(x > 0)}
+
+
+@jax.jit
+def _host(x):
+    return jax.pure_callback(np.sin, jax.ShapeDtypeStruct(x.shape, x.dtype), x)
+
+
+@pytest.fixture
+def kept(tmp_path, monkeypatch):
+    """Programs kept in tmp_path; ``new_process()`` forgets every trace held in memory."""
+    monkeypatch.setattr(_programs, "folder", lambda: tmp_path)
+
+    def new_process():
+        _affine.clear_cache()
+        monkeypatch.setattr(_programs, "_loaded", {})
+        monkeypatch.setattr(_programs, "_unexportable", set())
+
+    new_process()
+    TRACES.clear()
+    return tmp_path, new_process
+
+
+def test_a_new_process_loads_the_program_instead_of_tracing(kept):
+    where, new_process = kept
+    x = jnp.array([1.0, -2.0, 3.0])
+    first = _programs.call(_affine, {"scale": 2.0}, x=x, shift=0.5)
+    assert TRACES == [2.0] and len(list(where.iterdir())) == 1
+    new_process()
+    again = _programs.call(_affine, {"scale": 2.0}, x=x, shift=0.5)
+    assert TRACES == [2.0]  # loaded: the Python body did not run
+    np.testing.assert_array_equal(again["y"], [2.5, -3.5, 6.5])
+    assert int(again["n"]) == 2
+    np.testing.assert_array_equal(again["y"], first["y"])
+
+
+def test_a_new_static_value_or_shape_is_a_new_program(kept):
+    where, _ = kept
+    _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(3), shift=0.0)
+    _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(3), shift=2.0)  # same shapes: kept
+    _programs.call(_affine, {"scale": 3.0}, x=jnp.ones(3), shift=0.0)
+    _programs.call(_affine, {"scale": 3.0}, x=jnp.ones(4), shift=0.0)
+    assert TRACES == [2.0, 3.0, 3.0] and len(list(where.iterdir())) == 3
+
+
+def test_an_unreadable_file_is_rewritten(kept):
+    where, new_process = kept
+    _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
+    (path,) = where.iterdir()
+    path.write_bytes(b"not a program")
+    new_process()
+    out = _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
+    np.testing.assert_array_equal(out["y"], [2.0, 2.0])
+    assert len(TRACES) == 2 and path.read_bytes() != b"not a program"
+
+
+def test_without_a_folder_or_an_export_it_is_a_plain_call(kept, monkeypatch):
+    where, _ = kept
+    out = _programs.call(_host, {}, x=jnp.zeros(2))  # host callbacks cannot be exported
+    np.testing.assert_array_equal(out, [0.0, 0.0])
+    assert list(where.iterdir()) == [] and len(_programs._unexportable) == 1
+    monkeypatch.setattr(_programs, "folder", lambda: None)
+    _programs.call(_affine, {"scale": 5.0}, x=jnp.ones(2), shift=0.0)
+    assert TRACES == [5.0] and list(where.iterdir()) == []
+
+
+def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypatch):
+    where, new_process = kept
+    model = dynamics.get("single_integrator")
+    env = load_map("empty")
+    config = MDOCConfig.create(num_samples=8, num_steps=3, horizon=8)
+    problem = Problem.create(model, env, (-0.8, 0.0), (-0.4, 0.1))
+    key = jax.random.key(3)
+    kept_plan = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
+    new_process()
+    loaded = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
+    monkeypatch.setattr(_programs, "folder", lambda: None)
+    plain = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
+    assert len(list(where.iterdir())) == 1
+    for a, b in zip(jax.tree.leaves(plain), jax.tree.leaves(loaded), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(kept_plan.states, plain.states)
