@@ -30,6 +30,7 @@ from mdoc.geometry import closest_approach
 
 __all__ = [
     "Conflicts",
+    "busiest_conflict",
     "count_conflicts",
     "cross_conflicts",
     "find_conflicts",
@@ -136,6 +137,26 @@ def first_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
         return None
     p = hits[np.argmin(steps[hits])]  # argmin returns the first, i.e. lowest pair index
     i, j = np.asarray(conflicts.pairs)[p]
+    return int(i), int(j), int(steps[p])
+
+
+def busiest_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
+    """The earliest conflict ``(i, j, h)`` of the robot in the most conflicting pairs, or None.
+
+    Ties between robots go to the lowest index, between its pairs as in
+    :func:`first_conflict`. Resolving it replans the robot that blocks most
+    others (in one child) and one of them (in the other).
+    """
+    steps = np.asarray(conflicts.first_step)
+    hit = steps >= 0
+    if not hit.any():
+        return None
+    pairs = np.asarray(conflicts.pairs)
+    count = np.bincount(pairs[hit].ravel(), minlength=int(pairs.max()) + 1)
+    robot = int(np.argmax(count))
+    mine = np.flatnonzero(hit & np.any(pairs == robot, axis=1))
+    p = mine[np.argmin(steps[mine])]
+    i, j = pairs[p]
     return int(i), int(j), int(steps[p])
 
 

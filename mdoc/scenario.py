@@ -101,7 +101,12 @@ _ROBOT_KEYS = ("start", "goal", "radius")
 _SETUP_KEYS = ("type", "robots", "seed")
 _DYNAMICS_KEYS = ("name", "params")
 _MAP_KEYS = ("name", "bounds", "boxes", "circles", "start", "goal")
-_SEARCH_SWITCHES = ("select_candidates", "all_conflicts", "avoid_paths")  # True / False options
+_SEARCH_SWITCHES = (
+    "select_candidates",
+    "all_conflicts",
+    "avoid_paths",
+    "busiest_conflict",
+)  # True / False options
 _SEARCH_COUNTS = (
     "max_expansions",
     "window",

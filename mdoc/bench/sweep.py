@@ -71,6 +71,8 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
+    "cbs-focal": ("cbs", {"focal_weight": 1.5}),
+    "cbs-busiest": ("cbs", {"busiest_conflict": True}),
     "prioritized": ("prioritized", {}),
     "prioritized-all": ("prioritized", {"all_conflicts": True}),
     "prioritized-spheres": ("prioritized", {"avoid_paths": False}),

@@ -2,8 +2,9 @@
 
 See docs/design.md, "Multi-robot search".
 
-Plain Python over a ``heapq`` of node records ordered by (conflicting pairs,
-sum of costs, node id). The root plans every robot in one batched call; each
+Plain Python over a list of open node records, the next one by (conflicting
+pairs, sum of costs, node id), or ECBS-style within a focal list
+(``SearchOptions.focal_weight``). The root plans every robot in one batched call; each
 expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
 children -- robot i forbidden from a sphere of radius ``R_i + R_j + margin``
 (2R + margin in the paper, whose robots share one radius) around j's position
@@ -32,7 +33,6 @@ instance, the options and the key.
 
 from __future__ import annotations
 
-import heapq
 import logging
 import time
 from collections.abc import Callable, Sequence
@@ -53,7 +53,7 @@ from mdoc.cbs._types import (
     SearchResult,
 )
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import find_conflicts, first_conflict
+from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
 from mdoc.constraints import Paths, Spheres
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
@@ -78,6 +78,27 @@ class _Node:
     status: np.ndarray  # (N,) int32
     conflicts: int  # conflicting pairs
     conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
+
+
+def _entry(node: _Node) -> tuple[int, float, int, _Node]:
+    """An open-list record: (conflicting pairs, sum of costs, node id, node)."""
+    return node.conflicts, float(np.sum(node.costs)), node.id, node
+
+
+def _pop(open_nodes: list, weight: float | None) -> _Node:
+    """Remove and return the node to expand next (``SearchOptions.focal_weight``).
+
+    Without a weight the fewest conflicts, ties by sum of costs, then by node id;
+    with one the same order within the focal list, the records whose sum of
+    costs is at most ``weight`` times the open list's lowest (MDOC's costs are
+    positive).
+    """
+    focal = range(len(open_nodes))
+    if weight is not None:
+        bound = weight * min(e[1] for e in open_nodes)
+        focal = [k for k in focal if open_nodes[k][1] <= bound]
+    best = min(focal, key=lambda k: open_nodes[k][:3])
+    return open_nodes.pop(best)[3]
 
 
 def make_problems(
@@ -211,6 +232,8 @@ def solve(
             planner="cbs",
         )
 
+    choose = busiest_conflict if options.busiest_conflict else first_conflict
+
     def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
         found = find_conflicts(positions, radii, options.margin)
         return _Node(
@@ -222,7 +245,7 @@ def solve(
             costs,
             status,
             int(found.num_pairs),
-            first_conflict(found),
+            choose(found),
         )
 
     root_plans = plan_root(low, key, clock)
@@ -233,12 +256,11 @@ def solve(
     if np.any(root.status != 0):
         return result(NO_SOLUTION, root)
     best = root
-    heap = [(root.conflicts, float(np.sum(root.costs)), 0, root)]
-    while heap:
-        # Pop up to expand_nodes nodes. A conflict-free node has the smallest possible
-        # priority, so it can only be the first one popped.
+    open_nodes = [_entry(root)]
+    while open_nodes:
+        # Pop up to expand_nodes nodes; the search ends at the first conflict-free one.
         batch: list[_Node] = []
-        while heap and len(batch) < options.expand_nodes:
+        while open_nodes and len(batch) < options.expand_nodes:
             if clock.out():
                 return result(TIME_LIMIT, best)
             limit = options.max_expansions
@@ -246,7 +268,7 @@ def solve(
                 if not batch:
                     return result(EXPANSION_LIMIT, best)
                 break
-            _, _, _, node = heapq.heappop(heap)
+            node = _pop(open_nodes, options.focal_weight)
             if node.conflicts < best.conflicts:
                 best = node
             if node.conflict is None:
@@ -297,7 +319,7 @@ def solve(
                 a[z] = new[b]
                 arrays.append(a)
             child = make_node(child_id, child_spheres, *arrays)
-            heapq.heappush(heap, (child.conflicts, float(np.sum(child.costs)), child_id, child))
+            open_nodes.append(_entry(child))
         for node in batch:
             expansions += 1
             if callback is not None:
