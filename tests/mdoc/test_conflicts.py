@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mdoc.conflicts import (
+    busiest_conflict,
     count_conflicts,
     cross_conflicts,
     find_conflicts,
@@ -194,3 +195,33 @@ def test_bad_input_is_one_line_error(positions, radius, margin, match):
     with pytest.raises(InvalidInputError, match=match) as info:
         find_conflicts(positions, radius, margin)
     assert "\n" not in str(info.value)
+
+
+def test_busiest_conflict_is_the_earliest_of_the_robot_in_most_pairs():
+    # Robot 2 stands at the origin; robots 3, 0, 1 reach it at waypoints 2, 3, 4. Robots 0
+    # and 1 start touching far from it: the earliest conflict of all, (0, 1) at 0.
+    far0, far1, far3 = (-0.9, 0.9), (-0.85, 0.9), (0.9, 0.9)
+    away1 = (-0.85, -0.9)
+    positions = np.array(
+        [
+            [far0, far0, far0, (-0.05, 0.0), (-0.05, 0.0), (-0.05, 0.0)],
+            [far1, away1, away1, away1, (0.0, -0.05), (0.0, -0.05)],
+            [(0.0, 0.0)] * N_STEPS,
+            [far3, far3, (0.05, 0.0), far3, far3, far3],
+        ],
+        np.float32,
+    )
+    c = find_conflicts(positions, RADIUS, MARGIN)
+    pairs = {
+        tuple(p): int(h) for p, h in zip(np.asarray(c.pairs), np.asarray(c.first_step), strict=True)
+    }
+    assert {p: h for p, h in pairs.items() if h >= 0} == {
+        (0, 1): 0,
+        (0, 2): 3,
+        (1, 2): 4,
+        (2, 3): 2,
+    }
+    assert first_conflict(c) == (0, 1, 0)
+    assert busiest_conflict(c) == (2, 3, 2)
+    apart = np.zeros_like(positions) + np.arange(4.0, dtype=np.float32)[:, None, None]
+    assert busiest_conflict(find_conflicts(apart, RADIUS, MARGIN)) is None
