@@ -106,6 +106,7 @@ _SEARCH_SWITCHES = (
     "all_conflicts",
     "avoid_paths",
     "busiest_conflict",
+    "merge_children",
 )  # True / False options
 _SEARCH_COUNTS = (
     "max_expansions",

@@ -73,6 +73,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
     "cbs-focal": ("cbs", {"focal_weight": 1.5}),
     "cbs-busiest": ("cbs", {"busiest_conflict": True}),
+    "cbs-merge": ("cbs", {"merge_children": True}),
     "prioritized": ("prioritized", {}),
     "prioritized-all": ("prioritized", {"all_conflicts": True}),
     "prioritized-spheres": ("prioritized", {"avoid_paths": False}),

@@ -248,6 +248,20 @@ def solve(
             choose(found),
         )
 
+    def child(node, requests, node_id, robots, spheres, plans) -> _Node:
+        """``node`` with robot ``robots[b]`` replanned under ``spheres[b]`` (``plans`` row b)
+        for every b of ``requests``."""
+        child_spheres = list(node.spheres)
+        arrays = [a.copy() for a in (node.states, node.controls, node.positions)]
+        arrays += [node.costs.copy(), node.status.copy()]
+        new = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
+        for b in requests:
+            z = robots[b]
+            child_spheres[z] = spheres[b]
+            for full, rows in zip(arrays, new, strict=True):
+                full[z] = rows[b]
+        return make_node(node_id, child_spheres, *arrays)
+
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
         return result(TIME_LIMIT, None)
@@ -302,24 +316,15 @@ def solve(
                     others[failed],
                 ),
             )
-        for b, (z, child_id, node) in enumerate(zip(robots, ids, parents, strict=True)):
-            if not plans.feasible[b]:
-                continue
-            child_spheres = list(node.spheres)
-            child_spheres[z] = spheres[b]
-            arrays = []
-            for full, new in (
-                (node.states, plans.states),
-                (node.controls, plans.controls),
-                (node.positions, plans.positions),
-                (node.costs, plans.costs),
-                (node.status, plans.status),
-            ):
-                a = full.copy()
-                a[z] = new[b]
-                arrays.append(a)
-            child = make_node(child_id, child_spheres, *arrays)
-            open_nodes.append(_entry(child))
+        for b in range(len(robots)):
+            if plans.feasible[b]:
+                open_nodes.append(_entry(child(parents[b], [b], ids[b], robots, spheres, plans)))
+        if options.merge_children:  # requests 2k and 2k + 1: robots i and j of one parent
+            for b in range(0, len(robots), 2):
+                if plans.feasible[b] and plans.feasible[b + 1]:
+                    both = child(parents[b], [b, b + 1], next_id, robots, spheres, plans)
+                    open_nodes.append(_entry(both))
+                    next_id += 1
         for node in batch:
             expansions += 1
             if callback is not None:

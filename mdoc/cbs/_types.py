@@ -68,6 +68,10 @@ class SearchOptions:
         the robot in the most conflicting pairs
         (:func:`mdoc.conflicts.busiest_conflict`); False resolves the earliest
         conflict of all (the paper's).
+      merge_children: beyond the paper: when both children of an expansion have
+        a plan, also add the node with both robots replanned (the union of the
+        two children's constraints; it needs no planner call). False adds the
+        two children only (the paper's).
     """
 
     time_limit: float = 300.0
@@ -84,6 +88,7 @@ class SearchOptions:
     avoid_paths: bool = True
     focal_weight: float | None = None
     busiest_conflict: bool = False
+    merge_children: bool = False
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -115,7 +120,13 @@ class SearchOptions:
             _is_number(weight) and math.isfinite(weight) and weight >= 1
         ):
             raise InvalidInputError(f"focal_weight must be None or a number >= 1, got {weight!r}")
-        for name in ("select_candidates", "all_conflicts", "avoid_paths", "busiest_conflict"):
+        for name in (
+            "select_candidates",
+            "all_conflicts",
+            "avoid_paths",
+            "busiest_conflict",
+            "merge_children",
+        ):
             if not isinstance(getattr(out, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(out, name)!r}")
         return out

@@ -34,6 +34,15 @@ def test_listed_robots_and_defaults():
     np.testing.assert_allclose(problems[1].start, [0, 0.5])
 
 
+def test_search_switches_and_focal_weight_from_a_file():
+    search = {"busiest_conflict": True, "merge_children": True, "focal_weight": 1.5}
+    s = scenario_from_dict({"map": "empty", "robots": [ROBOT], "search": search})
+    assert s.search.busiest_conflict is True and s.search.merge_children is True
+    assert s.search.focal_weight == 1.5
+    with pytest.raises(InvalidInputError, match="search: focal_weight must be None or a number"):
+        scenario_from_dict({"map": "empty", "robots": [ROBOT], "search": {"focal_weight": 0.5}})
+
+
 def test_horizon_follows_map_size():
     for name, horizon in (("empty", 64), ("empty_large", 128), ("empty_xlarge", 196)):
         s = scenario_from_dict({"map": name, "setup": {"type": "random", "robots": 2}})

@@ -19,7 +19,7 @@ import dynamics
 import mdoc.cbs._lowlevel as lowlevel
 import mdoc.cbs._search as search
 from mdoc import cbs
-from mdoc.cbs._search import _pop
+from mdoc.cbs._search import _entry, _pop
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import _find_conflicts, busiest_conflict, find_conflicts, first_conflict
 from mdoc.constraints import Paths
@@ -309,6 +309,7 @@ def test_no_recompilation_over_twenty_expansions():
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
         ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
         ({"busiest_conflict": "yes"}, InvalidInputError, "busiest_conflict"),
+        ({"merge_children": 0}, InvalidInputError, "merge_children"),
         ({"focal_weight": 0.9}, InvalidInputError, "focal_weight"),
         ({"focal_weight": float("inf")}, InvalidInputError, "focal_weight"),
         ({"focal_weight": True}, InvalidInputError, "focal_weight"),
@@ -494,3 +495,32 @@ def test_conflict_choice_and_focal_weight_reach_the_search(monkeypatch, options,
     assert result.expansions >= 1
     assert len(weights) == result.expansions + 1 and set(weights) == {weight}
     assert len(chosen) >= (result.expansions + 1 if busiest else 0) and bool(chosen) == busiest
+
+
+@pytest.mark.parametrize("merge", [False, True])
+def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, merge):
+    pushed = []
+
+    def spy_entry(node):
+        pushed.append(node)
+        return _entry(node)
+
+    monkeypatch.setattr(search, "_entry", spy_entry)
+    result = _solve(0, config=PROJECTED, max_expansions=1, merge_children=merge)
+    assert result.status == "expansion_limit" and result.expansions == 1
+    root, first, second = pushed[:3]  # the root, then the children replanning i and j
+    (i,), (j,) = (
+        [z for z in range(N) if not np.array_equal(c.states[z], root.states[z])]
+        for c in (first, second)
+    )
+    assert (i, j) == root.conflict[:2]
+    assert len(pushed) == 3 + merge and result.nodes == 3 + merge
+    if merge:
+        both = pushed[3]
+        assert both.id == 3
+        np.testing.assert_array_equal(both.states[i], first.states[i])
+        np.testing.assert_array_equal(both.states[j], second.states[j])
+        others = [z for z in range(N) if z not in (i, j)]
+        np.testing.assert_array_equal(both.states[others], root.states[others])
+        assert both.spheres[i] is first.spheres[i] and both.spheres[j] is second.spheres[j]
+        assert both.costs[i] == first.costs[i] and both.costs[j] == second.costs[j]
