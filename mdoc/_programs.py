@@ -49,9 +49,10 @@ _unexportable: set[str] = set()  # keys whose executable could not be kept, in t
 
 
 def folder() -> Path | None:
-    """Where programs are kept: beside JAX's compilation cache, None when it is off."""
+    """Where programs are kept: beside JAX's compilation cache, None when it is off
+    (also when ``MDOC_COMPILE_CACHE=none``, whatever JAX's own setting)."""
     base = jax.config.jax_compilation_cache_dir
-    if not base:
+    if not base or os.environ.get("MDOC_COMPILE_CACHE") == "none":
         return None
     try:
         import flatbuffers  # noqa: F401  (jax.export serialization needs it)

@@ -22,7 +22,8 @@ compilation cache on by default, under the user cache directory
 ``~/.cache/mdoc/jax``), so a second run of the same shapes loads the planner
 instead of compiling it; ``JAX_COMPILATION_CACHE_DIR`` set by the user wins,
 and ``MDOC_COMPILE_CACHE=none`` turns it off (``MDOC_CACHE_DIR`` is the
-generated dynamics code's cache, :mod:`dynamics._cache`).
+generated dynamics code's cache, :mod:`dynamics._cache`). :mod:`mdoc._programs`
+keeps the planner's traced programs beside it, so a warm start skips tracing too.
 
 GPU memory. By default every JAX process preallocates most of a GPU, so
 benchmark workers sharing one GPU crash. :func:`apply_gpu_memory` switches
