@@ -25,6 +25,17 @@ def add_options(parser, help: str) -> None:
     )
 
 
+def add_plugin(parser: argparse.ArgumentParser) -> None:
+    """``--plugin FILE`` (repeatable): Python files registering extra dynamics models."""
+    parser.add_argument(
+        "--plugin",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="Python file registering extra dynamics models (repeatable)",
+    )
+
+
 def add_cpus(parser: argparse.ArgumentParser) -> None:
     """``--cpus CORE ...``: see :func:`pin_from_args`."""
     parser.add_argument(

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from dynamics.errors import DynamicsError
-from mdoc._args import add_cpus, add_options, key_value, pin_from_args
+from mdoc._args import add_cpus, add_options, add_plugin, key_value, pin_from_args
 from mdoc._signals import exit_status, stop_on_signals
 from mdoc._xla import apply_compile_cache, apply_cpu_flags, apply_gpu_memory
 from mdoc.defaults import ROBOT_RADIUS
@@ -68,23 +68,13 @@ def _load_plugins(paths: Sequence[str]) -> None:
         dynamics.load_plugin(path)
 
 
-def _add_plugin(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--plugin",
-        metavar="FILE",
-        action="append",
-        default=[],
-        help="Python file registering extra dynamics models (repeatable)",
-    )
-
-
 # ------------------------------------------------------------------------------ dynamics
 
 
 def _add_dynamics(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("name", nargs="?", help="show this model only")
     parser.add_argument("--json", action="store_true", help="print the rows as one JSON list")
-    _add_plugin(parser)
+    add_plugin(parser)
 
 
 def _run_dynamics(args: argparse.Namespace) -> int:
@@ -190,7 +180,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         help="dynamics parameter, e.g. dt=0.05 (repeatable)",
     )
     what.add_argument("--seed", type=int, help="seed of the random setup and the planner (0)")
-    _add_plugin(what)
+    add_plugin(what)
     opts = parser.add_argument_group("planner and search")
     opts.add_argument("--samples", type=int, metavar="M", help="candidates per step (64)")
     opts.add_argument("--steps", type=int, metavar="K", help="reverse diffusion steps (100)")
@@ -454,7 +444,7 @@ def _add_show(parser: argparse.ArgumentParser) -> None:
         metavar="PATH",
         help="MuJoCo-rendered animation (GIF; needs OpenGL offscreen, e.g. MUJOCO_GL=egl)",
     )
-    _add_plugin(parser)
+    add_plugin(parser)
 
 
 def _run_show(args: argparse.Namespace) -> int:
@@ -487,7 +477,7 @@ def _run_verify(args: argparse.Namespace) -> int:
     import verify
 
     plugins = argparse.ArgumentParser(add_help=False)
-    _add_plugin(plugins)
+    add_plugin(plugins)
     known, rest = plugins.parse_known_args(args.args)
     _load_plugins(known.plugin)
     return verify.main(rest, prog="mdoc verify")

@@ -35,7 +35,7 @@ import numpy as np
 
 import dynamics
 from mdoc import planner
-from mdoc._args import add_cpus, add_options, pin_from_args
+from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
 from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
 from mdoc.config import MDOCConfig
@@ -180,9 +180,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=45, help="start/goal pairs per row")
     parser.add_argument("--maps", nargs="+", metavar="MAP", help="maps (default: all built-ins)")
     parser.add_argument("--models", nargs="+", metavar="MODEL", help="models (default: all)")
-    parser.add_argument(
-        "--plugin", metavar="FILE", action="append", default=[], help="file registering models"
-    )
+    add_plugin(parser)
     add_options(parser, "planner option over the defaults (repeatable), e.g. horizon=128")
     parser.add_argument("--seed", type=int, default=0, help="planner PRNG seed")
     parser.add_argument(

@@ -1,7 +1,7 @@
 """Benchmark plots: success rate, median time, median expansions, P and G against N.
 
-One PNG per quantity, one panel per instance; each planner of ours is a solid
-line and the authors' MDOC-CBS (``reference_results.csv``) a dashed grey line.
+One PNG per quantity, one panel per instance; each planner and dynamics model
+of ours is a solid line and the authors' MDOC-CBS (``reference_results.csv``) a dashed grey line.
 :func:`plot_expansions` draws the paper's expansions figure: every 2×2
 instance of the paper, each solved trial a dot, medians as lines, the authors'
 medians beside them.
@@ -25,6 +25,11 @@ _QUANTITIES = (
 )
 
 
+def _series(record: dict) -> str:
+    """A line's label: the planner and the dynamics model of a summary record or CSV row."""
+    return f"{record['planner']} ({record['model']})"
+
+
 def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
     """Write one PNG per quantity (``success_rate.png``, ..., ``smoothness_1e4.png``) to ``out``.
 
@@ -41,7 +46,7 @@ def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     instances = sorted({s["instance"] for s in summary})
-    planners = sorted({s["planner"] for s in summary})
+    series = sorted({_series(s) for s in summary})
     paths = []
     if not instances:
         return paths
@@ -50,15 +55,15 @@ def plot_summary(summary: list[dict], reference: dict, out: Path) -> list[Path]:
     for ours, theirs, label, scale in _QUANTITIES:
         fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
         for ax, instance in zip(axes.flat, instances, strict=False):
-            for planner in planners:
+            for name in series:
                 pts = sorted(
                     (s["robots"], s[ours])
                     for s in summary
-                    if s["instance"] == instance and s["planner"] == planner
+                    if s["instance"] == instance and _series(s) == name
                 )
                 pts = [(n, y) for n, y in pts if not math.isnan(y)]
                 if pts:
-                    ax.plot(*zip(*pts, strict=True), "o-", label=f"ours: {planner}")
+                    ax.plot(*zip(*pts, strict=True), "o-", label=f"ours: {name}")
             ref = sorted(
                 (n, float(r[theirs]))
                 for (name, n), r in reference.items()
@@ -113,14 +118,14 @@ def plot_expansions(rows: list[dict], reference: dict, instances, out: Path) -> 
     )
     for ax, instance in zip(axes.flat, instances, strict=False):
         mine = [r for r in solved if r["instance"] == instance]
-        for planner in sorted({r["planner"] for r in mine}):
+        for name in sorted({_series(r) for r in mine}):
             by_n: dict[int, list[float]] = {}
             for r in mine:
-                if r["planner"] == planner:
+                if _series(r) == name:
                     by_n.setdefault(int(r["robots"]), []).append(max(1.0, float(r["expansions"])))
             ns = sorted(by_n)
             (line,) = ax.plot(
-                ns, [statistics.median(by_n[n]) for n in ns], "o-", label=f"ours: {planner}"
+                ns, [statistics.median(by_n[n]) for n in ns], "o-", label=f"ours: {name}"
             )
             for n in ns:
                 ax.plot([n] * len(by_n[n]), by_n[n], ".", color=line.get_color(), alpha=0.3)

@@ -1,13 +1,14 @@
 """The paper's multi-robot benchmark: sweeps, trials, the results CSV and its summary.
 
-A sweep is the product map × setup × N × seed × planner of a named preset
-(:data:`PRESETS`). Each trial is a pure function of its :class:`Trial` record
+A sweep is the product map × setup × N × seed × planner × dynamics model of a
+named preset (:data:`PRESETS`; ``--dynamics`` picks the models, single
+integrator by default). Each trial is a pure function of its :class:`Trial` record
 (:func:`run_trial`), so it gives the same row -- timing columns aside --
 whichever executor, worker or machine runs it. Rows are appended to one CSV as
 trials finish; a rerun skips the trials already there, so an interrupted sweep
 resumes where it stopped. Rows are keyed by everything that changes a result
-(:attr:`Trial.key`: instance, planner, N, seed, time limit and the planner
-settings), so a rerun with another ``--time-limit`` or ``--option`` into the
+(:attr:`Trial.key`: instance, model, planner, N, seed, time limit and the
+planner settings), so a rerun with another ``--time-limit`` or ``--option`` into the
 same folder runs its own trials instead of reusing rows of other settings. Every
 row read back is validated (:func:`read_results`); a malformed one (a row cut
 short by a crash, an edited value) is dropped from the CSV, reported, and its
@@ -36,7 +37,8 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import NamedTuple
 
-from mdoc._args import add_cpus, add_options, pin_from_args
+from dynamics._registry import BUILTIN_NAMES
+from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
 from mdoc._output import atomic_output, check_writable
 from mdoc._xla import apply_compile_cache
 from mdoc.errors import InvalidInputError, UnknownNameError
@@ -48,7 +50,8 @@ REFERENCE_CSV = Path(__file__).resolve().parents[1] / "data" / "reference" / "re
 with the package;
 ``--reference`` overrides it."""
 
-# instance name -> (map, setup, the authors' instance name in the reference CSV)
+# instance name -> (map, setup, the authors' instance name in the reference CSV; "" where
+# the authors have none)
 INSTANCES: dict[str, tuple[str, str, str]] = {
     "empty-circle": ("empty", "circle", "EmptyCircle"),
     "empty-weave": ("empty", "weave", "EmptyBoundary"),
@@ -56,7 +59,10 @@ INSTANCES: dict[str, tuple[str, str, str]] = {
     "conveyor-circle": ("conveyor", "circle", "ConveyorCircle"),
     "conveyor-weave": ("conveyor", "weave", "ConveyorBoundary"),
     "conveyor-random": ("conveyor", "random", "ConveyorRandom"),
+    "drop_region-circle": ("drop_region", "circle", ""),
     "drop_region-weave": ("drop_region", "weave", "DropRegion"),
+    "random-circle": ("random", "circle", ""),
+    "random-weave": ("random", "weave", ""),
     "random-random": ("random", "random", "RandomBasic"),
     "empty_large-random": ("empty_large", "random", "EmptyLarge"),
     "empty_xlarge-random": ("empty_xlarge", "random", "EmptyExtraLarge"),
@@ -77,6 +83,10 @@ PLANNERS: dict[str, tuple[str, dict]] = {
 }
 
 
+#: The paper's model, the dynamics of every trial unless a preset or ``--dynamics`` names others.
+DEFAULT_MODEL = "single_integrator"
+
+
 class Preset(NamedTuple):
     """A named sweep: instances with their robot counts, and planner settings."""
 
@@ -86,6 +96,7 @@ class Preset(NamedTuple):
     config: tuple[tuple[str, float], ...] = ()  # MDOCConfig overrides (horizon from the map)
     dt: float | None = None  # [s] step of the model; None: its default (the paper's 5/64)
     description: str = ""
+    models: tuple[str, ...] = (DEFAULT_MODEL,)  # dynamics models (``--dynamics`` overrides)
 
 
 _SMALL = tuple(range(3, 21))
@@ -115,6 +126,23 @@ PRESETS: dict[str, Preset] = {
         time_limit=120.0,
         description="empty circle N = 4, 8: a few minutes",
     ),
+    "models": Preset(
+        tuple(
+            (name, (4,))
+            for name in (
+                "empty-circle",
+                "empty-weave",
+                "conveyor-circle",
+                "conveyor-weave",
+                "drop_region-circle",
+                "drop_region-weave",
+                "random-circle",
+                "random-weave",
+            )
+        ),
+        models=BUILTIN_NAMES,
+        description="circle and weave on every 2x2 map, N = 4, with every built-in model",
+    ),
     "smoke": Preset(
         (("empty-circle", (2,)),),
         seeds=3,
@@ -136,6 +164,8 @@ class Trial(NamedTuple):
     time_limit: float
     config: tuple[tuple[str, float], ...]
     dt: float | None
+    model: str = DEFAULT_MODEL
+    plugins: tuple[str, ...] = ()  # files registering ``model``, loaded by the worker
 
     @property
     def settings(self) -> str:
@@ -147,6 +177,7 @@ class Trial(NamedTuple):
         """Everything that changes this trial's result (the CSV's row key)."""
         return (
             self.instance,
+            self.model,
             self.planner,
             self.robots,
             self.seed,
@@ -155,7 +186,7 @@ class Trial(NamedTuple):
         )
 
 
-TrialKey = tuple[str, str, int, int, float, str]
+TrialKey = tuple[str, str, str, int, int, float, str]
 
 
 def _setting(value: object) -> str:
@@ -169,6 +200,7 @@ COLUMNS = (
     "instance",
     "map",
     "setup",
+    "model",
     "planner",
     "robots",
     "seed",
@@ -200,15 +232,36 @@ TIMING_COLUMNS = ("time_s", "warmup_s", "machine", "backend", "overrun_s")
 
 
 def make_trials(
-    preset: Preset, planners: Iterable[str], seeds: int, time_limit: float
+    preset: Preset,
+    planners: Iterable[str],
+    seeds: int,
+    time_limit: float,
+    plugins: tuple[str, ...] = (),
 ) -> list[Trial]:
-    """The trials of a preset, ordered so that trials of one compiled shape are adjacent."""
+    """The trials of a preset, ordered so that trials of one compiled shape are adjacent.
+
+    ``plugins``: files that register the preset's models outside the built-ins
+    (each worker loads them before its first trial).
+    """
     out = []
     for name, counts in preset.instances:
-        for n in counts:
-            for planner in planners:
-                for seed in range(seeds):
-                    out.append(Trial(name, planner, n, seed, time_limit, preset.config, preset.dt))
+        for model in preset.models:
+            for n in counts:
+                for planner in planners:
+                    for seed in range(seeds):
+                        out.append(
+                            Trial(
+                                name,
+                                planner,
+                                n,
+                                seed,
+                                time_limit,
+                                preset.config,
+                                preset.dt,
+                                model,
+                                plugins,
+                            )
+                        )
     return out
 
 
@@ -219,18 +272,22 @@ def trial_scenario(trial: Trial):
     """The :class:`mdoc.task.Scenario` of a trial, built as a scenario file would be.
 
     The setup seed and the planner seed are both the trial's seed; the model is
-    the single integrator (step ``trial.dt``, or its default), and the horizon
-    comes from the task builder's default unless the preset's config sets one.
+    ``trial.model`` (step ``trial.dt``, or its default), and the horizon comes
+    from the task builder's default (the model-aware rule) unless the preset's
+    config sets one.
     """
+    import dynamics
     from mdoc.scenario import scenario_from_dict
 
+    for path in trial.plugins:
+        dynamics.load_plugin(path)  # a no-op after the first time in this process
     map_name, setup, _ = INSTANCES[trial.instance]
     data = {
         "name": trial.instance,
         "map": map_name,
         "setup": {"type": setup, "robots": trial.robots, "seed": trial.seed},
         "dynamics": {
-            "name": "single_integrator",
+            "name": trial.model,
             "params": {} if trial.dt is None else {"dt": trial.dt},
         },
         "planner": dict(trial.config),
@@ -255,7 +312,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
     scenario = trial_scenario(trial)
     config, model = scenario.config, scenario.model
 
-    shape = (map_name, trial.robots, trial.planner, trial.config, trial.dt)
+    shape = (map_name, trial.model, trial.robots, trial.planner, trial.config, trial.dt)
     warmup = 0.0
     if shape not in _WARM:
         started = time.perf_counter()
@@ -273,6 +330,7 @@ def run_trial(trial: Trial) -> dict[str, object]:
         "instance": trial.instance,
         "map": map_name,
         "setup": setup,
+        "model": trial.model,
         "planner": trial.planner,
         "robots": trial.robots,
         "seed": trial.seed,
@@ -309,7 +367,7 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
-_KEY_COLUMNS = ("instance", "planner", "robots", "seed")
+_KEY_COLUMNS = ("instance", "model", "planner", "robots", "seed")
 _COUNT_COLUMNS = {  # integer column -> least valid value
     "robots": 1,
     "seed": 0,
@@ -384,6 +442,8 @@ def row_problem(row: dict) -> str | None:
         return f"unknown instance {row['instance']!r}"
     if (row["map"], row["setup"]) != INSTANCES[row["instance"]][:2]:
         return f"map and setup do not match instance {row['instance']!r}"
+    if not row["model"]:
+        return "no model"
     if row["planner"] not in PLANNERS:
         return f"unknown planner {row['planner']!r}"
     for column, least in _COUNT_COLUMNS.items():
@@ -416,6 +476,7 @@ def row_key(row: dict[str, str]) -> TrialKey:
     """:attr:`Trial.key` of a valid CSV row."""
     return (
         row["instance"],
+        row["model"],
         row["planner"],
         int(row["robots"]),
         int(row["seed"]),
@@ -458,13 +519,14 @@ class CsvSink:
 
 
 def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
-    """One record per (instance, planner, N): success rate, median time and expansions of
-    successes, mean P and G×1e4 of successes."""
-    groups: dict[tuple[str, str, int], list[dict[str, str]]] = {}
+    """One record per (instance, model, planner, N): success rate, median time and
+    expansions of successes, mean P and G×1e4 of successes."""
+    groups: dict[tuple[str, str, str, int], list[dict[str, str]]] = {}
     for row in rows:
-        groups.setdefault((row["instance"], row["planner"], int(row["robots"])), []).append(row)
+        key = (row["instance"], row["model"], row["planner"], int(row["robots"]))
+        groups.setdefault(key, []).append(row)
     out = []
-    for (instance, planner, n), group in sorted(groups.items()):
+    for (instance, model, planner, n), group in sorted(groups.items()):
         wins = [r for r in group if r["success"] == "1"]
 
         def median(col: str, rows=wins) -> float:
@@ -476,6 +538,7 @@ def summarize(rows: list[dict[str, str]]) -> list[dict[str, object]]:
         out.append(
             {
                 "instance": instance,
+                "model": model,
                 "planner": planner,
                 "robots": n,
                 "trials": len(group),
@@ -521,16 +584,22 @@ def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
 
 
 def markdown_table(summary: list[dict[str, object]], reference: dict) -> str:
-    """Markdown table of the summary with the authors' MDOC-CBS numbers beside ours."""
+    """Markdown table of the summary with the authors' MDOC-CBS numbers beside ours.
+
+    The authors planned the single integrator only, so other models' rows leave
+    those columns empty.
+    """
     head = (
-        "| instance | planner | N | trials | success | verified | median time [s] | median exp. |"
-        " P | G×1e4 | authors: success | time [s] | exp. | P | G×1e4 |"
+        "| instance | model | planner | N | trials | success | verified | median time [s] |"
+        " median exp. | P | G×1e4 | authors: success | time [s] | exp. | P | G×1e4 |"
     )
-    lines = [head, "|" + "---|" * 15]
+    lines = [head, "|" + "---|" * 16]
     for s in summary:
-        ref = reference.get((s["instance"], s["robots"]), {})
+        paper = s["model"] == DEFAULT_MODEL
+        ref = reference.get((s["instance"], s["robots"]), {}) if paper else {}
         cells = [
             s["instance"],
+            s["model"],
             s["planner"],
             s["robots"],
             s["trials"],
@@ -573,6 +642,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="cbs",
         help=f"comma-separated planners: {', '.join(PLANNERS)} (default cbs)",
     )
+    parser.add_argument(
+        "--dynamics",
+        metavar="NAME[,NAME...]",
+        help="comma-separated dynamics models, each a trial of its own (default: the preset's;"
+        f" {DEFAULT_MODEL} except in 'models')",
+    )
+    add_plugin(parser)
     parser.add_argument("--instances", help="comma-separated subset of the preset's instances")
     parser.add_argument("--robots", help="comma-separated robot counts (default: the preset's)")
     parser.add_argument("--seeds", type=int, help="seeds 0 .. S-1 per point (default: preset's)")
@@ -587,7 +663,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out",
         default="bench_results/cbs",
         help="output folder (default %(default)s). A rerun into it resumes: it reuses the rows"
-        " of results.csv whose instance, planner, N, seed, time limit and planner settings"
+        " of results.csv whose instance, model, planner, N, seed, time limit and planner settings"
         " (--option values, the preset's config) all match, and runs every other trial, e.g."
         " all of them after a change of --time-limit; the summary covers this run's trials"
         " only. Malformed rows (a crash mid-write, an edit) are dropped, reported and re-run.",
@@ -614,6 +690,7 @@ def run(args: argparse.Namespace) -> int:
     """Run (or resume) a sweep, then write the summary table and plots; exit status 0."""
     pin_from_args(args)
     apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
+    import dynamics
     from mdoc.bench import executors, plots
     from mdoc.config import MDOCConfig
 
@@ -621,6 +698,12 @@ def run(args: argparse.Namespace) -> int:
         raise UnknownNameError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
     preset = PRESETS[args.preset]
     planners = _names(args.planner, PLANNERS, "planner")
+    plugins = tuple(str(Path(p).expanduser().resolve()) for p in args.plugin)
+    for path in plugins:
+        dynamics.load_plugin(path)
+    if args.dynamics is not None:
+        known = {name: None for name in dynamics.available()}
+        preset = preset._replace(models=tuple(_names(args.dynamics, known, "dynamics model")))
     seeds = preset.seeds if args.seeds is None else args.seeds
     time_limit = preset.time_limit if args.time_limit is None else args.time_limit
     if seeds < 1:
@@ -645,7 +728,7 @@ def run(args: argparse.Namespace) -> int:
     config.update(args.option)
     MDOCConfig.create(**config)  # unknown names and bad values fail here, in one line
     preset = preset._replace(instances=instances, config=tuple(sorted(config.items())))
-    trials = make_trials(preset, planners, seeds, time_limit)
+    trials = make_trials(preset, planners, seeds, time_limit, plugins)
     out = Path(args.out)
     created = not out.exists()
     csv_path = _check_out(out)

@@ -7,6 +7,7 @@ import csv
 import dataclasses
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -101,7 +102,8 @@ def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
 
 def test_summary_and_reference_table(tmp_path):
     rows = [
-        {"instance": "empty-circle", "planner": "cbs", "robots": "3", "seed": str(s)}
+        {"instance": "empty-circle", "model": "single_integrator", "planner": "cbs"}
+        | {"robots": "3", "seed": str(s)}
         | {"success": ok, "time_s": t, "expansions": e, "path_length": "2", "smoothness_1e4": "1"}
         | {"verify": v}
         for s, (ok, t, e, v) in enumerate(
@@ -128,8 +130,16 @@ def test_summary_and_reference_table(tmp_path):
         "empty_xlarge-random",
     }
     table = sweep.markdown_table([s], ref)
-    row = "| empty-circle | cbs | 3 | 3 | 0.67 | 1 | 2.00 | 3.0 | 2.000 | 1.00 | 1.0 | 1.07 | 1.0 |"
+    row = (
+        "| empty-circle | single_integrator | cbs | 3 | 3 | 0.67 | 1 | 2.00 | 3.0 | 2.000 | 1.00"
+        " | 1.0 | 1.07 | 1.0 |"
+    )
     assert row in table  # the authors' median expansions beside ours
+    # they planned the single integrator only: another model's row has no numbers of theirs
+    (other,) = sweep.summarize([r | {"model": "unicycle"} for r in rows])
+    assert other["model"] == "unicycle"
+    row = "| empty-circle | unicycle | cbs | 3 | 3 | 0.67 | 1 | 2.00 | 3.0 | 2.000 | 1.00 |  |  |"
+    assert row in sweep.markdown_table([other], ref)
 
 
 def test_paper_presets_cover_the_issue_instances():
@@ -163,6 +173,8 @@ def test_paper_presets_cover_the_issue_instances():
         ({"robots": "two"}, InvalidInputError, "robots"),
         ({"option": [("bogus", 1)]}, UnknownNameError, "bogus"),
         ({"option": [("temperature", -1.0)]}, InvalidInputError, "temperature"),
+        ({"dynamics": "unicycle,boat"}, UnknownNameError, "dynamics model 'boat'"),
+        ({"dynamics": ","}, InvalidInputError, "no dynamics model"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(tmp_path, changes, error, match):
@@ -201,8 +213,8 @@ def test_python_m_mdoc_bench_runs():
 TEMPLATE = dict(
     zip(
         sweep.COLUMNS,
-        "empty-circle empty circle cbs 2 0 solved 1 0.5 1.0 1 2 0 1.6 3 0.1 0.2 0.01 0.1"
-        " 16 16 20 120.0 settings host cpu 0.0".split()
+        "empty-circle empty circle single_integrator cbs 2 0 solved 1 0.5 1.0 1 2 0 1.6 3 0.1"
+        " 0.2 0.01 0.1 16 16 20 120.0 settings host cpu 0.0".split()
         + ["pass [model+fcl+mujoco]"],
         strict=True,
     )
@@ -212,6 +224,7 @@ TEMPLATE = dict(
 
 def _row_for(trial: sweep.Trial) -> dict[str, str]:
     return TEMPLATE | {
+        "model": trial.model,
         "robots": str(trial.robots),
         "seed": str(trial.seed),
         "time_limit": str(trial.time_limit),
@@ -263,8 +276,8 @@ def test_resume_drops_reports_and_reruns_malformed_rows(tmp_path, fake_runs, cap
 @pytest.mark.parametrize(
     "line, problem",
     [
-        ("empty-circle,empty,circle,cbs,2", "no 'seed' (the row is cut short)"),
-        ("empty-circle,empty,circle,cbs,2,0,sol", "no 'success' (the row is cut short)"),
+        ("empty-circle,empty,circle,unicycle,cbs,2", "no 'seed' (the row is cut short)"),
+        ("empty-circle,empty,circle,unicycle,cbs,2,0,sol", "no 'success' (the row is cut short)"),
         (",".join((TEMPLATE | {"robots": "two"}).values()), "robots 'two' is not an integer"),
         (",".join(TEMPLATE.values()) + ",extra", "more fields than columns"),
     ],
@@ -281,7 +294,7 @@ def test_every_planted_value_error_is_caught():
     bad = {"instance": "nowhere", "map": "conveyor", "planner": "astar", "status": "done"}
     bad |= {c: "x" for c in ("robots", "seed", "time_s", "time_limit", "path_length")}
     bad |= {"robots": "0", "success": "2", "time_limit": "-1", "seed": "-1", "overrun_s": "x"}
-    bad |= {"verify": "ok"}
+    bad |= {"verify": "ok", "model": ""}
     for column, value in bad.items():
         assert sweep.row_problem(TEMPLATE | {column: value}) is not None, column
     unsolved = {"success": "0", "status": "time_limit", "verify": ""}
@@ -304,7 +317,69 @@ def test_rows_are_keyed_by_time_limit_and_options(tmp_path, fake_runs):
     rows, _ = sweep.read_results(tmp_path / "results.csv")
     assert len(rows) == 9
     summary = (tmp_path / "summary.md").read_text().splitlines()
-    assert len(summary) == 3 and "| empty-circle | cbs | 2 | 3 |" in summary[2]  # this run's
+    assert len(summary) == 3  # this run's
+    assert "| empty-circle | single_integrator | cbs | 2 | 3 |" in summary[2]
+
+
+def test_rows_are_keyed_by_model(tmp_path, fake_runs, monkeypatch):
+    seen = []
+    monkeypatch.setattr(sweep, "make_trials", _recording(sweep.make_trials, seen))
+    assert sweep.run(_args(tmp_path, no_plots=True)) == 0
+    assert {t.model for t in seen[-1]} == {"single_integrator"}  # the default
+    sweep.run(_args(tmp_path, no_plots=True, dynamics="unicycle,double_integrator"))
+    assert fake_runs == [[0, 1, 2], [0, 0, 1, 1, 2, 2]]  # each model's trials of its own
+    assert [t.model for t in seen[-1]] == ["unicycle"] * 3 + ["double_integrator"] * 3
+    assert len({t.key for t in seen[-1]}) == 6
+    sweep.run(_args(tmp_path, no_plots=True, dynamics="unicycle"))  # those rows are there
+    assert len(fake_runs) == 2
+    rows, _ = sweep.read_results(tmp_path / "results.csv")
+    assert (
+        sorted(r["model"] for r in rows)
+        == ["double_integrator"] * 3 + ["single_integrator"] * 3 + ["unicycle"] * 3
+    )
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| empty-circle | unicycle | cbs | 2 | 3 |" in summary  # this run's: unicycle only
+    assert "single_integrator" not in summary
+
+
+def _recording(fn, calls):
+    def wrapper(*args, **kwargs):
+        calls.append(fn(*args, **kwargs))
+        return calls[-1]
+
+    return wrapper
+
+
+def test_a_plugin_model_reaches_the_workers(tmp_path, fake_runs, monkeypatch):
+    plugin = Path(__file__).parent / "fixtures" / "custom_models.py"
+    seen = []
+    monkeypatch.setattr(sweep, "make_trials", _recording(sweep.make_trials, seen))
+    sweep.run(_args(tmp_path, no_plots=True, dynamics="slow_point", plugin=[str(plugin)]))
+    (trial, *_) = seen[-1]
+    assert trial.model == "slow_point" and trial.plugins == (str(plugin.resolve()),)
+    assert sweep.trial_scenario(trial).model.name == "slow_point"
+
+
+def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
+    preset = sweep.PRESETS["models"]
+    assert preset.models == ("single_integrator", "double_integrator", "unicycle")
+    assert preset.seeds == 10 and {n for _, n in preset.instances} == {(4,)}
+    setups = {sweep.INSTANCES[name][:2] for name, _ in preset.instances}
+    maps = ("empty", "conveyor", "drop_region", "random")
+    assert setups == {(m, s) for m in maps for s in ("circle", "weave")}
+    trials = sweep.make_trials(preset, ["cbs"], preset.seeds, preset.time_limit)
+    assert len(trials) == len({t.key for t in trials}) == 8 * 3 * 10
+    sweep._check_setups(trials)  # every setup can be built with 4 robots
+
+
+def test_a_unicycle_trial_solves_and_verifies():
+    """The tiny planner of the smoke preset with another model, through the multi-robot path."""
+    trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, SMOKE.config, SMOKE.dt, "unicycle")
+    row = sweep.run_trial(trial)
+    assert row["model"] == "unicycle" and row["status"] == "solved" and row["success"] == 1
+    assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
+    assert sweep.row_problem({k: str(v) for k, v in row.items()}) is None
+    assert sweep.row_key({k: str(v) for k, v in row.items()}) == trial.key
 
 
 def test_a_csv_of_other_columns_is_refused(tmp_path, fake_runs):
@@ -337,7 +412,8 @@ def test_verify_cell_passes_solved_plans_and_names_a_planted_teleport(serial_row
 
 def test_expansions_plot_covers_the_2x2_instances(tmp_path):
     rows = [
-        {"instance": "empty-circle", "planner": p, "robots": str(n), "success": "1"}
+        {"instance": "empty-circle", "model": "single_integrator", "planner": p}
+        | {"robots": str(n), "success": "1"}
         | {"expansions": str(e)}
         for p, n, e in [("cbs", 4, 0), ("cbs", 8, 6), ("cbs", 8, 9), ("cbs-paper", 8, 40)]
     ]

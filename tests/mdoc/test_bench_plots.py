@@ -12,6 +12,7 @@ from mdoc.bench import plots, sweep
 def _record(planner: str, n: int, p: float, g: float, rate: float = 1.0) -> dict:
     return {
         "instance": "empty-circle",
+        "model": "single_integrator",
         "planner": planner,
         "robots": n,
         "trials": 2,
