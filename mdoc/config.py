@@ -68,7 +68,11 @@ class MDOCConfig:
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
     Traced (change without recompiling):
-      temperature: lambda of the Boltzmann weights on z-scored costs.
+      temperature: lambda of the Boltzmann weights on z-scored costs. Below
+        the authors' 0.5: sharper weights follow the best candidates instead
+        of averaging ones that go different ways, and reach more goals behind
+        detours and around wall ends, mostly with the unicycle and the double
+        integrator (docs/design.md, "Defaults").
       cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
         fraction per step (models of relative degree 1).
       hocbf_decay: the same for the two levels of the discrete high-order CBF
@@ -108,7 +112,7 @@ class MDOCConfig:
     goal_hold: bool = _static(default=False)
     unroll: int = _static(default=0)
 
-    temperature: jax.Array = 0.5
+    temperature: jax.Array = 0.2
     cbf_decay: jax.Array = 0.8
     hocbf_decay: jax.Array = 0.2
     beta_start: jax.Array = 1e-5
