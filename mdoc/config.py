@@ -72,7 +72,8 @@ class MDOCConfig:
         the authors' 0.5: sharper weights follow the best candidates instead
         of averaging ones that go different ways, and reach more goals behind
         detours and around wall ends, mostly with the unicycle and the double
-        integrator (docs/design.md, "Defaults").
+        integrator. Not lower: still sharper weights give bang-bang plans
+        whose long steps cut box corners (docs/design.md, "Defaults").
       cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
         fraction per step (models of relative degree 1).
       hocbf_decay: the same for the two levels of the discrete high-order CBF
@@ -112,7 +113,7 @@ class MDOCConfig:
     goal_hold: bool = _static(default=False)
     unroll: int = _static(default=0)
 
-    temperature: jax.Array = 0.2
+    temperature: jax.Array = 0.3
     cbf_decay: jax.Array = 0.8
     hocbf_decay: jax.Array = 0.2
     beta_start: jax.Array = 1e-5

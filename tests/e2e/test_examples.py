@@ -80,8 +80,8 @@ def test_paper_benchmark_small(tmp_path):
     out = run_example("paper_benchmark_small", argv).strip().splitlines()
     assert out[0].startswith("N = 2, seed 0: ")
     row = [c.strip() for c in out[-1].strip("|").split("|")]
-    assert row[:4] == ["empty-circle", "cbs", "2", "1"]
-    assert row[4] in ("0.00", "1.00")
+    assert row[:5] == ["empty-circle", "single_integrator", "cbs", "2", "1"]
+    assert row[5] in ("0.00", "1.00")
     assert row[-5:] == ["1.0", "1.5", "1.0", "1.7", "0.6"]  # the authors' numbers, from the CSV
 
 

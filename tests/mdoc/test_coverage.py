@@ -68,4 +68,4 @@ def test_new_defaults():
     assert config.weighted_mean == "nominal"
     assert float(config.detour_weight) == 1.0 and float(config.horizon_slack) == 2.5
     assert float(config.goal_state_weight) == 10.0
-    assert float(config.temperature) == pytest.approx(0.2)
+    assert float(config.temperature) == pytest.approx(0.3)
