@@ -106,6 +106,7 @@ class MDOCConfig:
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
     goal_hold: bool = _static(default=False)
+    refine_steps: int = _static(default=15)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5
@@ -124,6 +125,9 @@ class MDOCConfig:
     goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
     noise_beta: jax.Array = 0.0
+    refine_noise: jax.Array = 0.1
+    refine_beta: jax.Array = 2.0
+    refine_smooth_weight: jax.Array = 50.0
 
     @classmethod
     def create(cls, **options) -> MDOCConfig:
@@ -142,7 +146,7 @@ class MDOCConfig:
             values[name] = int(v)
         if values["horizon"] < 2:
             raise InvalidInputError(f"horizon must be at least 2 states, got {values['horizon']}")
-        for name in ("unroll",):
+        for name in ("unroll", "refine_steps"):
             v = values[name]
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
@@ -178,10 +182,11 @@ class MDOCConfig:
             raise InvalidInputError(
                 f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
             )
-        if float(values["noise_beta"]) > MAX_NOISE_BETA:
-            raise InvalidInputError(
-                f"noise_beta must be in [0, {MAX_NOISE_BETA:g}], got {float(values['noise_beta'])}"
-            )
+        for name in ("noise_beta", "refine_beta"):
+            if float(values[name]) > MAX_NOISE_BETA:
+                raise InvalidInputError(
+                    f"{name} must be in [0, {MAX_NOISE_BETA:g}], got {float(values[name])}"
+                )
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:

@@ -35,6 +35,7 @@ The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 from typing import NamedTuple
 
 import jax
@@ -49,6 +50,7 @@ from mdoc.feasibility import control_box, rollout
 from mdoc.maps import Map
 from mdoc.noise import standard_normal
 from mdoc.problem import Problem
+from mdoc.refine import refine
 from mdoc.result import (
     Candidates,
     PlanResult,
@@ -113,8 +115,13 @@ def _positions(model: Model, states: jax.Array) -> jax.Array:
     return jax.vmap(model.position)(states)
 
 
-def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array):
-    """Apply F to candidates ``y (H-1, nu, M)`` (normalised) and score them."""
+def evaluate(
+    model: Model, env: Map, problem: Problem, config: MDOCConfig, y: jax.Array, *, hold: bool
+):
+    """Apply F to candidates ``y (H-1, nu, M)`` (normalised) and score them.
+
+    ``hold``: with the goal hold (``mdoc.hold``) in F, as refinement uses it.
+    """
     _, _, centre, half = control_box(model)
     centre, half = centre[:, None], half[:, None]
     # F keeps the obstacle margin from other robots' paths too, so that the exact
@@ -132,7 +139,7 @@ def evaluate(model: Model, env: Map, problem: Problem, config: MDOCConfig, y: ja
         centre + half * y,
         passes=config.projection_passes,
         unroll=config.resolved_unroll(),
-        hold=(problem.goal, problem.goal_tolerance) if config.goal_hold else None,
+        hold=(problem.goal, problem.goal_tolerance) if hold else None,
     )
     y_proj = (controls - centre) / half
     positions = _positions(model, states)
@@ -176,7 +183,7 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """
     abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
     samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
-    ev = evaluate(model, env, problem, config, samples)
+    ev = evaluate(model, env, problem, config, samples, hold=config.goal_hold)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
     averaged = ev.y if config.weighted_mean == "projected" else jnp.clip(samples, -1.0, 1.0)
     y_bar = jnp.sum(w * averaged, axis=-1)
@@ -243,7 +250,7 @@ def solve(
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
     shape = jax.eval_shape(
-        lambda y: evaluate(model, env, problem, config, y),
+        lambda y: evaluate(model, env, problem, config, y, hold=config.goal_hold),
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
@@ -275,7 +282,11 @@ def solve(
     ks = ks.astype(jnp.int32).reshape(blocks, per_block)
     carry = (state, first_candidate(empty), empty if return_candidates else None)
     (state, plan, kept), history = jax.lax.scan(one_block, carry, ks)
-    result = finalize(model, env, problem, config, plan)
+    if config.refine_steps:
+        polish = partial(evaluate, model, env, problem, config, hold=True)
+        result = refine(model, env, problem, config, polish, plan, key=state.key)
+    else:
+        result = finalize(model, env, problem, config, plan)
     if return_candidates:
         result = result._replace(candidates=kept.candidates())
     if record:
