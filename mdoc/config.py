@@ -106,7 +106,7 @@ class MDOCConfig:
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
     goal_hold: bool = _static(default=False)
-    refine_steps: int = _static(default=15)
+    refine_steps: int = _static(default=8)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5

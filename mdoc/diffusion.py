@@ -284,7 +284,10 @@ def solve(
     (state, plan, kept), history = jax.lax.scan(one_block, carry, ks)
     if config.refine_steps:
         polish = partial(evaluate, model, env, problem, config, hold=True)
-        result = refine(model, env, problem, config, polish, plan, key=state.key)
+        # Its own stream of the caller's key: the refinement's noise does not depend on
+        # how the diffusion's noise was split into blocks.
+        sub = jax.random.fold_in(key, 1)
+        result = refine(model, env, problem, config, polish, plan, key=sub)
     else:
         result = finalize(model, env, problem, config, plan)
     if return_candidates:

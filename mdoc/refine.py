@@ -13,7 +13,7 @@ incumbent plan ``y`` (normalised, projected controls ``(H-1, nu)``)::
 
     y_m = y + a_m (S y - y) + sigma * c_m,      a_m = m / (M - 1),
 
-with ``S`` a 5-tap binomial low-pass filter along time (the one direction
+with ``S`` a 13-tap binomial low-pass filter along time (the one direction
 white noise cannot reach: a high-frequency zig-zag is removed by averaging,
 not by adding smooth noise), ``c_m`` proposal noise with a ``1/f^beta``
 spectrum (``mdoc.colour``, ``config.refine_beta``) of std
@@ -36,6 +36,7 @@ ones F produced).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import jax
@@ -51,8 +52,10 @@ from mdoc.noise import standard_normal
 from mdoc.problem import Problem
 from mdoc.result import PlanResult
 
-#: Binomial low-pass kernel of the smoothing proposals (gain 0 at the Nyquist frequency).
-KERNEL = (1.0, 4.0, 6.0, 4.0, 1.0)
+#: Binomial low-pass kernel of the smoothing proposals, 13 taps (about a Gaussian of
+#: 1.7 steps std; gain 0 at the Nyquist frequency). Wide enough that a few iterations
+#: straighten a zig-zag of the diffusion: 5 taps needed twice the iterations for it.
+KERNEL = tuple(float(math.comb(12, k)) for k in range(13))
 
 
 class Incumbent(NamedTuple):
