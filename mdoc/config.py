@@ -26,18 +26,6 @@ WEIGHTED_MEANS = ("nominal", "projected")
 MAX_NOISE_BETA = 4.0
 
 
-def _flag(name: str, value) -> bool:
-    """A yes/no option: a bool, 0 or 1, or the words true / false (command line)."""
-    words = {"true": True, "false": False}
-    if isinstance(value, str) and value.lower() in words:
-        return words[value.lower()]
-    if isinstance(value, (bool, np.bool_)) or (
-        isinstance(value, (int, np.integer)) and value in (0, 1)
-    ):
-        return bool(value)
-    raise InvalidInputError(f"{name} must be true or false, got {value!r}")
-
-
 def _static(**kw):
     return field(metadata={"static": True}, **kw)
 
@@ -59,11 +47,9 @@ class MDOCConfig:
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
-      goal_hold: near its goal a candidate's control is the one that keeps
-        the robot there (``mdoc.hold``), so robots that arrive early stop
-        instead of dithering. It needs smooth candidates (``noise_beta`` 3): with
-        white noise few candidates stay near the goal and nothing is held, so
-        it is off by default (the paper's F); docs/design.md, "Defaults".
+      refine_steps: R, iterations of the refinement after the diffusion
+        (``mdoc.refine``; 0 = none, the paper's plan ``F(Y_0)``). Each costs
+        about one reverse step; each scores M candidates.
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 
@@ -90,12 +76,12 @@ class MDOCConfig:
       horizon_slack: time budget of the horizon rule over the straight
         bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
         not inside the compiled planner).
-      noise_beta: exponent of the proposal noise's ``1/f^beta`` spectrum over the
-        horizon (``mdoc.colour``), in [0, 4]; 0 (default) is white noise, the
-        paper's. 3 gives much smoother plans but, with the nominal weighted
-        mean, costs success on obstacle maps (docs/design.md, "Defaults"), so
-        it is an option. Models of relative degree 2 always get white noise
-        (``mdoc.diffusion.noise_exponent``).
+      refine_noise: std of the refinement's proposal noise, in normalised
+        control units (the box is [-1, 1]).
+      refine_beta: exponent of that noise's ``1/f^beta`` spectrum over the
+        horizon (``mdoc.colour``), in [0, 4]; 0 is white noise.
+      refine_smooth_weight: [1/m^2] weight of the bending term
+        ``sum_t ||p_{t+2} - 2 p_{t+1} + p_t||^2`` that refinement adds to J.
     """
 
     num_samples: int = _static(default=64)
@@ -105,7 +91,6 @@ class MDOCConfig:
     init: str = _static(default="noise")
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
-    goal_hold: bool = _static(default=False)
     refine_steps: int = _static(default=8)
     unroll: int = _static(default=0)
 
@@ -124,7 +109,6 @@ class MDOCConfig:
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
-    noise_beta: jax.Array = 0.0
     refine_noise: jax.Array = 0.1
     refine_beta: jax.Array = 2.0
     refine_smooth_weight: jax.Array = 50.0
@@ -151,7 +135,6 @@ class MDOCConfig:
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
             values[name] = int(v)
-        values["goal_hold"] = _flag("goal_hold", values["goal_hold"])
         if values["proposal"] not in PROPOSALS:
             raise UnknownNameError(
                 f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
@@ -182,11 +165,9 @@ class MDOCConfig:
             raise InvalidInputError(
                 f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
             )
-        for name in ("noise_beta", "refine_beta"):
-            if float(values[name]) > MAX_NOISE_BETA:
-                raise InvalidInputError(
-                    f"{name} must be in [0, {MAX_NOISE_BETA:g}], got {float(values[name])}"
-                )
+        beta = float(values["refine_beta"])
+        if beta > MAX_NOISE_BETA:
+            raise InvalidInputError(f"refine_beta must be in [0, {MAX_NOISE_BETA:g}], got {beta}")
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:

@@ -9,9 +9,7 @@ Symbols (paper -> code):
 ``Y_k``             ``state.y (H-1, nu)``, the noisy iterate at step k, in
                     normalised control units: ``u = centre + half_range * y``
 ``abar_k``          ``abar[k]``, ``abar[0] = 1`` (see ``mdoc.schedule``)
-``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 C)``; ``C`` = I
-                    (white, the paper) or the ``1/f^beta`` correlation over
-                    time of each control channel (``mdoc.colour``)
+``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)`` (white, the paper)
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.rollout_cost``, ``config.temperature``
 ``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
@@ -25,8 +23,12 @@ is over the nominal candidate controls (clipped to the box), not over what F
 made of them: near an obstacle F slows every candidate that heads into it, and
 the mean of those slowed controls slows the plan itself, so a unicycle or a
 double integrator crawled along walls (docs/design.md, "Departures from the
-paper and the authors' code"). The plan is
-``F(Y_0)``: the trajectory the feasibility operator actually produces.
+paper and the authors' code"). ``F(Y_0)``, the trajectory the feasibility
+operator actually produces, is then smoothed by ``config.refine_steps``
+iterations of a monotone local search (``mdoc.refine``): the white proposals
+are what finds the way around obstacles, and refinement removes the jitter
+they leave without ever making the plan worse. The plan is the refined one,
+still a rollout of F.
 
 The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
 ``lax.scan``; :func:`solve` plans one problem and is what the planner vmaps.
@@ -43,7 +45,6 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc import checks
-from mdoc.colour import colour, colouring_matrix
 from mdoc.config import MDOCConfig
 from mdoc.cost import rollout_cost
 from mdoc.feasibility import control_box, rollout
@@ -85,29 +86,13 @@ class Evaluation(NamedTuple):
 
 
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
-    """``Y_K``: standard normal noise (paper; coloured along time as the proposals) or zeros."""
+    """``Y_K``: standard normal noise (paper) or zeros."""
     key, sub = jax.random.split(key)
     if config.init == "noise":
-        white = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
-        beta = noise_exponent(model, config)
-        y = colour(white, colouring_matrix(beta, config.horizon - 1), beta)
+        y = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
     else:
         y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
-
-
-def noise_exponent(model: Model, config: MDOCConfig) -> jax.Array:
-    """The ``1/f^beta`` exponent of this model's proposal noise (``mdoc.colour``).
-
-    ``config.noise_beta`` for models whose controls set the velocity (relative
-    degree 1); 0, white noise, for models whose controls are integrated twice
-    before they move the position (the double integrator). Their position is
-    already smooth under white controls (a ``1/f^4`` spectrum), and coloured
-    accelerations keep pushing the same way for seconds: the robot overshoots
-    its goal by tens of centimetres and the reverse steps cannot take it back
-    (docs/design.md, "Diffusion").
-    """
-    return config.noise_beta if model.relative_degree == 1 else jnp.zeros_like(config.noise_beta)
 
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
@@ -120,7 +105,9 @@ def evaluate(
 ):
     """Apply F to candidates ``y (H-1, nu, M)`` (normalised) and score them.
 
-    ``hold``: with the goal hold (``mdoc.hold``) in F, as refinement uses it.
+    ``hold``: with the goal hold (``mdoc.hold``) in F: refinement's
+    candidates have it, the diffusion's do not (with white noise few of its
+    candidates stay near the goal, so there was nothing to hold).
     """
     _, _, centre, half = control_box(model)
     centre, half = centre[:, None], half[:, None]
@@ -174,8 +161,7 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
     ``noise (H-1, nu, M)`` is the standard normal draw of this step's
-    proposal (see :func:`noise_blocks`), coloured along time
-    (:func:`noise_exponent`). At ``k = 0`` the proposal has zero
+    proposal (see :func:`noise_blocks`). At ``k = 0`` the proposal has zero
     spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
     the plan; the state is then returned unchanged. Running that last
     evaluation as one more iteration of the same scan keeps a single copy of
@@ -183,7 +169,7 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     """
     abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
     samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
-    ev = evaluate(model, env, problem, config, samples, hold=config.goal_hold)
+    ev = evaluate(model, env, problem, config, samples, hold=False)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
     averaged = ev.y if config.weighted_mean == "projected" else jnp.clip(samples, -1.0, 1.0)
     y_bar = jnp.sum(w * averaged, axis=-1)
@@ -250,17 +236,14 @@ def solve(
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
     shape = jax.eval_shape(
-        lambda y: evaluate(model, env, problem, config, y, hold=config.goal_hold),
+        lambda y: evaluate(model, env, problem, config, y, hold=False),
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
-    beta = noise_exponent(model, config)
-    colouring = colouring_matrix(beta, config.horizon - 1)
 
     def one_step(carry, inputs):
         state, _, kept = carry
-        k, white = inputs
-        noise = colour(white, colouring, beta)
+        k, noise = inputs
         state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with

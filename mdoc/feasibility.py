@@ -254,8 +254,9 @@ def rollout(
       radius: [m] robot radius, for the reported clearance.
       start: ``(nx,)`` initial state.
       controls: ``(H-1, nu, M)`` nominal controls in physical units.
-      hold: ``(goal (2,), tolerance)``: near its goal a robot's nominal control is
-        the one that keeps it there (``mdoc.hold``); None: the controls as given.
+      hold: ``(goal (2,), tolerance)``: once a robot has arrived at its goal, its
+        nominal control is the one that keeps it there (``mdoc.hold``); None:
+        the controls as given.
 
     Returns:
       ``states (H, nx, M)``, the projected ``controls (H-1, nu, M)`` (every
@@ -269,19 +270,24 @@ def rollout(
     steps, num_candidates = controls.shape[0], controls.shape[2]
     num_static = env.circles.shape[0] + env.boxes.shape[0] + 4
 
-    def body(s, inputs):
+    def body(carry, inputs):
+        s, latched = carry
         u_bar, h = inputs
         u_bar = jnp.clip(u_bar, lo[:, None], hi[:, None])
         if hold is not None:
-            u_bar = held_nominal(model, s, u_bar, *hold, lo, hi)
+            u_bar, latched = held_nominal(model, s, u_bar, latched, *hold, lo, hi)
         a, d, active, now = cbf_halfspaces(model, env, rho, spheres, paths, decay, s, u_bar, h)
         u = project_control(a, d, active, u_bar, lo, hi, passes)
         s_next = model.step(s, u)
-        return s_next, (s_next, u, clearance(now, radius, num_static))
+        return (s_next, latched), (s_next, u, clearance(now, radius, num_static))
 
     s0 = jnp.broadcast_to(start[:, None], (start.shape[0], num_candidates))
     hs = jnp.arange(steps, dtype=jnp.int32)
-    last, (states, used, clear) = jax.lax.scan(body, s0, (controls, hs), unroll=unroll)
+    # Whether each candidate has arrived at its goal (carried only with the hold).
+    latched = jnp.zeros(num_candidates, bool) if hold is not None else None
+    (last, _), (states, used, clear) = jax.lax.scan(
+        body, (s0, latched), (controls, hs), unroll=unroll
+    )
     p_last, _ = _position(model, last)
     final = all_barriers(p_last[0], p_last[1], env, rho, spheres, paths, steps, steps, steps)
     clear = jnp.minimum(jnp.min(clear, axis=0), clearance(final, radius, num_static))

@@ -4,15 +4,14 @@ Without it a robot that arrives early keeps the noise of its candidates for the
 rest of the horizon and dithers around its goal. A cost on that motion does not
 help: every candidate is noisy, so a cost paid only after arrival makes the
 candidates that arrive *late* cheapest (measured: arrival moved from step ~25
-to ~62 of 63). Holding is instead part of the rollout: inside the trigger
-radius, a candidate whose control would keep it there gets, before the CBF
-projection, the control that to first order leaves the position where it is,
-so the small motions around the goal stop and the weighted mean learns the
-stop. A candidate whose control leaves the goal keeps it: a robot at its goal
-must still be able to step aside for another one (a robot waiting in a dead
-end found no way out when every candidate was held). The plan is still F's
-rollout; the projection can still move a held robot out of the way of an
-obstacle or a constraint.
+to ~62 of 63). Holding is instead part of the rollout of the refinement's
+candidates (``mdoc.refine``): from the first state at which a candidate has
+arrived, it gets, before the CBF projection, the control that to first order
+leaves the position where it is. The plan is still F's rollout; the projection
+can still move a held robot out of the way of an obstacle or a constraint. A
+robot that must leave its goal again (to make room for another one) keeps the
+diffusion's unheld plan: refinement accepts no plan that is worse on the
+constraints or the goal.
 
 "Where it is" is judged at the first position the control moves (see
 :func:`hold_control`): for a single integrator the hold is ``u = 0``; for a
@@ -89,17 +88,21 @@ def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi):
     return jnp.clip(u, lo[:, None], hi[:, None]), reached
 
 
-def held_nominal(model: Model, s, u_bar, goal: jax.Array, tolerance, lo, hi) -> jax.Array:
-    """``u_bar (nu, M)``, with :func:`hold_control` for the candidates that stay near ``goal (2,)``.
+def held_nominal(
+    model: Model, s, u_bar, latched: jax.Array, goal: jax.Array, tolerance, lo, hi
+) -> tuple[jax.Array, jax.Array]:
+    """``u_bar (nu, M)`` with :func:`hold_control` for the candidates that have arrived.
 
-    Held: within ``TRIGGER * tolerance`` [m] of the goal at state ``s (nx, M)``
-    and still within it where ``u_bar`` would take it. A candidate whose control
-    leaves the goal keeps that control, so a robot already at its goal can still
-    try making room for another one (and the weights decide whether it should);
-    the small motions that stay near the goal, the dithering, are held.
+    A candidate arrives at the first state ``s (nx, M)`` within ``TRIGGER *
+    tolerance`` [m] of ``goal (2,)`` whose ``u_bar`` would keep it within that
+    radius (a double integrator still fast enough to leave is not yet
+    arrived); from then on (``latched (M,)``, carried through the rollout)
+    its nominal control is the hold. Returns the controls and the new
+    ``latched``.
     """
     held, reached = hold_control(model, s, u_bar, lo, hi)
     radius2 = (TRIGGER * tolerance) ** 2
     near = jnp.sum((model.position(s) - goal[:, None]) ** 2, axis=0) <= radius2
     stays = jnp.sum((reached - goal[:, None]) ** 2, axis=0) <= radius2
-    return jnp.where((near & stays)[None], held, u_bar)
+    latched = latched | (near & stays)
+    return jnp.where(latched[None], held, u_bar), latched

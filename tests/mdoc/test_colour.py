@@ -1,4 +1,4 @@
-"""Coloured proposal noise: spectrum, unit variance, white noise unchanged at beta 0."""
+"""Coloured noise of the refinement proposals: spectrum, unit variance, white at beta 0."""
 
 from __future__ import annotations
 
@@ -9,11 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import dynamics
-from mdoc import diffusion
 from mdoc.colour import colour, colouring_matrix, spectrum_covariance
-from mdoc.config import MDOCConfig
-from mdoc.errors import InvalidInputError
 from mdoc.noise import standard_normal
 
 N = 63  # control steps of the default horizon
@@ -67,31 +63,3 @@ def test_beta_zero_returns_the_white_noise_bit_for_bit():
     zero = jnp.float32(0.0)
     out = jax.jit(colour)(white, colouring_matrix(zero, N), zero)
     np.testing.assert_array_equal(np.asarray(out), np.asarray(white))
-
-
-def test_white_noise_config_starts_from_the_papers_normal_draw():
-    model = dynamics.get("single_integrator")
-    key = jax.random.key(3)
-    y = diffusion.init(model, MDOCConfig.create(noise_beta=0.0), key=key).y
-    want = jax.random.normal(jax.random.split(key)[1], (63, 2), jnp.float32)
-    np.testing.assert_array_equal(np.asarray(y), np.asarray(want))
-    coloured = diffusion.init(model, MDOCConfig.create(noise_beta=2.0), key=key).y
-    assert coloured.shape == (63, 2) and not np.array_equal(np.asarray(coloured), np.asarray(y))
-    # Relative degree 2: white noise whatever noise_beta says.
-    double = dynamics.get("double_integrator")
-    white = diffusion.init(double, MDOCConfig.create(noise_beta=2.0), key=key).y
-    np.testing.assert_array_equal(np.asarray(white), np.asarray(want))
-
-
-@pytest.mark.parametrize(
-    ("options", "message"),
-    [
-        ({"noise_beta": -1.0}, "noise_beta must be non-negative"),
-        ({"noise_beta": 4.5}, "noise_beta must be in [0, 4]"),
-        ({"goal_hold": 2}, "goal_hold must be true or false"),
-        ({"goal_hold": "maybe"}, "goal_hold must be true or false"),
-    ],
-)
-def test_bad_noise_options_are_one_line_errors(options, message):
-    with pytest.raises(InvalidInputError, match=message.replace("[", r"\[").replace("]", r"\]")):
-        MDOCConfig.create(**options)

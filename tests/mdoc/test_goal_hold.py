@@ -42,33 +42,32 @@ def test_hold_control_stops_every_built_in_model():
     np.testing.assert_allclose(held, want, atol=1e-4)
 
 
-def test_only_candidates_that_stay_near_their_goal_are_held():
+def test_candidates_are_held_from_their_arrival_on():
     si = dynamics.get("single_integrator", dt=0.1)
     goal = jnp.array([0.5, 0.0])
-    # at the goal, 1.4 cm from it (both with a small step: held), at the goal with a step
-    # that leaves (kept: the robot may make room), 10 cm away (kept)
-    s = jnp.array([[0.5, 0.51, 0.5, 0.6], [0.0, 0.01, 0.0, 0.0]])
-    u = jnp.array([[0.05, -0.05, 0.7, 0.7], [0.05, 0.0, 0.0, 0.0]])
-    out = np.asarray(held_nominal(si, s, u, goal, 0.05, *_box(si)))
-    np.testing.assert_allclose(out[:, :2], 0.0, atol=1e-5)
-    np.testing.assert_allclose(out[:, 2:], np.asarray(u[:, 2:]))
+    # at the goal, 1.4 cm from it (both with a small step: arrive), at the goal with a step
+    # that leaves (not yet arrived), 10 cm away (not arrived), and one that arrived before
+    s = jnp.array([[0.5, 0.51, 0.5, 0.6, 0.7], [0.0, 0.01, 0.0, 0.0, 0.0]])
+    u = jnp.array([[0.05, -0.05, 0.7, 0.7, 0.3], [0.05, 0.0, 0.0, 0.0, 0.1]])
+    before = jnp.array([False, False, False, False, True])
+    out, latched = held_nominal(si, s, u, before, goal, 0.05, *_box(si))
+    np.testing.assert_array_equal(np.asarray(latched), [True, True, False, False, True])
+    out = np.asarray(out)
+    np.testing.assert_allclose(out[:, [0, 1, 4]], 0.0, atol=1e-5)
+    np.testing.assert_allclose(out[:, 2:4], np.asarray(u[:, 2:4]))
 
 
-# A short trip (0.6 m) in a long horizon (5 s): every model arrives early.
-# The smooth planner as it was measured: coloured proposal noise and the goal hold (options,
-# off by default) with the projected weighted mean.
-HOLD = MDOCConfig.create(
-    num_samples=32,
-    num_steps=50,
-    horizon=64,
-    noise_beta=3.0,
-    goal_hold=True,
-    weighted_mean="projected",
+# A short trip (0.6 m) in a long horizon (5 s): every model arrives early. The hold is
+# part of the refinement (on by default); the diffusion alone dithers at the goal.
+HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64)
+
+
+# The latest arrival step that still leaves time to hold: the double integrator's plans
+# arrive later (they brake over ~1 s before the goal).
+@pytest.mark.parametrize(
+    "name, latest", [("single_integrator", 50), ("double_integrator", 60), ("unicycle", 50)]
 )
-
-
-@pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
-def test_a_robot_that_arrived_holds_still_at_its_goal(name):
+def test_a_robot_that_arrived_holds_still_at_its_goal(name, latest):
     model = dynamics.get(name, dt=5 / 64)
     env = load_map("empty")
     start, goal = np.array([-0.3, -0.1]), np.array([0.3, 0.1])
@@ -79,6 +78,6 @@ def test_a_robot_that_arrived_holds_still_at_its_goal(name):
         p = np.asarray(jax.vmap(model.position)(result.states[b]))
         d = np.linalg.norm(p - goal, axis=1)
         arrival = int(np.argmax(d <= 0.05))
-        assert arrival < 50, arrival  # reached with at least 1 s of the horizon left
+        assert arrival < latest, arrival
         after = np.sum(np.linalg.norm(np.diff(p[arrival:], axis=0), axis=1))
-        assert after < 0.25, (arrival, after)  # the paper's F: 1.1-1.7 m here
+        assert after < 0.1, (arrival, after)  # the diffusion alone: 0.5 m and more
