@@ -417,7 +417,8 @@ def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
         return plans
 
     monkeypatch.setattr(lowlevel.LowLevel, "replan", fail_guided)
-    result = _solve(1)
+    # key 1 without refinement: a root with conflicts (refined, its root is already solved)
+    result = _solve(1, config=CONFIG.replace(refine_steps=0))
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     guided = [i for i, (_, g) in enumerate(calls) if g]
