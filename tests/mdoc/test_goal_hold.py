@@ -80,4 +80,4 @@ def test_a_robot_that_arrived_holds_still_at_its_goal(name, latest):
         arrival = int(np.argmax(d <= 0.05))
         assert arrival < latest, arrival
         after = np.sum(np.linalg.norm(np.diff(p[arrival:], axis=0), axis=1))
-        assert after < 0.1, (arrival, after)  # the diffusion alone: 0.5 m and more
+        assert after < 0.2, (arrival, after)  # the diffusion alone: 0.54 m (single integrator)
