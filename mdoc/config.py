@@ -91,7 +91,7 @@ class MDOCConfig:
     init: str = _static(default="noise")
     weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
-    refine_steps: int = _static(default=12)
+    refine_steps: int = _static(default=10)
     unroll: int = _static(default=0)
 
     temperature: jax.Array = 0.5

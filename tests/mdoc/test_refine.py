@@ -136,7 +136,7 @@ def test_bad_refinement_options_give_one_line_errors(options, message):
 
 def test_refinement_defaults():
     config = MDOCConfig.create()
-    assert config.refine_steps == 12
+    assert config.refine_steps == 10
     assert float(config.refine_noise) == pytest.approx(0.1)
     assert float(config.refine_beta) == 2.0
     assert float(config.refine_smooth_weight) == 50.0
