@@ -48,8 +48,9 @@ class MDOCConfig:
         projects onto every violated half-space in turn, then clips to the
         control box.
       refine_steps: R, iterations of the refinement after the diffusion
-        (``mdoc.refine``; 0 = none, the paper's plan ``F(Y_0)``). Each costs
-        about one reverse step; each scores M candidates.
+        (``mdoc.refine``; 0 = none, the paper's plan ``F(Y_0)``). Each scores
+        M candidates through F with the goal hold and checks the best one
+        exactly: a little more than a reverse step.
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
 

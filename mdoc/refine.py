@@ -18,10 +18,11 @@ white noise cannot reach: a high-frequency zig-zag is removed by averaging,
 not by adding smooth noise), ``c_m`` proposal noise with a ``1/f^beta``
 spectrum (``mdoc.colour``, ``config.refine_beta``) of std
 ``sigma = config.refine_noise``, and candidate 0 the incumbent itself. Every
-candidate goes through F with the goal hold (``mdoc.hold``): a robot that
-reached its goal gets the control that keeps it there, so arriving robots
-stop. The objective is the rollout cost J (``mdoc.cost.rollout_cost``: goal,
-detour, progress, path and collision terms) plus
+candidate goes through F with the goal hold (``mdoc.hold``): from the first
+state at which a robot has arrived at its goal, its nominal control is the one
+that keeps it there, so arriving robots stop. The objective is the rollout
+cost J (``mdoc.cost.rollout_cost``: goal, detour, progress, path and collision
+terms) plus
 ``config.refine_smooth_weight * sum_t ||p_{t+2} - 2 p_{t+1} + p_t||^2`` [m^2].
 
 The candidate with the lowest objective replaces the incumbent only if its
@@ -53,8 +54,8 @@ from mdoc.problem import Problem
 from mdoc.result import PlanResult
 
 #: Binomial low-pass kernel of the smoothing proposals, 13 taps (about a Gaussian of
-#: 1.7 steps std; gain 0 at the Nyquist frequency). Wide enough that a few iterations
-#: straighten a zig-zag of the diffusion: 5 taps needed twice the iterations for it.
+#: sqrt(3) steps std; gain 0 at the Nyquist frequency): wide enough that a few
+#: iterations straighten the diffusion's zig-zag (a 5-tap kernel needed more).
 KERNEL = tuple(float(math.comb(12, k)) for k in range(13))
 
 
