@@ -46,7 +46,7 @@ def test_proposals_are_scaled_by_each_control_box():
     env = load_map("empty")
     problem = Problem.create(model, env, [0.0, 0.0], [0.5, 0.0])
     y = jnp.asarray(np.linspace(-0.3, 0.3, 2 * 4 * 3).reshape(4, 2, 3), jnp.float32)
-    ev = evaluate(model, env, problem, MDOCConfig.create(horizon=5), y)
+    ev = evaluate(model, env, problem, MDOCConfig.create(horizon=5), y, hold=False)
     np.testing.assert_allclose(np.asarray(ev.controls), 10.0 * np.asarray(y), rtol=1e-6)
 
 
