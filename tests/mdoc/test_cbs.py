@@ -346,9 +346,9 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     monkeypatch.setattr(lowlevel, "plan", spy)
     seen = []
     opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2, avoid_paths=False)
-    # key 1 with the projected mean, white noise and no goal hold: an instance whose search
-    # takes several expansions (key 0 is solved by the first; with the defaults so is key 1)
-    paper = PROJECTED.replace(noise_beta=0.0, goal_hold=False)
+    # key 1 with the projected mean: an instance whose search takes several expansions
+    # (key 0 is solved by the first)
+    paper = PROJECTED
     result = cbs.solve(
         MODEL, ENV, PROBLEMS, paper, key=jax.random.key(1), options=opts, callback=seen.append
     )
@@ -424,7 +424,8 @@ def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
         return plans
 
     monkeypatch.setattr(lowlevel.LowLevel, "replan", fail_guided)
-    result = _solve(1)
+    # key 1 without refinement: a root with conflicts (refined, its root is already solved)
+    result = _solve(1, config=CONFIG.replace(refine_steps=0))
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     guided = [i for i, (_, g) in enumerate(calls) if g]
