@@ -346,9 +346,9 @@ def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
     monkeypatch.setattr(lowlevel, "plan", spy)
     seen = []
     opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2, avoid_paths=False)
-    # key 1 with the projected mean: an instance whose search takes several expansions
-    # (key 0 is solved by the first)
-    paper = PROJECTED
+    # key 1 with the projected mean and no refinement: an instance whose search takes
+    # several expansions (key 0, or a refined root, is solved by the first)
+    paper = PROJECTED.replace(refine_steps=0)
     result = cbs.solve(
         MODEL, ENV, PROBLEMS, paper, key=jax.random.key(1), options=opts, callback=seen.append
     )
