@@ -765,7 +765,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         progress.close()
     keys = {t.key for t in trials}
-    summary = summarize([r for r in read_results(csv_path)[0] if row_key(r) in keys])
+    rows = [r for r in read_results(csv_path)[0] if row_key(r) in keys]  # this run's trials
+    summary = summarize(rows)
     table = markdown_table(summary, reference)
     with atomic_output(out / "summary.md") as tmp:
         tmp.write_text(table)

@@ -246,6 +246,16 @@ def fake_runs(monkeypatch):
     return ran
 
 
+def test_plots_cover_the_rows_this_run_adds_and_resumes(tmp_path, fake_runs, monkeypatch):
+    drawn = []
+    monkeypatch.setattr(plots, "plot_summary", lambda summary, ref, out: [])
+    monkeypatch.setattr(plots, "plot_expansions", lambda rows, *a: drawn.append(rows))
+    assert sweep.run(_args(tmp_path, seeds=2)) == 0
+    assert sweep.run(_args(tmp_path, seeds=3)) == 0  # resumes seeds 0, 1; runs seed 2
+    assert fake_runs == [[0, 1], [2]]
+    assert [sorted(int(r["seed"]) for r in rows) for rows in drawn] == [[0, 1], [0, 1, 2]]
+
+
 def test_resume_drops_reports_and_reruns_malformed_rows(tmp_path, fake_runs, caplog):
     assert sweep.run(_args(tmp_path, seeds=4, no_plots=True)) == 0
     path = tmp_path / "results.csv"
