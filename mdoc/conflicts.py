@@ -125,19 +125,28 @@ def _find_conflicts(positions: jax.Array, radii: jax.Array, margin: jax.Array) -
     )
 
 
+def _earliest(conflicts: Conflicts, among: np.ndarray) -> tuple[int, int, int] | None:
+    """``(i, j, h)`` of the earliest conflict of the pairs ``among`` (a mask), or None.
+
+    Ties in h go to the lowest pair index (lexicographically smallest ``(i, j)``):
+    argmin returns the first.
+    """
+    steps = np.asarray(conflicts.first_step)
+    hits = np.flatnonzero(among & (steps >= 0))
+    if hits.size == 0:
+        return None
+    p = hits[np.argmin(steps[hits])]
+    i, j = np.asarray(conflicts.pairs)[p]
+    return int(i), int(j), int(steps[p])
+
+
 def first_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
     """The conflict CBS resolves next: ``(i, j, h)``, or None without conflicts.
 
     The earliest conflict time h over all pairs; ties go to the lowest pair
     index (lexicographically smallest ``(i, j)``).
     """
-    steps = np.asarray(conflicts.first_step)
-    hits = np.flatnonzero(steps >= 0)
-    if hits.size == 0:
-        return None
-    p = hits[np.argmin(steps[hits])]  # argmin returns the first, i.e. lowest pair index
-    i, j = np.asarray(conflicts.pairs)[p]
-    return int(i), int(j), int(steps[p])
+    return _earliest(conflicts, np.ones(np.shape(conflicts.first_step), bool))
 
 
 def busiest_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
@@ -147,17 +156,12 @@ def busiest_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
     :func:`first_conflict`. Resolving it replans the robot that blocks most
     others (in one child) and one of them (in the other).
     """
-    steps = np.asarray(conflicts.first_step)
-    hit = steps >= 0
+    hit = np.asarray(conflicts.first_step) >= 0
     if not hit.any():
         return None
     pairs = np.asarray(conflicts.pairs)
-    count = np.bincount(pairs[hit].ravel(), minlength=int(pairs.max()) + 1)
-    robot = int(np.argmax(count))
-    mine = np.flatnonzero(hit & np.any(pairs == robot, axis=1))
-    p = mine[np.argmin(steps[mine])]
-    i, j = pairs[p]
-    return int(i), int(j), int(steps[p])
+    robot = int(np.argmax(np.bincount(pairs[hit].ravel())))
+    return _earliest(conflicts, np.any(pairs == robot, axis=1))
 
 
 def count_conflicts(positions: jax.Array, radius, margin: float = ROBOT_MARGIN) -> int:
