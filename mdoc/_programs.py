@@ -41,7 +41,7 @@ import jax
 logger = logging.getLogger(__name__)
 
 FOLDER = "mdoc-programs"
-"""Folder of the executables inside JAX's compilation cache directory."""
+"""Folder of the kept (serialized, traced) programs inside JAX's compilation cache directory."""
 _TRACED_PACKAGES = ("mdoc", "dynamics")
 
 _loaded: dict[str, tuple[Callable, Any]] = {}  # key -> (jitted export call, output tree)
