@@ -103,3 +103,21 @@ def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypa
     for a, b in zip(jax.tree.leaves(plain), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(kept_plan.states, plain.states)
+
+
+def test_a_warm_start_is_its_own_kept_program_and_loads_bit_identically(kept):
+    where, new_process = kept
+    model = dynamics.get("single_integrator")
+    env = load_map("empty")
+    config = MDOCConfig.create(num_samples=8, num_steps=3, horizon=8)
+    problem = Problem.create(model, env, (-0.8, 0.0), (-0.4, 0.1))
+    key = jax.random.key(3)
+    warm = planner.warm_start(np.full((2, 7, 2), 0.3), 1, np.array([True, False]))
+    planner.plan(model, env, [problem] * 2, config, key=key)
+    kept_plan = planner.plan(model, env, [problem] * 2, config, key=key, warm=warm)
+    assert len(list(where.iterdir())) == 2  # the warm start's tree is part of the key
+    new_process()
+    loaded = planner.plan(model, env, [problem] * 2, config, key=key, warm=warm)
+    assert len(list(where.iterdir())) == 2
+    for a, b in zip(jax.tree.leaves(kept_plan), jax.tree.leaves(loaded), strict=True):
+        np.testing.assert_array_equal(a, b)
