@@ -25,6 +25,15 @@ its spheres alone, as in the paper. A guided child without a feasible plan
 replanned once more without them, with the same key, in one call for all such
 children of the expansion.
 
+Warm starts (``SearchOptions.warm_start``, beyond the paper): a child's robot
+is replanned from its controls in the parent at a lower noise level
+(:class:`mdoc.diffusion.WarmStart`) instead of from noise.
+
+Bypass (``SearchOptions.bypass``, beyond the paper): when a child's new plan
+resolves the parent's conflict without adding conflicting pairs or, beyond
+a tolerance, cost, the parent adopts that plan and goes back to the open
+list with its own constraints instead of being split (:func:`_bypasses`).
+
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
@@ -33,6 +42,7 @@ instance, the options and the key.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable, Sequence
@@ -78,11 +88,17 @@ class _Node:
     status: np.ndarray  # (N,) int32
     conflicts: int  # conflicting pairs
     conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
+    pairs: frozenset[tuple[int, int]]  # the conflicting pairs (i, j), i < j
+
+
+def _rank(node: _Node) -> tuple[int, float, int]:
+    """The open list's order: (conflicting pairs, sum of costs, node id)."""
+    return node.conflicts, float(np.sum(node.costs)), node.id
 
 
 def _entry(node: _Node) -> tuple[int, float, int, _Node]:
-    """An open-list record: (conflicting pairs, sum of costs, node id, node)."""
-    return node.conflicts, float(np.sum(node.costs)), node.id, node
+    """An open-list record: ``_rank(node)`` and the node."""
+    return (*_rank(node), node)
 
 
 def _pop(open_nodes: list, weight: float | None) -> _Node:
@@ -99,6 +115,44 @@ def _pop(open_nodes: list, weight: float | None) -> _Node:
         focal = [k for k in focal if open_nodes[k][1] <= bound]
     best = min(focal, key=lambda k: open_nodes[k][:3])
     return open_nodes.pop(best)[3]
+
+
+def _bypasses(parent: _Node, child: _Node, robot: int, tolerance: float) -> bool:
+    """Whether ``child`` (``robot`` replanned) may lend its plan to ``parent``
+    (``SearchOptions.bypass``).
+
+    It must resolve the parent's conflict (that pair no longer conflicts), have
+    no more conflicting pairs, and the robot's cost may exceed its cost in the
+    parent by at most ``tolerance`` times that cost (MDOC's costs are positive).
+    The child's plan satisfies the parent's constraints, which are a subset of
+    its own, so the parent stays a valid node.
+    """
+    i, j, _ = parent.conflict
+    return (
+        (min(i, j), max(i, j)) not in child.pairs
+        and child.conflicts <= parent.conflicts
+        and child.costs[robot] <= (1.0 + tolerance) * parent.costs[robot]
+    )
+
+
+def _bypass(
+    parent: _Node, children: list[_Node | None], robots: list[int], tolerance: float | None
+) -> _Node | None:
+    """``parent`` with the plan of its best bypassing child (by open-list order), or None.
+
+    The node keeps the child's id and plans but the parent's constraints.
+    """
+    if tolerance is None:
+        return None
+    able = [
+        c
+        for c, z in zip(children, robots, strict=True)
+        if c is not None and _bypasses(parent, c, z, tolerance)
+    ]
+    if not able:
+        return None
+    best = min(able, key=_rank)
+    return dataclasses.replace(best, spheres=parent.spheres)
 
 
 def make_problems(
@@ -205,7 +259,7 @@ def solve(
     low = LowLevel(model, env, problems, config, options)
     n, horizon = len(problems), config.horizon
     radii = low.radii  # (N,) R_i [m]
-    expansions = 0
+    expansions = bypasses = 0
     next_id = 1
 
     def result(status: str, node: _Node | None) -> SearchResult:
@@ -230,12 +284,14 @@ def solve(
             wall_time=clock.elapsed(),
             overrun=clock.overrun(),
             planner="cbs",
+            bypasses=bypasses,
         )
 
     choose = busiest_conflict if options.busiest_conflict else first_conflict
 
     def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
         found = find_conflicts(positions, radii, options.margin)
+        pairs = np.asarray(found.pairs)[np.asarray(found.first_step) >= 0]
         return _Node(
             node_id,
             tuple(spheres),
@@ -246,6 +302,7 @@ def solve(
             status,
             int(found.num_pairs),
             choose(found),
+            frozenset((int(i), int(j)) for i, j in pairs),
         )
 
     def child(node, requests, node_id, robots, spheres, plans) -> _Node:
@@ -288,7 +345,7 @@ def solve(
             if node.conflict is None:
                 return result(SOLVED, node)
             batch.append(node)
-        robots, spheres, ids, parents, paths = [], [], [], [], []
+        robots, spheres, ids, parents, paths, warm = [], [], [], [], [], []
         for node in batch:
             i, j, h = node.conflict
             window = (max(0, h - options.window), min(horizon - 1, h + options.window))
@@ -298,13 +355,14 @@ def solve(
                 spheres.append(node.spheres[z].add(node.positions[o, h], sphere_radius, *window))
                 ids.append(next_id)
                 parents.append(node)
+                warm.append(node.controls[z])
                 next_id += 1
                 if options.avoid_paths:
                     clear = radii[z] + radii + options.margin  # (N,) R_z + R_o + margin
                     paths.append(Paths.create(node.positions, clear, np.arange(n) != z))
         keys = [jax.random.fold_in(key, c) for c in ids]
         others = np.stack([node.positions for node in parents])
-        plans = low.replan(robots, spheres, keys, others, paths or None)
+        plans = low.replan(robots, spheres, keys, others, paths or None, warm)
         failed = [b for b in range(len(robots)) if paths and not plans.feasible[b]]
         if failed and not clock.out():  # guided by the paths F found no plan: try without
             plans = plans.merged(
@@ -314,17 +372,27 @@ def solve(
                     [spheres[b] for b in failed],
                     [keys[b] for b in failed],
                     others[failed],
+                    warm=[warm[b] for b in failed],
                 ),
             )
-        for b in range(len(robots)):
-            if plans.feasible[b]:
-                open_nodes.append(_entry(child(parents[b], [b], ids[b], robots, spheres, plans)))
-        if options.merge_children:  # requests 2k and 2k + 1: robots i and j of one parent
-            for b in range(0, len(robots), 2):
-                if plans.feasible[b] and plans.feasible[b + 1]:
-                    both = child(parents[b], [b, b + 1], next_id, robots, spheres, plans)
-                    open_nodes.append(_entry(both))
-                    next_id += 1
+        children = [
+            child(parents[b], [b], ids[b], robots, spheres, plans) if plans.feasible[b] else None
+            for b in range(len(robots))
+        ]
+        for t, node in enumerate(batch):  # requests 2t and 2t + 1: robots i and j of node
+            pair = [2 * t, 2 * t + 1]
+            adopted = _bypass(
+                node, [children[b] for b in pair], robots[2 * t : 2 * t + 2], options.bypass
+            )
+            if adopted is not None:
+                open_nodes.append(_entry(adopted))
+                bypasses += 1
+                continue
+            open_nodes.extend(_entry(children[b]) for b in pair if children[b] is not None)
+            if options.merge_children and all(children[b] is not None for b in pair):
+                both = child(node, pair, next_id, robots, spheres, plans)
+                open_nodes.append(_entry(both))
+                next_id += 1
         for node in batch:
             expansions += 1
             if callback is not None:

@@ -72,6 +72,18 @@ class SearchOptions:
         a plan, also add the node with both robots replanned (the union of the
         two children's constraints; it needs no planner call). False adds the
         two children only (the paper's).
+      warm_start: beyond the paper: None (the default) replans a child's robot
+        from noise, as the paper; a fraction ``f`` in (0, 1] starts it from the
+        robot's controls in the parent, ``round(f K)`` reverse steps before the
+        end (:class:`mdoc.diffusion.WarmStart`), so the new plan is a local
+        repair of the old one around the new sphere.
+      bypass: beyond the paper: None (the default) always splits; a tolerance
+        ``t >= 0`` adopts a child's plan into its parent, which is expanded
+        again instead of splitting, when the child resolves the parent's
+        conflict (that pair no longer conflicts), has no more conflicting pairs
+        and the replanned robot's cost grew by at most ``t`` times its cost in
+        the parent (classic CBS bypass, which asks for an equal cost; MDOC's
+        costs vary from key to key, see docs/design.md).
     """
 
     time_limit: float = 300.0
@@ -89,6 +101,8 @@ class SearchOptions:
     focal_weight: float | None = None
     busiest_conflict: bool = False
     merge_children: bool = False
+    warm_start: float | None = None
+    bypass: float | None = None
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -120,6 +134,16 @@ class SearchOptions:
             _is_number(weight) and math.isfinite(weight) and weight >= 1
         ):
             raise InvalidInputError(f"focal_weight must be None or a number >= 1, got {weight!r}")
+        fraction = out.warm_start
+        if fraction is not None and not (_is_number(fraction) and 0 < fraction <= 1):
+            raise InvalidInputError(
+                f"warm_start must be None or a number in (0, 1], got {fraction!r}"
+            )
+        tolerance = out.bypass
+        if tolerance is not None and not (
+            _is_number(tolerance) and math.isfinite(tolerance) and tolerance >= 0
+        ):
+            raise InvalidInputError(f"bypass must be None or a number >= 0, got {tolerance!r}")
         for name in (
             "select_candidates",
             "all_conflicts",
@@ -166,6 +190,8 @@ class SearchResult:
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
       planner: ``"cbs"`` or ``"prioritized"``.
+      bypasses: CBS expansions that adopted a child's plan instead of
+        splitting (``SearchOptions.bypass``); 0 for prioritized planning.
       overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
         the limit is checked between planner calls, and a running call -- the
         root's first one includes compilation -- is never interrupted.
@@ -183,6 +209,7 @@ class SearchResult:
     wall_time: float
     planner: str
     overrun: float = 0.0
+    bypasses: int = 0
 
     @property
     def solved(self) -> bool:
