@@ -179,6 +179,10 @@ def plan(
     config = MDOCConfig.create() if config is None else config
     flags = {"return_candidates": return_candidates, "record": record}
     if warm is not None:
+        if not isinstance(warm, WarmStart):
+            raise InvalidInputError(
+                f"warm must come from mdoc.planner.warm_start, got a {type(warm).__name__}"
+            )
         batch = np.shape(problems.start)[0] if isinstance(problems, Problem) else len(problems)
         shape = (batch, config.horizon - 1, model.nu)
         if tuple(np.shape(warm.controls)) != shape or np.shape(warm.steps) != (batch,):

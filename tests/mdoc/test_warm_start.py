@@ -100,3 +100,9 @@ def test_bad_warm_starts_are_one_line_errors(controls, steps, given, match):
         warm = planner.warm_start(controls, steps, given)
         planner.plan(SI, ENV, PROBLEMS, CONFIG, key=KEY, warm=warm)
     assert "\n" not in str(info.value)
+
+
+def test_a_warm_start_must_be_made_by_warm_start():
+    with pytest.raises(InvalidInputError, match="mdoc.planner.warm_start") as info:
+        planner.plan(SI, ENV, PROBLEMS, CONFIG, key=KEY, warm=(DETOUR, 5, True))
+    assert "\n" not in str(info.value)
