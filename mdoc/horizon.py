@@ -3,16 +3,25 @@
 A fixed H per map size (the paper's 64 / 128 / 196) gives a slow model too
 little time and wastes steps on a fast one. The rule here:
 
-1. ``reach(model)[h]``: the farthest a robot gets from rest in ``h`` steps
+1. ``reach(model)[h]``: how far a robot gets from rest in ``h`` steps
    with one constant control, the best of every control whose channels sit
    at the box's lower end, centre or upper end (``3^nu - 1`` rollouts of the
    generated dynamics in float64, the state clipped to its box after each step
    as the planner's barriers would hold it). This is the bang-bang straight
    line: it includes acceleration (double integrator) and the top speed.
+   For a model without a heading it is the progress in a direction: a box
+   of controls moves the integrators ``sqrt(2)`` times faster along its
+   diagonal than along an axis. The straight-line share of the way runs in
+   the goal's direction; the detour around obstacles in any, so it gets the
+   reach of the direction where the best control makes least (with the
+   diagonal speed for all of it, the longest detours of the integrators ran
+   out of time a few tenths of a metre short). A model with a heading turns
+   first (below) and then drives straight, so its reach is the distance.
    ``turn``: for a model with a heading, the steps the same rollouts need to
    turn by a quarter turn (a robot that drives both ways faces any goal
    after at most that), else 0.
-2. ``steps = turn + min {h : reach[h] >= d}`` for the start–goal distance ``d``
+2. ``steps = turn + min {h : reach[h] >= d}`` (the two reaches weighted by
+   the shares of the straight line and the detour in ``d``) for the start–goal distance ``d``
    through free space (straight line plus the detour around obstacles,
    ``mdoc.guide``), the largest over the robots planned together.
 3. ``H = 1 + ceil(slack * steps)``, rounded up to a multiple of
@@ -38,6 +47,9 @@ from mdoc.maps import Map
 #: H is rounded up to a multiple of this.
 ROUND_TO = 16
 
+#: Directions in which :func:`reach` measures the progress of a model without a heading.
+DIRECTIONS = 64
+
 #: Longest straight-line rollout [steps] tried before a model is declared unable to move.
 MAX_STEPS = 16_384
 
@@ -58,7 +70,11 @@ def _corner_controls(model) -> np.ndarray:
 
 @functools.lru_cache(maxsize=64)
 def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(distance, turn)``, each ``(steps + 1,)``: the best over the corner controls so far."""
+    """``(positions (steps + 1, 2, C), turn (steps + 1,))`` of the corner-control rollouts.
+
+    ``positions``: where each of the ``C`` constant controls has taken the robot
+    from rest at the origin; ``turn`` [rad]: the largest heading change so far.
+    """
     controls = _corner_controls(model)
     lower, upper = np.asarray(model.state_lower)[:, None], np.asarray(model.state_upper)[:, None]
     heading = model.heading_index
@@ -70,24 +86,44 @@ def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
             x = jnp.clip(model.step(x, u), lower, upper)
             p = model.position(x)
             turned = jnp.abs(x[heading] - x0[heading]) if heading is not None else 0.0 * p[0]
-            return x, (jnp.max(jnp.hypot(p[0], p[1])), jnp.max(turned))
+            return x, (p, jnp.max(turned))
 
-        _, (dist, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
-        dist, turn = np.asarray(dist, np.float64), np.asarray(turn, np.float64)
-    best = np.maximum.accumulate(np.concatenate([[0.0], dist]))
-    return best, np.maximum.accumulate(np.concatenate([[0.0], turn]))
+        _, (p, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
+        p, turn = np.asarray(p, np.float64), np.asarray(turn, np.float64)
+    positions = np.concatenate([np.zeros((1,) + p.shape[1:]), p])
+    return positions, np.maximum.accumulate(np.concatenate([[0.0], turn]))
 
 
-def reach(model, steps: int) -> np.ndarray:
-    """``(steps + 1,)`` [m]: the farthest straight-line distance from rest after 0 .. steps steps.
+def reach(model, steps: int, along=None) -> np.ndarray:
+    """``(steps + 1,)`` [m]: how far the best constant control gets in 0 .. steps steps.
 
-    Non-decreasing by construction (the best so far), ``reach[0] = 0``.
+    A model with a heading: the distance from the start, in any direction (it
+    turns first). Without one: the progress along the vector ``along (2,)``,
+    or with ``None`` in the direction where the best control makes least (of
+    :data:`DIRECTIONS`). Non-decreasing (the best so far), ``reach[0] = 0``.
     """
-    return _rollouts(model, int(steps))[0]
+    positions = _rollouts(model, int(steps))[0]
+    if model.heading_index is not None:
+        far = np.max(np.hypot(positions[:, 0], positions[:, 1]), axis=1, keepdims=True)
+    else:
+        if along is None:
+            angles = np.linspace(0.0, 2 * np.pi, DIRECTIONS, endpoint=False)
+            directions = np.stack([np.cos(angles), np.sin(angles)])
+        else:
+            along = np.asarray(along, np.float64).reshape(2, 1)
+            directions = along / max(float(np.hypot(*along[:, 0])), 1e-12)
+        far = np.max(np.einsum("hic,id->hdc", positions, directions), axis=2)
+    return np.min(np.maximum.accumulate(far, axis=0), axis=1)
 
 
-def steps_to_cover(model, distance: float) -> int:
-    """The fewest steps after which :func:`reach` is at least ``distance`` [m].
+def steps_to_cover(model, distance: float, along=None) -> int:
+    """The fewest steps after which the robot can cover ``distance`` [m].
+
+    ``along (2,)`` [m]: the start-to-goal vector. Its length of ``distance``
+    runs in its direction (:func:`reach` along it), the rest (the detour
+    around obstacles) in any direction (:func:`reach` with ``None``); the two
+    reaches are weighted by those shares. Without it all of the way may run
+    in any direction.
 
     Raises:
       InvalidInputError: the model does not cover it within :data:`MAX_STEPS`
@@ -95,9 +131,12 @@ def steps_to_cover(model, distance: float) -> int:
     """
     if distance <= 0:
         return 0
+    share = 0.0 if along is None else min(float(np.hypot(*np.ravel(along))) / distance, 1.0)
     steps = 64
     while True:
-        curve = reach(model, steps)
+        curve = (1.0 - share) * reach(model, steps)
+        if share > 0:
+            curve = curve + share * reach(model, steps, along)
         if curve[-1] >= distance:
             return int(np.argmax(curve >= distance))
         if steps >= MAX_STEPS:
@@ -129,13 +168,14 @@ def steps_to_turn(model) -> int:
         steps *= 4
 
 
-def horizon_for(model, distance: float, *, slack: float, minimum: int = 2) -> int:
+def horizon_for(model, distance: float, *, slack: float, minimum: int = 2, along=None) -> int:
     """H for a robot that must cover ``distance`` [m]: ``1 + ceil(slack * steps)`` rounded up.
 
-    ``steps`` is :func:`steps_to_turn` plus :func:`steps_to_cover`; see the
-    module docstring; ``minimum`` is the smallest H returned.
+    ``steps`` is :func:`steps_to_turn` plus :func:`steps_to_cover` (with
+    ``along``, the start-to-goal vector); see the module docstring;
+    ``minimum`` is the smallest H returned.
     """
-    steps = steps_to_turn(model) + steps_to_cover(model, distance)
+    steps = steps_to_turn(model) + steps_to_cover(model, distance, along)
     raw = 1 + math.ceil(slack * steps - 1e-9)
     return max(int(minimum), ROUND_TO * math.ceil(raw / ROUND_TO))
 
@@ -160,5 +200,13 @@ def planning_horizon(model, env: Map, starts, goals, *, slack: float, radius: fl
     goals = np.asarray(goals, np.float64).reshape(-1, 2)
     if starts.shape != goals.shape:
         raise InvalidInputError(f"{len(starts)} starts but {len(goals)} goals")
-    distance = max(free_distance(env, s, g, radius) for s, g in zip(starts, goals, strict=True))
-    return horizon_for(model, distance, slack=slack, minimum=map_horizon(env))
+    return max(
+        horizon_for(
+            model,
+            free_distance(env, s, g, radius),
+            slack=slack,
+            minimum=map_horizon(env),
+            along=g - s,
+        )
+        for s, g in zip(starts, goals, strict=True)
+    )

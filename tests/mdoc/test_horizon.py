@@ -29,22 +29,44 @@ FIXTURES = Path(__file__).parent / "fixtures" / "custom_models.py"
 @pytest.fixture(scope="module")
 def custom():
     dynamics.load_plugin(FIXTURES)
-    return {name: dynamics.get(name) for name in ("wheel_drive", "slow_point", "fast_point")}
+    names = ("wheel_drive", "slow_point", "fast_point", "stretched_point")
+    return {name: dynamics.get(name) for name in names}
 
 
-def test_single_integrator_covers_a_distance_along_the_box_diagonal():
+def test_single_integrator_covers_a_distance_at_its_speed_along_an_axis():
+    # Not the sqrt(2) of the box diagonal: a path may have to run along an axis.
     model = dynamics.get("single_integrator")
-    np.testing.assert_allclose(reach(model, 5), math.sqrt(2) * DT * np.arange(6), rtol=1e-12)
-    assert steps_to_cover(model, 2.0) == math.ceil(2.0 / (math.sqrt(2) * DT)) == 19
+    np.testing.assert_allclose(reach(model, 5), DT * np.arange(6), rtol=1e-12)
+    assert steps_to_cover(model, 2.0) == math.ceil(2.0 / DT) == 26
     assert steps_to_turn(model) == 0
 
 
+def test_reach_is_the_progress_in_the_worst_direction(custom):
+    # 2 m/s along x but 0.5 m/s along y: a path that must run along y sets the pace.
+    np.testing.assert_allclose(reach(custom["stretched_point"], 5), 0.5 * DT * np.arange(6))
+    assert steps_to_cover(custom["stretched_point"], 1.0) == math.ceil(1.0 / (0.5 * DT)) == 26
+
+
+def test_the_straight_share_of_the_way_runs_in_the_goal_direction():
+    model = dynamics.get("single_integrator")
+    diagonal = math.sqrt(2.0)
+    # All of 2 m straight along the diagonal: sqrt(2) m/s; along an axis: 1 m/s.
+    assert steps_to_cover(model, 2.0, [diagonal, diagonal]) == math.ceil(2.0 / (diagonal * DT))
+    assert steps_to_cover(model, 2.0, [0.0, -2.0]) == math.ceil(2.0 / DT) == 26
+    # 1 m straight along the diagonal and a 1 m detour: half of each speed.
+    half = 0.5 * (1.0 + diagonal) * DT
+    assert steps_to_cover(model, 2.0, [0.5 * diagonal, 0.5 * diagonal]) == math.ceil(2 / half) == 22
+    # A model with a heading turns first: its reach does not depend on the direction.
+    unicycle = dynamics.get("unicycle")
+    assert steps_to_cover(unicycle, 2.0, [diagonal, diagonal]) == steps_to_cover(unicycle, 2.0)
+
+
 def test_double_integrator_accelerates_first():
-    # From rest with a = (1, 1): |p| = sqrt(2) (h dt)^2 / 2 while |v| < 1.
+    # From rest with a = (1, 0) (along an axis): |p| = (h dt)^2 / 2 while |v| < 1.
     model = dynamics.get("double_integrator")
     h = np.arange(6)
-    np.testing.assert_allclose(reach(model, 5), math.sqrt(2) * (h * DT) ** 2 / 2, rtol=1e-12)
-    assert steps_to_cover(model, 0.2) == math.ceil(math.sqrt(0.2 * math.sqrt(2)) / DT) == 7
+    np.testing.assert_allclose(reach(model, 5), (h * DT) ** 2 / 2, rtol=1e-12)
+    assert steps_to_cover(model, 0.2) == math.ceil(math.sqrt(0.4) / DT) == 9
 
 
 def test_unicycle_drives_straight_and_turns_a_quarter_turn():
@@ -57,9 +79,8 @@ def test_custom_models_use_their_own_control_box(custom):
     # wheel_drive: 10 rad/s wheels of 0.05 m give 0.5 m/s and 5 rad/s.
     assert steps_to_cover(custom["wheel_drive"], 1.0) == math.ceil(1.0 / (0.5 * DT)) == 26
     assert steps_to_turn(custom["wheel_drive"]) == math.ceil((math.pi / 2) / (5.0 * DT)) == 5
-    slow = math.ceil(1.6 / (0.3 * math.sqrt(2) * DT))
-    assert steps_to_cover(custom["slow_point"], 1.6) == slow == 49
-    assert steps_to_cover(custom["fast_point"], 1.6) == math.ceil(1.6 / (3 * math.sqrt(2) * DT))
+    assert steps_to_cover(custom["slow_point"], 1.6) == math.ceil(1.6 / (0.3 * DT)) == 69
+    assert steps_to_cover(custom["fast_point"], 1.6) == math.ceil(1.6 / (3 * DT)) == 7
 
 
 def test_horizon_is_slack_times_steps_rounded_up():
@@ -96,12 +117,12 @@ def test_a_model_that_cannot_move_is_refused():
 
 
 def test_the_slow_model_gets_time_for_the_circle(custom):
-    # Empty-map circle: every robot crosses 1.6 m; 0.3 m/s per axis covers it in 49 steps.
+    # Empty-map circle: every robot crosses 1.6 m; 0.3 m/s along an axis covers it in 69 steps.
     from mdoc.setups import make_setup
 
     env = load_map("empty")
     starts, goals = make_setup(env, "circle", 4)
     slack = float(MDOCConfig.create().horizon_slack)
-    expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 49)) / ROUND_TO)
+    expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 69)) / ROUND_TO)
     assert planning_horizon(custom["slow_point"], env, starts, goals, slack=slack) == expected
     assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64
