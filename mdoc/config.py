@@ -25,6 +25,9 @@ WEIGHTED_MEANS = ("nominal", "projected")
 #: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
 MAX_NOISE_BETA = 4.0
 
+#: Fastest replay of a plan that refinement proposes (``refine_warp``).
+MAX_WARP = 4.0
+
 
 def _static(**kw):
     return field(metadata={"static": True}, **kw)
@@ -86,6 +89,9 @@ class MDOCConfig:
         control units (the box is [-1, 1]).
       refine_beta: exponent of that noise's ``1/f^beta`` spectrum over the
         horizon (``mdoc.colour``), in [0, 4]; 0 is white noise.
+      refine_warp: the fastest replay of the plan among refinement's proposals
+        (``mdoc.refine.warp``), in [1, 4]; 1 = none. 2 reached fewer goals on
+        the hardest coverage rows than 1.5: faster replays saturate the box.
       refine_smooth_weight: [1/m^2] weight of the bending term
         ``sum_t ||p_{t+2} - 2 p_{t+1} + p_t||^2`` that refinement adds to J.
     """
@@ -117,6 +123,7 @@ class MDOCConfig:
     horizon_slack: jax.Array = 2.5
     refine_noise: jax.Array = 0.1
     refine_beta: jax.Array = 2.0
+    refine_warp: jax.Array = 1.5
     refine_smooth_weight: jax.Array = 50.0
 
     @classmethod
@@ -174,6 +181,9 @@ class MDOCConfig:
         beta = float(values["refine_beta"])
         if beta > MAX_NOISE_BETA:
             raise InvalidInputError(f"refine_beta must be in [0, {MAX_NOISE_BETA:g}], got {beta}")
+        warp = float(values["refine_warp"])
+        if not 1.0 <= warp <= MAX_WARP:
+            raise InvalidInputError(f"refine_warp must be in [1, {MAX_WARP:g}], got {warp}")
         if float(values["temperature"]) <= 0.0:
             raise InvalidInputError("temperature must be positive")
         if not 0.0 < float(values["beta_start"]) <= float(values["beta_end"]) < 1.0:

@@ -11,13 +11,21 @@ polishes its result instead:
 ``R = config.refine_steps`` iterations, each scoring M candidates around the
 incumbent plan ``y`` (normalised, projected controls ``(H-1, nu)``)::
 
-    y_m = y + a_m (S y - y) + sigma * c_m,      a_m = m / (M - 1),
+    y_m = W_m(y + a_m (S y - y)) + sigma * c_m,      a_m = m / (M - 1),
 
 with ``S`` a 13-tap binomial low-pass filter along time (the one direction
 white noise cannot reach: a high-frequency zig-zag is removed by averaging,
-not by adding smooth noise), ``c_m`` proposal noise with a ``1/f^beta``
+not by adding smooth noise), ``W_m`` a time warp (:func:`warp`) that replays
+the controls ``s_m`` times faster, ``c_m`` proposal noise with a ``1/f^beta``
 spectrum (``mdoc.colour``, ``config.refine_beta``) of std
-``sigma = config.refine_noise``, and candidate 0 the incumbent itself. Every
+``sigma = config.refine_noise``, and candidate 0 the incumbent itself. The
+warp is the second direction noise cannot reach: the diffusion's plans move
+at a fraction of the top speed (its weighted means average speeds of
+candidates that go different ways), so a long detour can run out of time a
+few tenths of a metre short; a plan replayed faster along the same path
+arrives early and its tail (the last control, held) carries it on. The even
+candidates keep ``s_m = 1``; the odd ones take ``s_m`` evenly from 1 to
+``config.refine_warp``. Every
 candidate goes through F with the goal hold (``mdoc.hold``): from the first
 state at which a robot has arrived at its goal, its nominal control is the one
 that keeps it there, so arriving robots stop. The objective is the rollout
@@ -74,6 +82,27 @@ def smooth(y: jax.Array) -> jax.Array:
     total = sum(KERNEL)
     n = y.shape[0]
     return sum((w / total) * padded[i : i + n] for i, w in enumerate(KERNEL))
+
+
+def warp(y: jax.Array, speed: jax.Array, degree: int) -> jax.Array:
+    """``y (T, nu, M)`` replayed ``speed (M,)`` times faster: ``s^degree y(s t)``.
+
+    ``y(s t)`` is linear in the two neighbouring steps; past the end the last
+    control repeats. For a model whose position is the ``degree``-th integral
+    of controls centred on the control box (the built-in integrators and the
+    unicycle, from rest), that traces the same path ``s`` times faster; the
+    factor ``s^degree`` may leave the box, which F clips. For any other model
+    it is only a proposal, which refinement accepts only if it is better.
+    """
+    n = y.shape[0]
+    t = jnp.arange(n, dtype=y.dtype)[:, None] * speed[None, :]
+    lower = jnp.minimum(jnp.floor(t), n - 1).astype(jnp.int32)
+    upper = jnp.minimum(lower + 1, n - 1)
+    frac = jnp.clip(t - lower, 0.0, 1.0)[:, None, :]
+    column = jnp.arange(y.shape[-1])[None, :]
+    # y[i, :, column] is (T, M, nu): the step i of candidate column.
+    at = lambda i: jnp.moveaxis(y[i, :, column], -1, 1)  # noqa: E731
+    return (speed**degree)[None, None, :] * ((1.0 - frac) * at(lower) + frac * at(upper))
 
 
 def bending(positions: jax.Array) -> jax.Array:
@@ -136,6 +165,8 @@ def refine(
     blend = jnp.linspace(0.0, 1.0, m, dtype=jnp.float32)
     spread = jnp.where(jnp.arange(m) > 0, config.refine_noise, 0.0).astype(jnp.float32)
     matrix = colouring_matrix(config.refine_beta, length)
+    odd = jnp.arange(m) % 2 == 1
+    speed = jnp.where(odd, jnp.linspace(1.0, config.refine_warp, m), 1.0).astype(jnp.float32)
 
     def incumbent_of(states, controls, cost) -> Incumbent:
         plan = checks.checked_plan(model, env, problem, states, controls, cost)
@@ -145,7 +176,7 @@ def refine(
     def one(inc: Incumbent, white: jax.Array):
         y = inc.y[..., None]
         noise = colour(white, matrix, config.refine_beta)
-        samples = y + blend * (smooth(y) - y) + spread * noise
+        samples = warp(y + blend * (smooth(y) - y), speed, model.relative_degree) + spread * noise
         ev = evaluate(jnp.clip(samples, -1.0, 1.0))
         positions = jax.vmap(model.position)(ev.states)
         scores = objective(config, ev.cost, positions)

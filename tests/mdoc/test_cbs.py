@@ -37,6 +37,9 @@ CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
 # Three search-mechanics tests count expansions and batches of this exact tiny setup, found
 # with the mean of the projected candidates (the nominal mean takes other search paths).
 PROJECTED = CONFIG.replace(weighted_mean="projected")
+# Without refinement key 0's root plans conflict; refined, they already pass each other, so
+# the tests of what a search does after the root use the diffusion's plans.
+UNREFINED = CONFIG.replace(refine_steps=0)
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
 PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
@@ -134,7 +137,7 @@ def _root_positions():
 def test_time_limit_and_expansion_limit_stop_the_search():
     timed = _solve(0, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0
-    capped = _solve(0, max_expansions=0)
+    capped = _solve(0, config=UNREFINED, max_expansions=0)
     assert capped.status == "expansion_limit" and capped.expansions == 0
     assert capped.conflicts >= 1  # the root's plan, reported as the best node
 
@@ -159,7 +162,7 @@ def test_progress_callback_reports_every_expansion():
 
 
 def test_prioritized_solves_the_crossing():
-    result = _solve(0, solver=cbs.prioritized.solve)
+    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED)
     assert result.status == "solved" and result.planner == "prioritized"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     assert result.expansions >= 1  # later robots had to be replanned around earlier ones
@@ -175,7 +178,7 @@ def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, solver=cbs.prioritized.solve, all_conflicts=all_conflicts)
+    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED, all_conflicts=all_conflicts)
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     rounds = counts[1:]  # after the root: two requests for the same robot, same spheres
@@ -196,7 +199,9 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
     # no restarts: robots keep index order, so robot k's paths are robots 0 .. k-1
-    result = _solve(0, solver=cbs.prioritized.solve, avoid_paths=avoid_paths, restarts=0)
+    result = _solve(
+        0, solver=cbs.prioritized.solve, config=UNREFINED, avoid_paths=avoid_paths, restarts=0
+    )
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     root, rounds = calls[0], calls[1:]

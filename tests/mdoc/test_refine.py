@@ -127,6 +127,8 @@ def test_the_plan_is_the_rollout_and_shapes_do_not_depend_on_refinement():
         ({"refine_beta": 4.5}, "refine_beta must be in [0, 4]"),
         ({"refine_noise": -0.1}, "refine_noise must be non-negative"),
         ({"refine_smooth_weight": float("nan")}, "refine_smooth_weight must be finite"),
+        ({"refine_warp": 0.5}, "refine_warp must be in [1, 4]"),
+        ({"refine_warp": 5.0}, "refine_warp must be in [1, 4]"),
     ],
 )
 def test_bad_refinement_options_give_one_line_errors(options, message):
@@ -140,3 +142,29 @@ def test_refinement_defaults():
     assert float(config.refine_noise) == pytest.approx(0.1)
     assert float(config.refine_beta) == 2.0
     assert float(config.refine_smooth_weight) == 50.0
+    assert float(config.refine_warp) == 1.5
+
+
+def test_warp_replays_the_controls_faster_and_holds_the_last():
+    y = jnp.asarray(np.arange(12, dtype=np.float32).reshape(6, 2, 1) * [1.0, 1.0, 1.0])
+    y = y.at[:, 1].multiply(-1.0)  # (6 steps, 2 channels, 3 candidates)
+    out = np.asarray(refine.warp(y, jnp.array([1.0, 2.0, 1.5]), 1))
+    np.testing.assert_array_equal(out[..., 0], y[..., 0])  # speed 1: unchanged
+    # Speed 2: every second step, doubled, then the last step (doubled) repeats.
+    np.testing.assert_allclose(out[:, 0, 1], 2.0 * np.array([0, 4, 8, 10, 10, 10]))
+    np.testing.assert_allclose(out[:, 1, 1], -2.0 * np.array([1, 5, 9, 11, 11, 11]))
+    # Speed 1.5: at t = 1, halfway between steps 1 and 2 of channel 0 (2 and 4).
+    np.testing.assert_allclose(out[1, 0, 2], 1.5 * 3.0)
+    # Degree 2 (acceleration): the factor is speed squared.
+    np.testing.assert_allclose(refine.warp(y, jnp.array([2.0] * 3), 2)[1, 0, 0], 4.0 * 4.0)
+
+
+def test_a_warped_single_integrator_plan_traces_the_same_path_sooner():
+    # u(t) -> s u(s t): the positions at step t are the old ones at step s t (up to the
+    # first-order error of summing every second step of a slowly varying u, 2.3 % here).
+    t = np.linspace(0.0, 3.0, 100)[:, None, None]
+    u = jnp.asarray(np.sin(t) * np.array([[0.5], [-0.3]]), jnp.float32)
+    fast = refine.warp(u, jnp.array([2.0]), 1)
+    path = np.cumsum(np.asarray(u), axis=0)
+    sooner = np.cumsum(np.asarray(fast), axis=0)
+    np.testing.assert_allclose(sooner[19, :, 0], path[39, :, 0], rtol=0.03)
