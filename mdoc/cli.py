@@ -38,6 +38,9 @@ DEFAULT_OUT = Path("mdoc_out")
 """Folder of the default plan file and pictures of ``mdoc plan``."""
 PLAN_FILE = "plan.json"
 """Name of the plan file that ``mdoc plan --out FOLDER/`` writes in that folder."""
+_HIGH_LEVEL_NAMES = {"cbs": "MDOC-CBS", "prioritized": "prioritized MDOC", "pbs": "PBS over MDOC"}
+"""``--high-level`` choices as ``mdoc plan`` names them (``mdoc.solving.HIGH_LEVELS``, not
+imported here: that loads JAX)."""
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -195,9 +198,10 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     )
     opts.add_argument(
         "--high-level",
-        choices=("cbs", "prioritized"),
+        choices=tuple(_HIGH_LEVEL_NAMES),
         default="cbs",
-        help="multi-robot search: the paper's MDOC-CBS (default) or prioritized planning",
+        help="multi-robot search: the paper's MDOC-CBS (default), prioritized planning or"
+        " priority-based search (pbs)",
     )
     out = parser.add_argument_group("output")
     out.add_argument(
@@ -269,7 +273,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     progress = _Progress(not args.quiet)
     progress.say(
         f"planning {scenario.num_robots} robots on {scenario.map.name} with"
-        f" {'MDOC-CBS' if args.high_level == 'cbs' else 'prioritized MDOC'}"
+        f" {_HIGH_LEVEL_NAMES[args.high_level]}"
         f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
         f" M={scenario.config.num_samples}); the first call compiles"
     )

@@ -18,7 +18,7 @@ from mdoc.task import Scenario
 
 __all__ = ["HIGH_LEVELS", "check_result", "solve_scenario", "to_plan"]
 
-HIGH_LEVELS = ("cbs", "prioritized")
+HIGH_LEVELS = ("cbs", "prioritized", "pbs")
 
 
 def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str = "cbs") -> Any:
@@ -28,8 +28,9 @@ def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str 
       scenario: the validated scenario.
       callback: optional progress callback, called with an ``mdoc.cbs.Progress``
         (expansions, conflicts, elapsed [s]) after every expansion.
-      high_level: ``"cbs"`` (the paper's MDOC-CBS) or ``"prioritized"``
-        (:func:`mdoc.cbs.prioritized.solve`, same arguments and result).
+      high_level: ``"cbs"`` (the paper's MDOC-CBS), ``"prioritized"``
+        (:func:`mdoc.cbs.prioritized.solve`) or ``"pbs"`` (:func:`mdoc.cbs.pbs.solve`),
+        all with the same arguments and result.
 
     Robots may differ in radius: every robot pair keeps ``R_i + R_j + margin``
     apart (conflicts, CBS spheres, the paths of prioritized planning).
@@ -45,8 +46,8 @@ def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str 
         raise UnknownNameError(
             f"unknown high level {high_level!r}; known: {', '.join(HIGH_LEVELS)}"
         )
-    solver = cbs.solve if high_level == "cbs" else cbs.prioritized.solve
-    return solver(
+    solver = {"cbs": cbs.solve, "prioritized": cbs.prioritized.solve, "pbs": cbs.pbs.solve}
+    return solver[high_level](
         scenario.model,
         scenario.map,
         scenario.problems(),

@@ -83,6 +83,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "prioritized": ("prioritized", {}),
     "prioritized-all": ("prioritized", {"all_conflicts": True}),
     "prioritized-spheres": ("prioritized", {"avoid_paths": False}),
+    "pbs": ("pbs", {}),
 }
 
 

@@ -2,13 +2,14 @@
 
 * :func:`solve` -- MDOC-CBS (paper Alg. 2), see ``mdoc.cbs._search``.
 * :func:`mdoc.cbs.prioritized.solve` -- prioritized planning, an alternative.
+* :func:`mdoc.cbs.pbs.solve` -- priority-based search (PBS), another.
 * :func:`check_solution` -- success as docs/design.md defines it.
 
-Both take per-robot problems (:func:`make_problems`), share
+All take per-robot problems (:func:`make_problems`), share
 :class:`SearchOptions` and return a :class:`SearchResult`.
 """
 
-from mdoc.cbs import prioritized
+from mdoc.cbs import pbs, prioritized
 from mdoc.cbs._check import check_solution
 from mdoc.cbs._search import make_problems, solve
 from mdoc.cbs._types import STATUSES, Progress, SearchOptions, SearchResult
@@ -20,6 +21,7 @@ __all__ = [
     "SearchResult",
     "check_solution",
     "make_problems",
+    "pbs",
     "prioritized",
     "solve",
 ]

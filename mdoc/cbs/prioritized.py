@@ -3,19 +3,9 @@
 Robots are planned one after another in index order; robot k must avoid the
 robots planned before it. All robots are first planned together (CBS's root
 call); robot k keeps its root plan if that has no conflict with robots
-``0 .. k-1``. Otherwise it is replanned in rounds, with the paths of robots
-``0 .. k-1`` as moving disks of radius ``R_k + R_o + margin`` (robot o's
-path; robots may differ in radius) that F keeps it away
-from at every step (``mdoc.constraints.Paths``; one barrier row per robot,
-capacity N, so one compile per instance). Each round plans it twice in one
-batched call (two keys), keeps the feasible plan with the fewest conflicts with
-the robots already planned (ties: cost), and, while conflicts remain (F holds
-the paths at the states; the conflict check is continuous), adds for each
-conflicting robot o a sphere of radius ``R_k + R_o + margin`` around o's position at
-the conflict time h over states ``h - window .. h + window`` -- lazily, the
-way CBS adds constraints, so the sphere buffers stay small. With
-``SearchOptions.all_conflicts`` a round adds such a sphere for every
-conflicting waypoint, not only the first one of each robot. A robot left in
+``0 .. k-1``. Otherwise it is replanned in rounds around their paths
+(:class:`mdoc.cbs._avoid.Avoidance`: path guidance, two keys per round, lazy
+spheres at the conflicts left). A robot left in
 conflict after ``max_rounds`` rounds is moved to the front of the order and
 the robots are checked again in the new order (a robot keeps its plan when it
 has no conflict with the robots now before it); after ``restarts`` such
@@ -34,10 +24,10 @@ import logging
 from collections.abc import Sequence
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from dynamics import Model
+from mdoc.cbs._avoid import Avoidance, replan_round
 from mdoc.cbs._lowlevel import LowLevel
 from mdoc.cbs._search import Callback, _Clock, plan_root
 from mdoc.cbs._types import (
@@ -50,8 +40,7 @@ from mdoc.cbs._types import (
     SearchResult,
 )
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import find_conflicts, step_conflicts
-from mdoc.constraints import Paths, Spheres
+from mdoc.conflicts import find_conflicts
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
@@ -59,8 +48,6 @@ from mdoc.problem import Problem
 __all__ = ["solve"]
 
 logger = logging.getLogger(__name__)
-
-_steps = jax.jit(step_conflicts)
 
 
 def solve(
@@ -111,100 +98,34 @@ def solve(
     root = plan_root(low, key, clock)
     if root is None:
         return result(TIME_LIMIT, _placeholder(model, n, config.horizon))
-    states, controls, positions, costs, status = root
-    plans_made = n
+    joint, plans_made = root, n
     order = list(range(n))
     for restart in range(options.restarts + 1):
         failed = None
         for place, k in enumerate(order):
             earlier = np.zeros(n, bool)
             earlier[order[:place]] = True
-            limit = radii[k] + radii + options.margin  # (N,) to each other robot
-            hits = _conflicting(positions, k, earlier, limit)
-            accepted = status[k] == 0 and not np.any(hits >= 0)
-            spheres = Spheres.empty(options.sphere_capacity)
             robot_key = jax.random.fold_in(jax.random.fold_in(key, 1 + k), restart)
-            t = 0
-            while not accepted:
-                if t == options.max_rounds:
-                    failed = k
-                    break
+            job = Avoidance(low, k, joint, earlier, robot_key)
+            while job.active:
                 if clock.out():
-                    return result(TIME_LIMIT, (states, controls, positions, costs, status))
+                    return result(TIME_LIMIT, joint)
                 if options.max_expansions is not None and rounds >= options.max_expansions:
-                    return result(EXPANSION_LIMIT, (states, controls, positions, costs, status))
-                pair = jax.random.split(jax.random.fold_in(robot_key, t))
-                others = np.where(earlier[:, None, None], positions, np.nan)
-                paths = Paths.create(positions, limit, earlier) if options.avoid_paths else None
-                plans = low.replan(
-                    [k, k],
-                    [spheres, spheres],
-                    [pair[0], pair[1]],
-                    others,
-                    None if paths is None else [paths, paths],
-                )
-                rounds, t, plans_made = rounds + 1, t + 1, plans_made + 2
-                tries = [
-                    _conflicting(_with_row(positions, k, plans.positions[b]), k, earlier, limit)
-                    for b in range(2)
-                ]
-                scores = [
-                    (
-                        not plans.feasible[b],
-                        int(np.sum(np.any(tries[b] >= 0, axis=1))),
-                        float(plans.costs[b]),
-                    )
-                    for b in range(2)
-                ]
-                b = min(range(2), key=lambda c: scores[c])
-                if plans.feasible[b]:
-                    states[k], controls[k], positions[k] = (
-                        plans.states[b],
-                        plans.controls[b],
-                        plans.positions[b],
-                    )
-                    costs[k], status[k] = plans.costs[b], plans.status[b]
-                    hits = tries[b]
-                    accepted = not np.any(hits >= 0)
-                    for o in np.flatnonzero(np.any(hits >= 0, axis=1)):
-                        steps = np.unique(hits[o][hits[o] >= 0])
-                        for h in steps if options.all_conflicts else steps[:1]:
-                            spheres = spheres.add(
-                                positions[o, h],
-                                limit[o],
-                                max(0, int(h) - options.window),
-                                min(config.horizon - 1, int(h) + options.window),
-                            )
+                    return result(EXPANSION_LIMIT, joint)
+                replan_round(low, [job])
+                rounds, plans_made = rounds + 1, plans_made + 2
                 if callback is not None:
-                    callback(Progress(rounds, n - place - int(accepted), clock.elapsed()))
-            if failed is not None:
+                    callback(Progress(rounds, n - place - int(job.accepted), clock.elapsed()))
+            if job.failed:
+                failed = k
                 break
         if failed is None:
-            return result(SOLVED, (states, controls, positions, costs, status))
+            return result(SOLVED, joint)
         # The robot that found no plan goes first; the others are checked again.
         logger.info("prioritized: robot %d found no plan; restart %d", failed, restart + 1)
         order.remove(failed)
         order.insert(0, failed)
-    return result(NO_SOLUTION, (states, controls, positions, costs, status))
-
-
-def _conflicting(
-    positions: np.ndarray, k: int, earlier: np.ndarray, limit: np.ndarray
-) -> np.ndarray:
-    """``(N, H-1)`` conflict waypoints of robot k with the ``earlier`` robots (-1: none).
-
-    ``limit (N,)`` [m] is robot k's conflict distance to each robot.
-    """
-    # a fixed (1, N) shape keeps one compile per instance size
-    limits = jnp.asarray(limit[None], jnp.float32)
-    times = np.asarray(_steps(jnp.asarray(positions[k : k + 1]), jnp.asarray(positions), limits))
-    return np.where(earlier[:, None], times[0], -1)
-
-
-def _with_row(positions: np.ndarray, k: int, row: np.ndarray) -> np.ndarray:
-    out = positions.copy()
-    out[k] = row
-    return out
+    return result(NO_SOLUTION, joint)
 
 
 def _placeholder(model: Model, n: int, horizon: int):

@@ -1,0 +1,235 @@
+"""Priority-based search (PBS, Ma et al. 2019) over batched MDOC: a third high level.
+
+A depth-first search over partial priority orders. A node holds a strict
+partial order ``above[a, b]`` ("a has priority over b", transitively closed)
+and every robot's plan; in every node each robot's plan is clear of the
+robots above it. The root plans every robot alone (CBS's root call) with the
+empty order. Expanding a node takes its earliest conflict ``(i, j)``
+(``SearchOptions.busiest_conflict`` as in CBS) and makes two children, one
+with ``i`` above ``j`` and one with ``j`` above ``i``; a child whose new pair
+closes a cycle is dropped. In each child the lower robot and, in topological
+order, every robot below it is checked and, if its plan conflicts with a robot
+above it (the lower robot always does), replanned around the paths of all the
+robots above it (:class:`mdoc.cbs._avoid.Avoidance`, the rounds of
+prioritized planning). A child in which one such robot finds no plan within
+``SearchOptions.max_rounds`` rounds is dropped. The surviving children go on
+a stack, the better one (fewer conflicting pairs, then lower sum of costs) on
+top, and the first conflict-free node popped is the solution. PBS is
+incomplete: an empty stack ends the search with ``no_solution``.
+
+The two children replan in lockstep: every low-level call holds the current
+round of both (a batch of 4; 2 once one of them is done), so an expansion
+costs as many calls as its longer child needs rounds.
+
+``SearchResult.expansions`` counts expanded nodes and ``nodes`` the node ids
+given (the root and both children of every expansion, dropped ones included);
+``SearchOptions.max_expansions`` and ``time_limit`` stop the search as in CBS
+(the time also before every low-level call), reporting the node with the
+fewest conflicts seen.
+
+PRNG: the root uses CBS's root keys; child c (numbered in generation order)
+replans robot r with ``fold_in(fold_in(key, c), r)`` as the robot key of
+``mdoc.cbs._avoid``, so a result depends only on the instance, the options and
+the key.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Generator, Sequence
+from dataclasses import dataclass
+
+import jax
+import numpy as np
+
+from dynamics import Model
+from mdoc.cbs._avoid import Avoidance, Joint, replan_round
+from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._search import Callback, _Clock, plan_root
+from mdoc.cbs._types import (
+    EXPANSION_LIMIT,
+    NO_SOLUTION,
+    SOLVED,
+    TIME_LIMIT,
+    Progress,
+    SearchOptions,
+    SearchResult,
+)
+from mdoc.config import MDOCConfig
+from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
+from mdoc.errors import InvalidInputError
+from mdoc.maps import Map
+from mdoc.problem import Problem
+
+__all__ = ["solve"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class _Node:
+    """A PBS node: a priority order and every robot's plan (host arrays)."""
+
+    id: int
+    above: np.ndarray  # (N, N) bool, above[a, b]: a has priority over b (transitive)
+    joint: Joint
+    conflicts: int  # conflicting pairs
+    conflict: tuple[int, int, int] | None  # the one to resolve next (i, j, h)
+
+    def rank(self) -> tuple[int, float, int]:
+        """Smaller is better: conflicting pairs, sum of costs, id."""
+        return self.conflicts, float(np.sum(self.joint[3])), self.id
+
+
+def add_priority(above: np.ndarray, high: int, low: int) -> np.ndarray | None:
+    """The order ``above`` with ``high`` over ``low`` added and closed transitively.
+
+    Returns None if ``low`` is already above ``high`` (the pair would close a cycle).
+    """
+    if high == low or above[low, high]:
+        return None
+    out = above.copy()
+    up = above[:, high].copy()  # high and every robot above it ...
+    up[high] = True
+    down = above[low].copy()  # ... go above low and every robot below it
+    down[low] = True
+    out[np.ix_(up, down)] = True
+    return out
+
+
+def replan_order(above: np.ndarray, low: int) -> list[int]:
+    """``low`` and every robot below it, in topological order (ties by index).
+
+    In a transitively closed order a robot has strictly more robots above it
+    than any robot above it, so sorting by that count is topological.
+    """
+    below = np.flatnonzero(above[low])
+    count = above.sum(axis=0)
+    return [low] + sorted(below.tolist(), key=lambda r: (count[r], r))
+
+
+def _update(
+    low: LowLevel, joint: Joint, above: np.ndarray, lowest: int, key: jax.Array
+) -> Generator[Avoidance, None, bool]:
+    """Make ``joint`` (modified in place) consistent with ``above`` after ``lowest`` went down.
+
+    Yields each robot's replanning job while it needs another round (the caller
+    runs the round); returns whether every robot found a plan.
+    """
+    for r in replan_order(above, lowest):
+        job = Avoidance(low, r, joint, above[:, r], jax.random.fold_in(key, r))
+        while job.active:
+            yield job
+        if job.failed:
+            return False
+    return True
+
+
+def _advance(process: Generator[Avoidance, None, bool]) -> tuple[Avoidance | None, bool]:
+    """``(the next job, True)`` of an update, or ``(None, its outcome)`` once it is done."""
+    try:
+        return next(process), True
+    except StopIteration as done:
+        return None, done.value
+
+
+def solve(
+    model: Model,
+    env: Map,
+    problems: Sequence[Problem],
+    config: MDOCConfig | None = None,
+    *,
+    key: jax.Array,
+    options: SearchOptions | None = None,
+    callback: Callback | None = None,
+) -> SearchResult:
+    """Priority-based search; arguments and result as :func:`mdoc.cbs.solve`.
+
+    The callback is called after every expansion with the conflicting pairs of
+    the node expanded.
+    """
+    config = MDOCConfig.create() if config is None else config
+    options = SearchOptions.create() if options is None else options
+    problems = list(problems)
+    if not problems:
+        raise InvalidInputError("no robots to plan")
+    clock = _Clock(options.time_limit)
+    low = LowLevel(model, env, problems, config, options)
+    n, horizon = len(problems), config.horizon
+    expansions = 0
+    next_id = 1
+    choose = busiest_conflict if options.busiest_conflict else first_conflict
+
+    def result(status: str, node: _Node | None) -> SearchResult:
+        if node is None:
+            states, controls = (
+                np.zeros((n, horizon, model.nx)),
+                np.zeros((n, horizon - 1, model.nu)),
+            )
+            costs, robot_status, conflicts = np.zeros(n), np.full(n, -1, np.int32), -1
+        else:
+            states, controls, _, costs, robot_status = node.joint
+            conflicts = node.conflicts
+        logger.info("pbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
+        return SearchResult(
+            status=status,
+            states=states,
+            controls=controls,
+            costs=costs,
+            robot_status=robot_status,
+            conflicts=conflicts,
+            expansions=expansions,
+            low_level_calls=low.calls,
+            nodes=next_id,
+            wall_time=clock.elapsed(),
+            overrun=clock.overrun(),
+            planner="pbs",
+        )
+
+    def make_node(node_id: int, above: np.ndarray, joint: Joint) -> _Node:
+        found = find_conflicts(joint[2], low.radii, options.margin)
+        return _Node(node_id, above, joint, int(found.num_pairs), choose(found))
+
+    root_plans = plan_root(low, key, clock)
+    if root_plans is None:
+        return result(TIME_LIMIT, None)
+    root = make_node(0, np.zeros((n, n), bool), root_plans)
+    if np.any(root.joint[4] != 0):
+        return result(NO_SOLUTION, root)
+    best = root
+    stack = [root]
+    while stack:
+        if clock.out():
+            return result(TIME_LIMIT, best)
+        if options.max_expansions is not None and expansions >= options.max_expansions:
+            return result(EXPANSION_LIMIT, best)
+        node = stack.pop()
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:
+            return result(SOLVED, node)
+        i, j, _ = node.conflict
+        children = []  # [id, order, joint, update process, its current job, its outcome]
+        for high, lowest in ((i, j), (j, i)):
+            above = add_priority(node.above, high, lowest)
+            if above is not None:
+                joint = tuple(a.copy() for a in node.joint)
+                process = _update(low, joint, above, lowest, jax.random.fold_in(key, next_id))
+                children.append([next_id, above, joint, process, *_advance(process)])
+            next_id += 1
+        # Run the children's updates in lockstep, one low-level call per round of both.
+        while running := [c for c in children if c[4] is not None]:
+            if clock.out():
+                return result(TIME_LIMIT, best)
+            replan_round(low, [c[4] for c in running])
+            for c in running:
+                c[4:] = _advance(c[3])
+        kept = [make_node(c[0], c[1], c[2]) for c in children if c[5]]
+        stack.extend(sorted(kept, key=_Node.rank, reverse=True))  # the better child on top
+        expansions += 1
+        if callback is not None:
+            callback(Progress(expansions, node.conflicts, clock.elapsed()))
+        logger.debug(
+            "pbs: expansion %d, %d conflicts, %d children", expansions, node.conflicts, len(kept)
+        )
+    return result(NO_SOLUTION, best)
