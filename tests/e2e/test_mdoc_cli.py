@@ -108,11 +108,14 @@ def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
     assert len(out.strip().splitlines()) == 1 and "plan" in out
 
 
-def test_plan_with_prioritized_planning(tmp_path, run_cli, tiny):
-    argv = ["plan", *tiny, "--high-level", "prioritized", "--json", "--no-pictures"]
+@pytest.mark.parametrize(
+    ("high_level", "said"), [("prioritized", "prioritized MDOC"), ("pbs", "PBS")]
+)
+def test_plan_with_another_high_level(tmp_path, run_cli, tiny, high_level, said):
+    argv = ["plan", *tiny, "--high-level", high_level, "--json", "--no-pictures"]
     code, out, err = run_cli(argv + ["--out", str(tmp_path / "p.json")])
     report = json.loads(out)
-    assert "with prioritized MDOC" in err
+    assert f"with {said}" in err
     assert report["status"] in ("solved", "no_solution", "time_limit")
     assert code == (0 if report["solved"] and report["verified"] else 1)
     code, _, err = run_cli(["plan", *tiny, "--high-level", "astar"])

@@ -12,13 +12,14 @@ import yaml
 import mdoc.scenario
 import verify
 from mdoc import cli, task
+from mdoc.bench.sweep import PLANNERS
 from mdoc.cbs import check_solution
 from mdoc.conflicts import find_conflicts
-from mdoc.errors import InfeasibleInstanceError, InvalidInputError
+from mdoc.errors import InfeasibleInstanceError, InvalidInputError, UnknownNameError
 from mdoc.maps import check_positions, load_map
 from mdoc.scenario import Overrides, load_scenario, scenario_from_dict
 from mdoc.setups import make_setup
-from mdoc.solving import check_result, solve_scenario, to_plan
+from mdoc.solving import HIGH_LEVELS, check_result, solve_scenario, to_plan
 from verify.planfile import read_plan
 
 SMALL = Overrides(params={"dt": 0.2}, planner={"num_samples": 16, "num_steps": 20, "horizon": 16})
@@ -119,7 +120,7 @@ MIXED_SWAP = {
 }
 
 
-@pytest.mark.parametrize("high_level", ["cbs", "prioritized"])
+@pytest.mark.parametrize("high_level", HIGH_LEVELS)
 def test_mixed_fleet_keeps_pairwise_radius_sums(high_level):
     s = scenario_from_dict(MIXED_SWAP, overrides=SMALL)
     result, check, verdict = _plan_and_check(s, high_level)
@@ -129,6 +130,15 @@ def test_mixed_fleet_keeps_pairwise_radius_sums(high_level):
     pairs = np.asarray(found.pairs)
     need = s.radii[pairs[:, 0]] + s.radii[pairs[:, 1]]
     assert np.all(np.asarray(found.min_distance) >= need)
+
+
+def test_every_high_level_is_a_plan_choice_and_a_bench_planner():
+    assert tuple(cli._HIGH_LEVEL_NAMES) == HIGH_LEVELS == ("cbs", "prioritized", "pbs")
+    assert all(PLANNERS[name] == (name, {}) for name in HIGH_LEVELS)
+    s = scenario_from_dict(MIXED_SWAP, overrides=SMALL)
+    with pytest.raises(UnknownNameError, match="astar.*pbs") as info:
+        solve_scenario(s, high_level="astar")
+    assert "\n" not in str(info.value)
 
 
 def _pass_by(gap: float, h: int = 33) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""MDOC-CBS and prioritized planning on a tiny planner.
+"""MDOC-CBS, prioritized planning and PBS on a tiny planner.
 
 Four robots crossing the empty map (circle setup) on a tiny planner config:
 the root is one batch of 4, every later call a batch of 2, so the module
@@ -303,6 +303,7 @@ def test_no_recompilation_over_twenty_expansions():
         ({"margin": -1.0}, InvalidInputError, "margin"),
         ({"margin": "wide"}, InvalidInputError, "margin"),
         ({"expand_nodes": 0}, InvalidInputError, "expand_nodes"),
+        ({"max_rounds": 0}, InvalidInputError, "max_rounds"),
         ({"window": -1}, InvalidInputError, "window"),
         ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
@@ -525,3 +526,125 @@ def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, 
         np.testing.assert_array_equal(both.states[others], root.states[others])
         assert both.spheres[i] is first.spheres[i] and both.spheres[j] is second.spheres[j]
         assert both.costs[i] == first.costs[i] and both.costs[j] == second.costs[j]
+
+
+# ------------------------------------------------------------ priority-based search
+
+
+def test_pbs_solves_the_crossing_and_the_plan_checks_out():
+    result = _solve(3, solver=cbs.pbs.solve)
+    assert result.status == "solved" and result.planner == "pbs" and result.conflicts == 0
+    check = cbs.check_solution(MODEL, ENV, result, GOALS)
+    assert check.success and check.robot_contacts == 0
+    assert result.expansions >= 2, "this key's root has several conflicts to order"
+    assert result.nodes == 1 + 2 * result.expansions
+    assert result.low_level_calls >= 1 + result.expansions
+    again = _solve(3, solver=cbs.pbs.solve)  # deterministic given the key
+    np.testing.assert_array_equal(again.states, result.states)
+    np.testing.assert_array_equal(again.controls, result.controls)
+    assert (again.expansions, again.low_level_calls) == (result.expansions, result.low_level_calls)
+    assert not np.array_equal(_solve(0, solver=cbs.pbs.solve).states, result.states)
+
+
+def test_pbs_adds_priorities_transitively_and_refuses_cycles():
+    above = np.zeros((5, 5), bool)
+    above = cbs.pbs.add_priority(above, 0, 1)
+    above = cbs.pbs.add_priority(above, 1, 2)  # 0 > 1 > 2: 0 is above 2 too
+    expected = np.zeros((5, 5), bool)
+    expected[0, 1] = expected[1, 2] = expected[0, 2] = True
+    np.testing.assert_array_equal(above, expected)
+    assert cbs.pbs.add_priority(above, 2, 0) is None  # a cycle
+    assert cbs.pbs.add_priority(above, 3, 3) is None
+    above = cbs.pbs.add_priority(above, 3, 1)  # 3 goes above 1 and 2, not 0
+    np.testing.assert_array_equal(np.flatnonzero(above[3]), [1, 2])
+    assert not above[3, 0] and not above[0, 3]
+    above = cbs.pbs.add_priority(above, 4, 0)  # 4 goes above 0, 1, 2
+    np.testing.assert_array_equal(np.flatnonzero(above[4]), [0, 1, 2])
+    assert np.array_equal(above, above | ((above.astype(int) @ above.astype(int)) > 0))
+    assert not np.any(above & above.T)
+    # 0 and everything below it, each robot after every robot above it
+    assert cbs.pbs.replan_order(above, 0) == [0, 1, 2]
+    assert cbs.pbs.replan_order(above, 4) == [4, 0, 1, 2]
+    assert cbs.pbs.replan_order(above, 3) == [3, 1, 2]
+    assert cbs.pbs.replan_order(above, 2) == [2]
+
+
+def test_pbs_update_replans_in_topological_order_against_the_robots_above(monkeypatch):
+    # 4 > 0 > {1, 3} > 2 (and 1 > 2); robots 0, 1 and 3 conflict with robots above them
+    # and need a round each, robot 2 has none and keeps its plan
+    above = np.zeros((5, 5), bool)
+    for high, low in ((0, 1), (1, 2), (0, 3), (4, 0)):
+        above = cbs.pbs.add_priority(above, high, low)
+    made = []
+
+    class Job:  # stands in for Avoidance: one round, which succeeds when `succeed`
+        succeed = True
+
+        def __init__(self, low, k, joint, higher, key):
+            made.append((k, tuple(np.flatnonzero(higher).tolist())))
+            self.accepted, self.rounds = k not in (0, 1, 3), 0
+
+        active = property(lambda self: not self.accepted and self.rounds < 1)
+        failed = property(lambda self: not self.accepted and self.rounds >= 1)
+
+    def run(process):  # the search's part: a round for every job yielded
+        rounds = 0
+        while True:
+            try:
+                job = next(process)
+            except StopIteration as done:
+                return done.value, rounds
+            job.rounds, job.accepted, rounds = 1, Job.succeed, rounds + 1
+
+    monkeypatch.setattr(cbs.pbs, "Avoidance", Job)
+    assert run(cbs.pbs._update(None, None, above, 0, jax.random.key(0))) == (True, 3)
+    assert made == [(0, (4,)), (1, (0, 4)), (3, (0, 4)), (2, (0, 1, 4))]
+    made.clear()
+    Job.succeed = False  # the first failed robot ends the update: the child is dropped
+    assert run(cbs.pbs._update(None, None, above, 0, jax.random.key(0))) == (False, 1)
+    assert made == [(0, (4,))]
+
+
+def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
+    updates, sizes = [], []
+    real_update, real_plan = cbs.pbs._update, lowlevel.plan
+
+    def spy_update(low, joint, above, lowest, key):
+        before = tuple(a.copy() for a in joint)
+        ok = yield from real_update(low, joint, above, lowest, key)
+        updates.append((before, joint, above, lowest, ok))
+        return ok
+
+    def spy_plan(model, env, problems, config, **kwargs):
+        sizes.append(problems.start.shape[0])
+        return real_plan(model, env, problems, config, **kwargs)
+
+    monkeypatch.setattr(cbs.pbs, "_update", spy_update)
+    monkeypatch.setattr(lowlevel, "plan", spy_plan)
+    result = _solve(3, solver=cbs.pbs.solve)
+    assert result.status == "solved"
+    assert len(updates) == 2 * result.expansions  # two children per expansion, no cycle
+    radii = np.full(N, RADIUS)
+    for before, joint, above, lowest, ok in updates:
+        assert not np.any(np.diag(above)) and not np.any(above & above.T)
+        changed = [r for r in range(N) if not np.array_equal(before[0][r], joint[0][r])]
+        assert lowest in changed  # it conflicted with the robot just put above it
+        assert set(changed) <= set(cbs.pbs.replan_order(above, lowest))
+        if ok:  # no robot conflicts with one above it
+            found = find_conflicts(joint[2], radii, MARGIN)
+            hit = np.asarray(found.first_step) >= 0
+            for a, b in np.asarray(found.pairs)[hit]:
+                assert not (above[a, b] or above[b, a])
+    # the first round of an expansion replans both children's robots, two keys each
+    assert sizes[0] == N and 4 in sizes[1:] and set(sizes[1:]) <= {2, 4}
+
+
+def test_pbs_limits_and_one_line_errors():
+    timed = _solve(0, solver=cbs.pbs.solve, time_limit=1e-6)
+    assert timed.status == "time_limit" and timed.expansions == 0 and timed.planner == "pbs"
+    capped = _solve(0, solver=cbs.pbs.solve, max_expansions=1)
+    assert capped.status == "expansion_limit" and capped.expansions == 1
+    assert capped.conflicts >= 1  # the best node seen still has a conflict
+    with pytest.raises(InvalidInputError, match="no robots") as info:
+        cbs.pbs.solve(MODEL, ENV, [], CONFIG, key=jax.random.key(0))
+    assert "\n" not in str(info.value)
