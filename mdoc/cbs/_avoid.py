@@ -4,15 +4,15 @@ The step that prioritized planning (``mdoc.cbs.prioritized``) and priority-based
 search (``mdoc.cbs.pbs``) share: robot k must end up with a feasible plan that
 has no conflict with a given set of other robots ("higher" robots), whose paths
 stay fixed meanwhile. A round plans k twice in one batched call (two keys),
-with the higher robots' paths as moving disks of radius ``R_k + R_o + margin``
-that F keeps it away from (``mdoc.constraints.Paths``, when
-``SearchOptions.avoid_paths``), keeps the feasible plan with the fewest
-conflicting higher robots (ties: cost) and, while conflicts remain, adds for
-each conflicting robot o a sphere of radius ``R_k + R_o + margin`` around o's
-position at the conflict time h over states ``h - window .. h + window`` --
-lazily, the way CBS adds constraints (every conflicting waypoint with
-``SearchOptions.all_conflicts``). After ``SearchOptions.max_rounds`` rounds
-without such a plan the robot has failed.
+with the paths of the higher robots (or of a wider set of guiding robots, as
+PBS asks) as moving disks of radius ``R_k + R_o + margin`` that F keeps it away
+from (``mdoc.constraints.Paths``, when ``SearchOptions.avoid_paths``). It keeps
+the feasible plan with the fewest conflicting higher robots (ties: cost) and,
+while conflicts remain, adds for each conflicting higher robot o a sphere of
+radius ``R_k + R_o + margin`` around o's position at the conflict time h over
+states ``h - window .. h + window`` -- lazily, the way CBS adds constraints
+(every conflicting waypoint with ``SearchOptions.all_conflicts``). After
+``SearchOptions.max_rounds`` rounds without such a plan the robot has failed.
 
 Several robots' rounds (of one search or of sibling PBS nodes) go into one
 low-level call with :func:`replan_round`.
@@ -50,15 +50,24 @@ class Avoidance:
         round's chosen feasible plan, the other rows are only read.
       higher: ``(N,)`` bool, the robots whose paths k must keep clear of.
       key: this robot's PRNG key (module docstring).
+      guide: ``(N,)`` bool, the robots whose paths guide F (default: ``higher``);
+        only the higher ones decide acceptance and get spheres.
 
     A robot whose current plan is feasible and clear of the higher robots is
     accepted at once, with no round.
     """
 
     def __init__(
-        self, low: LowLevel, k: int, joint: Joint, higher: np.ndarray, key: jax.Array
+        self,
+        low: LowLevel,
+        k: int,
+        joint: Joint,
+        higher: np.ndarray,
+        key: jax.Array,
+        guide: np.ndarray | None = None,
     ) -> None:
         self.low, self.k, self.joint, self.higher, self.key = low, k, joint, higher, key
+        self.guide = higher if guide is None else guide
         self.limit = low.radii[k] + low.radii + low.options.margin  # (N,) to each other robot
         self.hits = _conflicting(joint[2], k, higher, self.limit)
         self.accepted = bool(joint[4][k] == 0 and not np.any(self.hits >= 0))
@@ -82,7 +91,7 @@ class Avoidance:
         others = np.where(self.higher[:, None, None], positions, np.nan)
         paths = None
         if self.low.options.avoid_paths:
-            paths = Paths.create(positions, self.limit, self.higher)
+            paths = Paths.create(positions, self.limit, self.guide)
         return [(self.k, self.spheres, pair[b], others, paths) for b in range(2)]
 
     def _take(self, plans, rows: Sequence[int]) -> None:

@@ -9,9 +9,15 @@ empty order. Expanding a node takes its earliest conflict ``(i, j)``
 with ``i`` above ``j`` and one with ``j`` above ``i``; a child whose new pair
 closes a cycle is dropped. In each child the lower robot and, in topological
 order, every robot below it is checked and, if its plan conflicts with a robot
-above it (the lower robot always does), replanned around the paths of all the
+above it (the lower robot always does), replanned until it is clear of all the
 robots above it (:class:`mdoc.cbs._avoid.Avoidance`, the rounds of
-prioritized planning). A child in which one such robot finds no plan within
+prioritized planning). Unlike prioritized planning, F is guided away from the
+current paths of *every* other robot, as in CBS's children
+(``SearchOptions.avoid_paths``); only the robots above decide acceptance and get
+spheres. That is the conflict-avoidance idea of MAPF search inside the low
+level: the new plan seldom runs into the robots below or beside it, which on
+EmptyCircle N = 20 halved the expansions and cut the low-level calls from about
+145 to 18 (docs/results/cbs/pbs.md). A child in which one such robot finds no plan within
 ``SearchOptions.max_rounds`` rounds is dropped. The surviving children go on
 a stack, the better one (fewer conflicting pairs, then lower sum of costs) on
 top, and the first conflict-free node popped is the solution. PBS is
@@ -117,7 +123,8 @@ def _update(
     runs the round); returns whether every robot found a plan.
     """
     for r in replan_order(above, lowest):
-        job = Avoidance(low, r, joint, above[:, r], jax.random.fold_in(key, r))
+        guide = np.arange(len(above)) != r  # every other robot's current path
+        job = Avoidance(low, r, joint, above[:, r], jax.random.fold_in(key, r), guide)
         while job.active:
             yield job
         if job.failed:

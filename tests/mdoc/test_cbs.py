@@ -580,8 +580,9 @@ def test_pbs_update_replans_in_topological_order_against_the_robots_above(monkey
     class Job:  # stands in for Avoidance: one round, which succeeds when `succeed`
         succeed = True
 
-        def __init__(self, low, k, joint, higher, key):
+        def __init__(self, low, k, joint, higher, key, guide):
             made.append((k, tuple(np.flatnonzero(higher).tolist())))
+            assert np.array_equal(guide, np.arange(5) != k)  # every other robot guides F
             self.accepted, self.rounds = k not in (0, 1, 3), 0
 
         active = property(lambda self: not self.accepted and self.rounds < 1)
