@@ -618,8 +618,10 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
 
     def spy_plan(model, env, problems, config, **kwargs):
         sizes.append(problems.start.shape[0])
+        guides.append((np.asarray(problems.start), np.asarray(problems.paths.active)))
         return real_plan(model, env, problems, config, **kwargs)
 
+    guides = []
     monkeypatch.setattr(cbs.pbs, "_update", spy_update)
     monkeypatch.setattr(lowlevel, "plan", spy_plan)
     result = _solve(3, solver=cbs.pbs.solve)
@@ -638,6 +640,10 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
                 assert not (above[a, b] or above[b, a])
     # the first round of an expansion replans both children's robots, two keys each
     assert sizes[0] == N and 4 in sizes[1:] and set(sizes[1:]) <= {2, 4}
+    for starts, active in guides[1:]:  # every other robot's path guides F
+        for b in range(len(starts)):
+            robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
+            np.testing.assert_array_equal(active[b], np.arange(N) != robot)
 
 
 def test_pbs_limits_and_one_line_errors():
