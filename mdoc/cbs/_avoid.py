@@ -40,6 +40,18 @@ Joint = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 positions (N, H, 2) [m], costs (N,), status (N,) int32)``."""
 
 
+def no_plans(nx: int, nu: int, n: int, horizon: int) -> Joint:
+    """The :data:`Joint` a search reports when the time ran out before the root plans:
+    zeros, status -1."""
+    return (
+        np.zeros((n, horizon, nx)),
+        np.zeros((n, horizon - 1, nu)),
+        np.zeros((n, horizon, 2)),
+        np.zeros(n),
+        np.full(n, -1, np.int32),
+    )
+
+
 class Avoidance:
     """Robot k's replanning rounds against the fixed paths of the ``higher`` robots.
 

@@ -49,7 +49,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._avoid import Avoidance, Joint, replan_round
+from mdoc.cbs._avoid import Avoidance, Joint, no_plans, replan_round
 from mdoc.cbs._lowlevel import LowLevel
 from mdoc.cbs._search import Callback, _Clock, plan_root
 from mdoc.cbs._types import (
@@ -168,15 +168,8 @@ def solve(
     choose = busiest_conflict if options.busiest_conflict else first_conflict
 
     def result(status: str, node: _Node | None) -> SearchResult:
-        if node is None:
-            states, controls = (
-                np.zeros((n, horizon, model.nx)),
-                np.zeros((n, horizon - 1, model.nu)),
-            )
-            costs, robot_status, conflicts = np.zeros(n), np.full(n, -1, np.int32), -1
-        else:
-            states, controls, _, costs, robot_status = node.joint
-            conflicts = node.conflicts
+        joint = no_plans(model.nx, model.nu, n, horizon) if node is None else node.joint
+        states, controls, _, costs, robot_status = joint
         logger.info("pbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
         return SearchResult(
             status=status,
@@ -184,7 +177,7 @@ def solve(
             controls=controls,
             costs=costs,
             robot_status=robot_status,
-            conflicts=conflicts,
+            conflicts=-1 if node is None else node.conflicts,
             expansions=expansions,
             low_level_calls=low.calls,
             nodes=next_id,

@@ -27,7 +27,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._avoid import Avoidance, replan_round
+from mdoc.cbs._avoid import Avoidance, no_plans, replan_round
 from mdoc.cbs._lowlevel import LowLevel
 from mdoc.cbs._search import Callback, _Clock, plan_root
 from mdoc.cbs._types import (
@@ -97,7 +97,7 @@ def solve(
 
     root = plan_root(low, key, clock)
     if root is None:
-        return result(TIME_LIMIT, _placeholder(model, n, config.horizon))
+        return result(TIME_LIMIT, no_plans(model.nx, model.nu, n, config.horizon))
     joint, plans_made = root, n
     order = list(range(n))
     for restart in range(options.restarts + 1):
@@ -126,14 +126,3 @@ def solve(
         order.remove(failed)
         order.insert(0, failed)
     return result(NO_SOLUTION, joint)
-
-
-def _placeholder(model: Model, n: int, horizon: int):
-    zeros = np.zeros((n, horizon, 2))
-    return (
-        np.zeros((n, horizon, model.nx)),
-        np.zeros((n, horizon - 1, model.nu)),
-        zeros,
-        np.zeros(n),
-        np.full(n, -1, np.int32),
-    )
