@@ -29,7 +29,7 @@ class SearchOptions:
       time_limit: [s] wall-clock budget, compilation included, checked between
         expansions and before every low-level call (a running batched call is
         not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
-      max_expansions: stop after this many expansions (CBS) or replanning
+      max_expansions: stop after this many expansions (CBS, PBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it
         is also the extra radius of a CBS sphere (radius ``R_i + R_j + margin``).
@@ -44,7 +44,8 @@ class SearchOptions:
         planner's plan as in the paper.
       root_retries: beyond the paper: replan root robots whose plan failed up
         to this many times with fresh keys (0 = give up at once, as the paper).
-      max_rounds: prioritized planning: replanning rounds per robot.
+      max_rounds: prioritized planning and PBS: replanning rounds per robot
+        (PBS: per robot replanned in a child).
       restarts: prioritized planning: how often a robot left without a plan
         after ``max_rounds`` is moved to the front of the order and the search
         goes on (0 = give up at once).
@@ -165,7 +166,7 @@ class SearchResult:
       low_level_calls: batched planner calls.
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
-      planner: ``"cbs"`` or ``"prioritized"``.
+      planner: ``"cbs"``, ``"prioritized"`` or ``"pbs"``.
       overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
         the limit is checked between planner calls, and a running call -- the
         root's first one includes compilation -- is never interrupted.
