@@ -3,7 +3,8 @@
 The step that prioritized planning (``mdoc.cbs.prioritized``) and priority-based
 search (``mdoc.cbs.pbs``) share: robot k must end up with a feasible plan that
 has no conflict with a given set of other robots ("higher" robots), whose paths
-stay fixed meanwhile. A round plans k twice in one batched call (two keys),
+stay fixed meanwhile. A round plans k ``tries`` times in one batched call
+(prioritized planning: two keys; PBS, which branches anyway, one),
 with the paths of the higher robots (or of a wider set of guiding robots, as
 PBS asks) as moving disks of radius ``R_k + R_o + margin`` that F keeps it away
 from (``mdoc.constraints.Paths``, when ``SearchOptions.avoid_paths``). It keeps
@@ -17,8 +18,8 @@ states ``h - window .. h + window`` -- lazily, the way CBS adds constraints
 Several robots' rounds (of one search or of sibling PBS nodes) go into one
 low-level call with :func:`replan_round`.
 
-PRNG: round t uses ``fold_in(key, t)`` split into two, ``key`` the caller's
-key for this robot.
+PRNG: round t uses ``fold_in(key, t)`` split into two (try b takes part b),
+``key`` the caller's key for this robot.
 """
 
 from __future__ import annotations
@@ -64,6 +65,7 @@ class Avoidance:
       key: this robot's PRNG key (module docstring).
       guide: ``(N,)`` bool, the robots whose paths guide F (default: ``higher``);
         only the higher ones decide acceptance and get spheres.
+      tries: 1 or 2 plans (keys) per round.
 
     A robot whose current plan is feasible and clear of the higher robots is
     accepted at once, with no round.
@@ -77,9 +79,11 @@ class Avoidance:
         higher: np.ndarray,
         key: jax.Array,
         guide: np.ndarray | None = None,
+        tries: int = 2,
     ) -> None:
         self.low, self.k, self.joint, self.higher, self.key = low, k, joint, higher, key
         self.guide = higher if guide is None else guide
+        self.tries = tries
         self.limit = low.radii[k] + low.radii + low.options.margin  # (N,) to each other robot
         self.hits = _conflicting(joint[2], k, higher, self.limit)
         self.accepted = bool(joint[4][k] == 0 and not np.any(self.hits >= 0))
@@ -97,17 +101,17 @@ class Avoidance:
         return not self.accepted and self.rounds >= self.low.options.max_rounds
 
     def _requests(self):
-        """The two requests of the next round: ``(robot, spheres, key, others, paths)``."""
+        """The requests of the next round, one per try: ``(robot, spheres, key, others, paths)``."""
         positions = self.joint[2]
         pair = jax.random.split(jax.random.fold_in(self.key, self.rounds))
         others = np.where(self.higher[:, None, None], positions, np.nan)
         paths = None
         if self.low.options.avoid_paths:
             paths = Paths.create(positions, self.limit, self.guide)
-        return [(self.k, self.spheres, pair[b], others, paths) for b in range(2)]
+        return [(self.k, self.spheres, pair[b], others, paths) for b in range(self.tries)]
 
     def _take(self, plans, rows: Sequence[int]) -> None:
-        """Take the round's result, ``plans`` rows ``rows`` (its two requests)."""
+        """Take the round's result, ``plans`` rows ``rows`` (its requests)."""
         k, positions, options = self.k, self.joint[2], self.low.options
         self.rounds += 1
         tries = [
@@ -144,8 +148,10 @@ def replan_round(low: LowLevel, jobs: Sequence[Avoidance]) -> None:
     requests = [request for job in jobs for request in job._requests()]
     robots, spheres, keys, others, paths = (list(column) for column in zip(*requests, strict=True))
     plans = low.replan(robots, spheres, keys, np.stack(others), None if paths[0] is None else paths)
-    for n, job in enumerate(jobs):
-        job._take(plans, (2 * n, 2 * n + 1))
+    first = 0
+    for job in jobs:
+        job._take(plans, range(first, first + job.tries))
+        first += job.tries
 
 
 def _conflicting(

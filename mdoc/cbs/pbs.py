@@ -24,8 +24,8 @@ top, and the first conflict-free node popped is the solution. PBS is
 incomplete: an empty stack ends the search with ``no_solution``.
 
 The two children replan in lockstep: every low-level call holds the current
-round of both (a batch of 4; 2 once one of them is done), so an expansion
-costs as many calls as its longer child needs rounds.
+round of both (one plan each, the batch of 2 that CBS's children use), so an
+expansion costs as many calls as its longer child needs rounds.
 
 ``SearchResult.expansions`` counts expanded nodes and ``nodes`` the node ids
 given (the root and both children of every expansion, dropped ones included);
@@ -70,6 +70,12 @@ from mdoc.problem import Problem
 __all__ = ["solve"]
 
 logger = logging.getLogger(__name__)
+
+_TRIES = 1
+"""Plans per robot and round. One, not prioritized planning's two: the search
+branches already, and guided by every path the first round mostly suffices;
+the second key doubled the planner work for the same expansions (EmptyCircle
+N = 8, docs/results/cbs/pbs.md)."""
 
 
 @dataclass(frozen=True)
@@ -124,7 +130,7 @@ def _update(
     """
     for r in replan_order(above, lowest):
         guide = np.arange(len(above)) != r  # every other robot's current path
-        job = Avoidance(low, r, joint, above[:, r], jax.random.fold_in(key, r), guide)
+        job = Avoidance(low, r, joint, above[:, r], jax.random.fold_in(key, r), guide, _TRIES)
         while job.active:
             yield job
         if job.failed:

@@ -580,8 +580,9 @@ def test_pbs_update_replans_in_topological_order_against_the_robots_above(monkey
     class Job:  # stands in for Avoidance: one round, which succeeds when `succeed`
         succeed = True
 
-        def __init__(self, low, k, joint, higher, key, guide):
+        def __init__(self, low, k, joint, higher, key, guide, tries):
             made.append((k, tuple(np.flatnonzero(higher).tolist())))
+            assert tries == 1
             assert np.array_equal(guide, np.arange(5) != k)  # every other robot guides F
             self.accepted, self.rounds = k not in (0, 1, 3), 0
 
@@ -638,8 +639,10 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
             hit = np.asarray(found.first_step) >= 0
             for a, b in np.asarray(found.pairs)[hit]:
                 assert not (above[a, b] or above[b, a])
-    # the first round of an expansion replans both children's robots, two keys each
-    assert sizes[0] == N and 4 in sizes[1:] and set(sizes[1:]) <= {2, 4}
+    # a round replans both children's robots in one call, one plan each (CBS's batch)
+    assert sizes[0] == N and set(sizes[1:]) == {2}
+    first = guides[1][0]  # the root's first conflict (i, j): i and j, one in each child
+    assert not np.array_equal(first[0], first[1])
     for starts, active in guides[1:]:  # every other robot's path guides F
         for b in range(len(starts)):
             robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
