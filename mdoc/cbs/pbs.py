@@ -11,13 +11,14 @@ closes a cycle is dropped. In each child the lower robot and, in topological
 order, every robot below it is checked and, if its plan conflicts with a robot
 above it (the lower robot always does), replanned until it is clear of all the
 robots above it (:class:`mdoc.cbs._avoid.Avoidance`, the rounds of
-prioritized planning). Unlike prioritized planning, F is guided away from the
-current paths of *every* other robot, as in CBS's children
-(``SearchOptions.avoid_paths``); only the robots above decide acceptance and get
-spheres. That is the conflict-avoidance idea of MAPF search inside the low
-level: the new plan seldom runs into the robots below or beside it, which on
-EmptyCircle N = 20 halved the expansions and cut the low-level calls from about
-145 to 18 (docs/results/cbs/pbs.md). A child in which one such robot finds no plan within
+prioritized planning, here with one plan per round). Unlike prioritized
+planning, F is guided away from the current paths of *every* other robot, as
+in CBS's children (``SearchOptions.avoid_paths``); only the robots above decide
+acceptance and get spheres. That is the conflict-avoidance idea of MAPF search
+inside the low level: the new plan seldom runs into the robots below or beside
+it, which on EmptyCircle N = 20 halved the expansions and cut the low-level
+calls from about 145 to 18 (docs/results/cbs/pbs.md). A child in which one
+such robot finds no plan within
 ``SearchOptions.max_rounds`` rounds is dropped. The surviving children go on
 a stack, the better one (fewer conflicting pairs, then lower sum of costs) on
 top, and the first conflict-free node popped is the solution. PBS is
