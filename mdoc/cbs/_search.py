@@ -172,6 +172,27 @@ def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray,
     return states, controls, positions, costs, status
 
 
+def start_search(
+    model: Model,
+    env: Map,
+    problems: Sequence[Problem],
+    config: MDOCConfig | None,
+    options: SearchOptions | None,
+) -> tuple[_Clock, LowLevel]:
+    """A high level's first step: defaults filled in, the clock started, the low level made
+    (``LowLevel.config`` and ``.options`` hold the defaults).
+
+    Raises:
+      InvalidInputError: no robots.
+    """
+    config = MDOCConfig.create() if config is None else config
+    options = SearchOptions.create() if options is None else options
+    problems = list(problems)
+    if not problems:
+        raise InvalidInputError("no robots to plan")
+    return _Clock(options.time_limit), LowLevel(model, env, problems, config, options)
+
+
 def solve(
     model: Model,
     env: Map,

@@ -52,7 +52,7 @@ import numpy as np
 from dynamics import Model
 from mdoc.cbs._avoid import Avoidance, Joint, no_plans, replan_round
 from mdoc.cbs._lowlevel import LowLevel
-from mdoc.cbs._search import Callback, _Clock, plan_root
+from mdoc.cbs._search import Callback, plan_root, start_search
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -64,7 +64,6 @@ from mdoc.cbs._types import (
 )
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
-from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
 
@@ -162,14 +161,9 @@ def solve(
     The callback is called after every expansion with the conflicting pairs of
     the node expanded.
     """
-    config = MDOCConfig.create() if config is None else config
-    options = SearchOptions.create() if options is None else options
-    problems = list(problems)
-    if not problems:
-        raise InvalidInputError("no robots to plan")
-    clock = _Clock(options.time_limit)
-    low = LowLevel(model, env, problems, config, options)
-    n, horizon = len(problems), config.horizon
+    clock, low = start_search(model, env, problems, config, options)
+    config, options = low.config, low.options
+    n, horizon = len(low.problems), config.horizon
     expansions = 0
     next_id = 1
     choose = busiest_conflict if options.busiest_conflict else first_conflict

@@ -28,8 +28,7 @@ import numpy as np
 
 from dynamics import Model
 from mdoc.cbs._avoid import Avoidance, no_plans, replan_round
-from mdoc.cbs._lowlevel import LowLevel
-from mdoc.cbs._search import Callback, _Clock, plan_root
+from mdoc.cbs._search import Callback, plan_root, start_search
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -41,7 +40,6 @@ from mdoc.cbs._types import (
 )
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import find_conflicts
-from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem
 
@@ -65,14 +63,9 @@ def solve(
     ``expansions`` counts replanning rounds and the callback is called after
     each, with the number of robots not yet accepted as ``conflicts``.
     """
-    config = MDOCConfig.create() if config is None else config
-    options = SearchOptions.create() if options is None else options
-    problems = list(problems)
-    if not problems:
-        raise InvalidInputError("no robots to plan")
-    clock = _Clock(options.time_limit)
-    low = LowLevel(model, env, problems, config, options)
-    n = len(problems)
+    clock, low = start_search(model, env, problems, config, options)
+    config, options = low.config, low.options
+    n = len(low.problems)
     radii = low.radii  # (N,) R_i [m]
     rounds = plans_made = 0
 
