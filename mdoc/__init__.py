@@ -29,7 +29,7 @@ single-robot planning       :func:`plan` (``mdoc.planner.plan``), :class:`MDOCCo
 maps and setups             :class:`Map`, :func:`load_map`, :func:`available_maps`,
                             :func:`make_setup`, :func:`available_setups`
 multi-robot search          :mod:`cbs` (``cbs.solve``, ``cbs.prioritized.solve``,
-                            ``cbs.make_problems``, ``cbs.check_solution``),
+                            ``cbs.pbs.solve``, ``cbs.make_problems``, ``cbs.check_solution``),
                             :class:`SearchOptions`, :class:`SearchResult`
 scenario files (task)       :class:`Scenario`, :func:`load_scenario`,
                             :func:`scenario_from_dict`, :func:`solve_scenario`, :func:`to_plan`
