@@ -641,18 +641,20 @@ def test_no_recompilation_with_warm_starts_and_bypass():
 
 
 def test_pbs_solves_the_crossing_and_the_plan_checks_out():
-    result = _solve(3, solver=cbs.pbs.solve)
+    result = _solve(6, solver=cbs.pbs.solve, config=UNREFINED)
     assert result.status == "solved" and result.planner == "pbs" and result.conflicts == 0
     check = cbs.check_solution(MODEL, ENV, result, GOALS)
     assert check.success and check.robot_contacts == 0
     assert result.expansions >= 2, "this key's root has several conflicts to order"
     assert result.nodes == 1 + 2 * result.expansions
     assert result.low_level_calls >= 1 + result.expansions
-    again = _solve(3, solver=cbs.pbs.solve)  # deterministic given the key
+    again = _solve(6, solver=cbs.pbs.solve, config=UNREFINED)  # deterministic given the key
     np.testing.assert_array_equal(again.states, result.states)
     np.testing.assert_array_equal(again.controls, result.controls)
     assert (again.expansions, again.low_level_calls) == (result.expansions, result.low_level_calls)
-    assert not np.array_equal(_solve(0, solver=cbs.pbs.solve).states, result.states)
+    assert not np.array_equal(
+        _solve(0, solver=cbs.pbs.solve, config=UNREFINED).states, result.states
+    )
 
 
 def test_pbs_adds_priorities_transitively_and_refuses_cycles():
@@ -734,7 +736,7 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
     guides = []
     monkeypatch.setattr(cbs.pbs, "_update", spy_update)
     monkeypatch.setattr(lowlevel, "plan", spy_plan)
-    result = _solve(3, solver=cbs.pbs.solve)
+    result = _solve(3, solver=cbs.pbs.solve, config=UNREFINED)
     assert result.status == "solved"
     assert len(updates) == 2 * result.expansions  # two children per expansion, no cycle
     radii = np.full(N, RADIUS)
@@ -759,9 +761,9 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
 
 
 def test_pbs_limits_and_one_line_errors():
-    timed = _solve(0, solver=cbs.pbs.solve, time_limit=1e-6)
+    timed = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0 and timed.planner == "pbs"
-    capped = _solve(0, solver=cbs.pbs.solve, max_expansions=1)
+    capped = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, max_expansions=1)
     assert capped.status == "expansion_limit" and capped.expansions == 1
     assert capped.conflicts >= 1  # the best node seen still has a conflict
     with pytest.raises(InvalidInputError, match="no robots") as info:
