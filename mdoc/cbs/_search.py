@@ -271,14 +271,9 @@ def solve(
       A :class:`SearchResult`; when not solved, the plan of the best node
       examined (fewest conflicts) is reported.
     """
-    config = MDOCConfig.create() if config is None else config
-    options = SearchOptions.create() if options is None else options
-    problems = list(problems)
-    if not problems:
-        raise InvalidInputError("no robots to plan")
-    clock = _Clock(options.time_limit)
-    low = LowLevel(model, env, problems, config, options)
-    n, horizon = len(problems), config.horizon
+    clock, low = start_search(model, env, problems, config, options)
+    config, options = low.config, low.options
+    n, horizon = len(low.problems), config.horizon
     radii = low.radii  # (N,) R_i [m]
     expansions = bypasses = 0
     next_id = 1
