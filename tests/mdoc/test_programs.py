@@ -87,13 +87,18 @@ def test_without_a_folder_or_an_export_it_is_a_plain_call(kept, monkeypatch):
     assert TRACES == [5.0] and list(where.iterdir()) == []
 
 
-def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypatch):
-    where, new_process = kept
+def _tiny_plan():
+    """(model, env, config, problem, key) of a planner call small enough to keep twice."""
     model = dynamics.get("single_integrator")
     env = load_map("empty")
     config = MDOCConfig.create(num_samples=8, num_steps=3, horizon=8)
     problem = Problem.create(model, env, (-0.8, 0.0), (-0.4, 0.1))
-    key = jax.random.key(3)
+    return model, env, config, problem, jax.random.key(3)
+
+
+def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypatch):
+    where, new_process = kept
+    model, env, config, problem, key = _tiny_plan()
     kept_plan = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
     new_process()
     loaded = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
@@ -107,11 +112,7 @@ def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypa
 
 def test_a_warm_start_is_its_own_kept_program_and_loads_bit_identically(kept):
     where, new_process = kept
-    model = dynamics.get("single_integrator")
-    env = load_map("empty")
-    config = MDOCConfig.create(num_samples=8, num_steps=3, horizon=8)
-    problem = Problem.create(model, env, (-0.8, 0.0), (-0.4, 0.1))
-    key = jax.random.key(3)
+    model, env, config, problem, key = _tiny_plan()
     warm = planner.warm_start(np.full((2, 7, 2), 0.3), 1, np.array([True, False]))
     planner.plan(model, env, [problem] * 2, config, key=key)
     kept_plan = planner.plan(model, env, [problem] * 2, config, key=key, warm=warm)
