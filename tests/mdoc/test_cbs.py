@@ -511,8 +511,8 @@ def test_conflict_choice_and_focal_weight_reach_the_search(monkeypatch, options,
     assert len(chosen) >= (result.expansions + 1 if busiest else 0) and bool(chosen) == busiest
 
 
-@pytest.mark.parametrize("merge", [False, True])
-def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, merge):
+def _record_open_list(monkeypatch) -> list:
+    """The nodes the search pushes onto its open list, in order (filled as it runs)."""
     pushed = []
 
     def spy_entry(node):
@@ -520,6 +520,12 @@ def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, 
         return _entry(node)
 
     monkeypatch.setattr(search, "_entry", spy_entry)
+    return pushed
+
+
+@pytest.mark.parametrize("merge", [False, True])
+def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, merge):
+    pushed = _record_open_list(monkeypatch)
     result = _solve(0, config=PROJECTED, max_expansions=1, merge_children=merge)
     assert result.status == "expansion_limit" and result.expansions == 1
     root, first, second = pushed[:3]  # the root, then the children replanning i and j
@@ -568,13 +574,7 @@ def test_bypass_rule_needs_the_conflict_resolved_no_new_pairs_and_the_cost_kept(
 
 @pytest.mark.parametrize("tolerance", [None, 10.0])
 def test_bypass_reexpands_the_parent_instead_of_splitting(monkeypatch, tolerance):
-    pushed = []
-
-    def spy_entry(node):
-        pushed.append(node)
-        return _entry(node)
-
-    monkeypatch.setattr(search, "_entry", spy_entry)
+    pushed = _record_open_list(monkeypatch)
     result = _solve(0, config=PROJECTED, max_expansions=1, bypass=tolerance)
     assert result.expansions == 1
     root = pushed[0]
@@ -600,13 +600,7 @@ def test_children_are_warm_started_from_their_parents_controls(monkeypatch):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    pushed = []
-
-    def spy_entry(node):
-        pushed.append(node)
-        return _entry(node)
-
-    monkeypatch.setattr(search, "_entry", spy_entry)
+    pushed = _record_open_list(monkeypatch)
     result = _solve(0, config=PROJECTED, max_expansions=1, warm_start=0.5)
     assert result.expansions == 1
     root_warm, child_warm = calls[0], calls[1]
