@@ -56,6 +56,11 @@ class MDOCConfig:
         exactly: a little more than a reverse step.
       unroll: ``lax.scan`` unroll factor of the rollout over the horizon
         (0 = choose per backend: 1 on CPU, 8 on GPU).
+      attempts: most attempts per problem, each the reverse diffusion from
+        fresh noise and its refinement; one after the first runs only while
+        the plan is not feasible (``mdoc.diffusion.solve``). A goal missed
+        behind an obstacle is mostly the draw's doing: with another key the
+        same problem is solved. 1 = the paper's single attempt.
 
     Traced (change without recompiling):
       temperature: lambda of the Boltzmann weights on z-scored costs. Below
@@ -105,6 +110,7 @@ class MDOCConfig:
     projection_passes: int = _static(default=2)
     refine_steps: int = _static(default=10)
     unroll: int = _static(default=0)
+    attempts: int = _static(default=2)
 
     temperature: jax.Array = 0.3
     cbf_decay: jax.Array = 0.8
@@ -136,7 +142,7 @@ class MDOCConfig:
                 f"unknown planner option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
             )
         values = {f.name: options.get(f.name, f.default) for f in dataclasses.fields(cls)}
-        for name in ("num_samples", "num_steps", "horizon", "projection_passes"):
+        for name in ("num_samples", "num_steps", "horizon", "projection_passes", "attempts"):
             v = values[name]
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise InvalidInputError(f"{name} must be a positive integer, got {v!r}")

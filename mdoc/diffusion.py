@@ -37,6 +37,8 @@ leave the iterate unchanged (see :func:`warm_state`).
 
 The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
 ``lax.scan``; :func:`solve` plans one problem and is what the planner vmaps.
+A plan that is not feasible gets another attempt from fresh noise, up to
+``config.attempts`` in all (docs/design.md, "Attempts").
 """
 
 from __future__ import annotations
@@ -285,7 +287,47 @@ def solve(
         start the steps above k0 are evaluated but unused).
       warm: initial controls (:class:`WarmStart`); None plans from ``init``
         with the program of today (no warm-start operation is traced).
+
+    An attempt is the reverse diffusion and its refinement. While the plan is
+    not feasible, more attempts run, up to ``config.attempts`` in all, attempt
+    ``i`` with the key ``fold_in(key_{i-1}, 2)`` (a warm start is kept); the
+    first feasible one is the plan, else the one of lowest cost. Under
+    ``vmap`` a batch runs as many attempts as its slowest member, so a batch
+    whose plans are all feasible costs one attempt.
     """
+    flags = {"return_candidates": return_candidates, "record": record, "warm": warm}
+    if config.attempts == 1:
+        return _attempt(model, env, problem, config, key=key, **flags)
+
+    # One traced attempt inside the loop (a second copy would double the compile time).
+    def again(carry):
+        i, key, best = carry
+        new = _attempt(model, env, problem, config, key=key, **flags)
+        take = (i == 0) | new.feasible | (new.cost < best.cost)  # best is never feasible here
+        best = jax.tree.map(lambda a, b: jnp.where(take, a, b), new, best)
+        return i + 1, jax.random.fold_in(key, 2), best
+
+    def unsolved(carry):
+        i, _, best = carry
+        return (i == 0) | ((i < config.attempts) & ~best.feasible)
+
+    shape = jax.eval_shape(lambda k: _attempt(model, env, problem, config, key=k, **flags), key)
+    empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
+    return jax.lax.while_loop(unsolved, again, (jnp.int32(0), key, empty))[2]
+
+
+def _attempt(
+    model: Model,
+    env: Map,
+    problem: Problem,
+    config: MDOCConfig,
+    *,
+    key: jax.Array,
+    return_candidates: bool,
+    record: bool,
+    warm: WarmStart | None,
+) -> PlanResult:
+    """One attempt of :func:`solve`: the reverse diffusion from ``key``, then refinement."""
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
     if warm is not None:

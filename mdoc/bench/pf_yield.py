@@ -8,7 +8,8 @@ check (:func:`mdoc.geometry.path_clearance`, robot radius R). One robot,
 single integrator, start (-0.8, 0), goal (0.8, 0), on ``narrow`` and
 ``narrow_tight``, M = 128, K = 100, H = 64:
 
-* MDOC: the M rollouts of the last reverse step (``plan(..., return_candidates=True)``);
+* MDOC: the M rollouts of the last reverse step (``plan(..., return_candidates=True)``),
+  of one attempt (``attempts=1``);
 * CEM, MPPI: the M samples of the last of K iterations, same cost and budget
   (:mod:`mdoc.baselines`);
 * RRT*: M independent OMPL runs with a fixed time budget each
@@ -100,7 +101,9 @@ def run_map(name: str, *, seeds: int, samples: int, steps: int, rrt: RRTStarConf
     env = load_map(name)
     start, goal = env.default_start, env.default_goal
     problem = Problem.create(model, env, start, goal, radius=ROBOT_RADIUS)
-    base = MDOCConfig.create(num_samples=samples, num_steps=steps, horizon=64)
+    # One attempt, as the paper: a second one runs only after a failed plan, so its
+    # candidates would be a selected sample.
+    base = MDOCConfig.create(num_samples=samples, num_steps=steps, horizon=64, attempts=1)
     problems = [problem] * seeds
     key = jax.random.key(0)  # problem (seed) i uses fold_in(key, i)
     out = {"env": env, "start": start, "goal": goal, "candidates": {}, "yield": {}, "seconds": {}}

@@ -174,6 +174,8 @@ def test_bad_input_gives_one_line_errors():
         MDOCConfig.create(cbf_decay=1.5)
     with pytest.raises(InvalidInputError, match="positive integer"):
         MDOCConfig.create(horizon=0)
+    with pytest.raises(InvalidInputError, match="attempts must be a positive integer"):
+        MDOCConfig.create(attempts=0)
     with pytest.raises(InvalidInputError, match="entries"):
         planner.plan(
             SI,
@@ -184,3 +186,24 @@ def test_bad_input_gives_one_line_errors():
             CONFIG,
             key=jax.random.key(0),
         )
+
+
+def test_attempts_take_the_first_feasible_attempt_else_the_cheapest():
+    assert CONFIG.attempts == 2  # the default: one more attempt for a plan that is not feasible
+    # A horizon too short for some draws (about half of the tiny config's attempts miss the goal).
+    env = load_map("empty")
+    problems = [Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0))] * 16
+    once = MDOCConfig.create(num_samples=16, num_steps=16, horizon=48, refine_steps=2, attempts=1)
+    keys = jax.random.split(jax.random.key(3), 16)
+    first = planner.plan(SI, env, problems, once, key=keys)
+    second = planner.plan(
+        SI, env, problems, once, key=jax.vmap(lambda k: jax.random.fold_in(k, 2))(keys)
+    )
+    both = planner.plan(SI, env, problems, once.replace(attempts=2), key=keys)
+    ok1, ok2 = np.asarray(first.feasible), np.asarray(second.feasible)
+    cheaper = np.asarray(second.cost) < np.asarray(first.cost)
+    use_second = ~ok1 & (ok2 | cheaper)
+    want = np.where(use_second[:, None, None], second.states, first.states)
+    np.testing.assert_array_equal(np.asarray(both.states), want)
+    np.testing.assert_array_equal(np.asarray(both.feasible), ok1 | ok2)
+    assert np.any(ok1) and np.any(~ok1 & ok2)  # both cases occur: the rule was exercised
