@@ -41,7 +41,10 @@ class ModelSpec:
     ``state_names`` ...           names and units; ``None`` takes the symbol names / ``""``
     ``control_lower``/``upper``   finite control box, length ``nu``
     ``state_lower``/``upper``     state box, ``±inf`` where unbounded; ``None`` = unbounded
-    ``heading_index``             index of a yaw angle [rad] in the state, or ``None``
+    ``heading_index``             index of a yaw angle [rad] in the state, or ``None``;
+                                  with one the planner adds turning time to the
+                                  horizon, wraps goal headings and colours half
+                                  of its proposal noise (docs/design.md)
     ``state_from_position``       ``q -> x`` for an SX ``(2, 1)`` ``q``: a rest state at
                                   position ``q``; ``None`` if ``position`` selects two states
     ``description``               one line for ``mdoc dynamics``

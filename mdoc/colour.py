@@ -71,3 +71,30 @@ def colour(white: jax.Array, matrix: jax.Array, beta: jax.Array) -> jax.Array:
         return (matrix @ w).reshape(white.shape)
 
     return jax.lax.cond(beta > 0, coloured, lambda w: w.reshape(white.shape), flat)
+
+
+def colour_share(
+    white: jax.Array, matrix: jax.Array, beta: jax.Array, count: int, axis: int
+) -> jax.Array:
+    """The first ``count`` candidates (last axis) coloured along time (``axis``), the rest white.
+
+    Args:
+      white: independent N(0, 1) draws with time on ``axis`` and the
+        candidates on the last axis.
+      matrix: :func:`colouring_matrix` of ``beta`` for the length of ``axis``.
+      beta: the spectral exponent (traced scalar); 0 leaves every candidate white.
+      count: how many candidates are coloured (static); only they pay for
+        the matrix product.
+
+    Returns:
+      ``white``'s shape; the white candidates bit for bit as given.
+    """
+    if count == 0:
+        return white
+    head = white[..., :count]
+
+    def coloured(w):
+        return jnp.moveaxis(jnp.tensordot(matrix, w, axes=(1, axis)), 0, axis)
+
+    head = jax.lax.cond(beta > 0, coloured, lambda w: w, head)
+    return jnp.concatenate([head, white[..., count:]], axis=-1)

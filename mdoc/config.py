@@ -28,6 +28,10 @@ MAX_NOISE_BETA = 4.0
 #: Fastest replay of a plan that refinement proposes (``refine_warp``).
 MAX_WARP = 4.0
 
+#: Share of the candidates with coloured proposal noise for a model with a heading
+#: (``proposal_coloured=None``).
+HEADING_COLOURED = 0.5
+
 
 def _static(**kw):
     return field(metadata={"static": True}, **kw)
@@ -61,6 +65,17 @@ class MDOCConfig:
         the plan is not feasible (``mdoc.diffusion.solve``). A goal missed
         behind an obstacle is mostly the draw's doing: with another key the
         same problem is solved. 1 = the paper's single attempt.
+      proposal_coloured: share in [0, 1] of each reverse step's candidates
+        whose proposal noise is coloured along time (``mdoc.colour``,
+        ``proposal_beta``), the first ``ceil(share * M)``; the rest keep the
+        paper's white noise. None (the default): :data:`HEADING_COLOURED` for
+        a model with a heading, 0 for one without (:meth:`coloured_samples`).
+        A heading integrates a turn-rate control, and white turn-rate noise
+        averages out over a few steps, so without coloured candidates none
+        turns far enough to get round a wall end; models without a heading
+        found every detour with white noise, and coloured candidates only
+        lengthened their paths (docs/design.md, "The coloured share").
+        0 = white noise for every candidate, the paper's proposal.
 
     Traced (change without recompiling):
       temperature: lambda of the Boltzmann weights on z-scored costs. Below
@@ -90,6 +105,8 @@ class MDOCConfig:
       horizon_slack: time budget of the horizon rule over the straight
         bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
         not inside the compiled planner).
+      proposal_beta: exponent of that coloured noise's ``1/f^beta`` spectrum,
+        in [0, 4]; 0 is white noise.
       refine_noise: std of the refinement's proposal noise, in normalised
         control units (the box is [-1, 1]).
       refine_beta: exponent of that noise's ``1/f^beta`` spectrum over the
@@ -111,6 +128,7 @@ class MDOCConfig:
     refine_steps: int = _static(default=10)
     unroll: int = _static(default=0)
     attempts: int = _static(default=2)
+    proposal_coloured: float | None = _static(default=None)
 
     temperature: jax.Array = 0.3
     cbf_decay: jax.Array = 0.8
@@ -127,6 +145,7 @@ class MDOCConfig:
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
     horizon_slack: jax.Array = 2.5
+    proposal_beta: jax.Array = 2.0
     refine_noise: jax.Array = 0.1
     refine_beta: jax.Array = 2.0
     refine_warp: jax.Array = 1.5
@@ -154,6 +173,13 @@ class MDOCConfig:
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
             values[name] = int(v)
+        share = values["proposal_coloured"]
+        if share is not None:
+            if isinstance(share, bool) or not isinstance(share, (int, float, np.number)):
+                raise InvalidInputError(f"proposal_coloured must be a number, got {share!r}")
+            if not 0.0 <= float(share) <= 1.0:
+                raise InvalidInputError(f"proposal_coloured must be in [0, 1], got {float(share)}")
+            values["proposal_coloured"] = float(share)
         if values["proposal"] not in PROPOSALS:
             raise UnknownNameError(
                 f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
@@ -184,9 +210,10 @@ class MDOCConfig:
             raise InvalidInputError(
                 f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
             )
-        beta = float(values["refine_beta"])
-        if beta > MAX_NOISE_BETA:
-            raise InvalidInputError(f"refine_beta must be in [0, {MAX_NOISE_BETA:g}], got {beta}")
+        for name in ("proposal_beta", "refine_beta"):
+            beta = float(values[name])
+            if beta > MAX_NOISE_BETA:
+                raise InvalidInputError(f"{name} must be in [0, {MAX_NOISE_BETA:g}], got {beta}")
         warp = float(values["refine_warp"])
         if not 1.0 <= warp <= MAX_WARP:
             raise InvalidInputError(f"refine_warp must be in [1, {MAX_WARP:g}], got {warp}")
@@ -201,6 +228,18 @@ class MDOCConfig:
         current = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         current.update(options)
         return MDOCConfig.create(**current)
+
+    def coloured_samples(self, model) -> int:
+        """How many of the M candidates draw coloured proposal noise for ``model``.
+
+        ``ceil(share * M)`` with ``share = proposal_coloured``, or with None
+        :data:`HEADING_COLOURED` if the model declares a heading
+        (``heading_index``) and 0 if it does not.
+        """
+        share = self.proposal_coloured
+        if share is None:
+            share = HEADING_COLOURED if model.heading_index is not None else 0.0
+        return math.ceil(share * self.num_samples - 1e-9)
 
     def decay_for(self, relative_degree: int) -> jax.Array:
         """The CBF decay used for a model of this relative degree."""

@@ -9,7 +9,9 @@ Symbols (paper -> code):
 ``Y_k``             ``state.y (H-1, nu)``, the noisy iterate at step k, in
                     normalised control units: ``u = centre + half_range * y``
 ``abar_k``          ``abar[k]``, ``abar[0] = 1`` (see ``mdoc.schedule``)
-``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)`` (white, the paper)
+``Omega_k``         proposal ``N(Y_k / sqrt(abar_k), sigma_k^2 I)``: white (the
+                    paper) for most candidates, coloured along time for the
+                    first ``config.coloured_samples(model)`` (``mdoc.colour``)
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.rollout_cost``, ``config.temperature``
 ``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
@@ -52,6 +54,7 @@ import jax.numpy as jnp
 
 from dynamics import Model
 from mdoc import checks
+from mdoc.colour import colour_share, colouring_matrix
 from mdoc.config import MDOCConfig
 from mdoc.cost import rollout_cost
 from mdoc.feasibility import control_box, rollout
@@ -211,8 +214,9 @@ def proposal_std(config: MDOCConfig, abar_k: jax.Array) -> jax.Array:
 def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: jax.Array):
     """One reverse step ``k -> k-1``; returns the new state and the evaluation.
 
-    ``noise (H-1, nu, M)`` is the standard normal draw of this step's
-    proposal (see :func:`noise_blocks`). At ``k = 0`` the proposal has zero
+    ``noise (H-1, nu, M)`` is the unit noise of this step's proposal
+    (see :func:`noise_blocks`): white, or coloured along time for the first
+    ``config.coloured_samples(model)`` candidates. At ``k = 0`` the proposal has zero
     spread, so every candidate is ``Y_0`` and the evaluation is ``F(Y_0)``,
     the plan; the state is then returned unchanged. Running that last
     evaluation as one more iteration of the same scan keeps a single copy of
@@ -338,9 +342,14 @@ def _attempt(
     )
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
 
+    # One (H-1) x (H-1) product per reverse step on the coloured candidates' noise;
+    # for a model without a heading none is traced.
+    matrix = colouring_matrix(config.proposal_beta, config.horizon - 1)
+
     def one_step(carry, inputs):
         state, _, kept = carry
-        k, noise = inputs
+        k, white = inputs
+        noise = colour_share(white, matrix, config.proposal_beta, config.coloured_samples(model), 0)
         new, ev = step(model, env, problem, config, abar, state, k, noise)
         # a warm start leaves the iterate alone above its step k0 (``warm_state``)
         state = new if warm is None else new._replace(y=jnp.where(k <= start, new.y, state.y))

@@ -93,7 +93,7 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
     config = {}
     for f in dataclasses.fields(scenario.config):
         value = getattr(scenario.config, f.name)
-        config[f.name] = value if isinstance(value, (int, str)) else float(value)
+        config[f.name] = value if value is None or isinstance(value, (int, str)) else float(value)
     stats = {
         "method": "mdoc-cbs",
         "scenario": scenario.name,

@@ -1,4 +1,4 @@
-"""Coloured noise of the refinement proposals: spectrum, unit variance, white at beta 0."""
+"""Coloured proposal noise: spectrum, unit variance, white at beta 0, the coloured share."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mdoc.colour import colour, colouring_matrix, spectrum_covariance
+from mdoc.colour import colour, colour_share, colouring_matrix, spectrum_covariance
 from mdoc.noise import standard_normal
 
 N = 63  # control steps of the default horizon
@@ -62,4 +62,26 @@ def test_beta_zero_returns_the_white_noise_bit_for_bit():
     white = standard_normal(jax.random.key(5), (N, 2, 64))
     zero = jnp.float32(0.0)
     out = jax.jit(colour)(white, colouring_matrix(zero, N), zero)
+    np.testing.assert_array_equal(np.asarray(out), np.asarray(white))
+
+
+def test_colour_share_colours_exactly_the_first_candidates():
+    # The diffusion's layout: (steps, time, nu, M), time on axis 1.
+    white = standard_normal(jax.random.key(6), (3, N, 2, 10))
+    beta = jnp.float32(2.0)
+    matrix = colouring_matrix(beta, N)
+    out = np.asarray(jax.jit(colour_share, static_argnums=(3, 4))(white, matrix, beta, 3, 1))
+    w = np.asarray(white)
+    expected = np.einsum("ts,ksum->ktum", np.asarray(matrix, np.float64), w)
+    np.testing.assert_allclose(out[..., :3], expected[..., :3], atol=1e-5)
+    np.testing.assert_array_equal(out[..., 3:], w[..., 3:])  # the other 7 white, bit for bit
+    assert not np.allclose(out[..., :3], w[..., :3], atol=0.1)
+
+
+@pytest.mark.parametrize(("beta", "count"), [(0.0, 5), (2.0, 0)])
+def test_colour_share_without_beta_or_count_is_white_bit_for_bit(beta, count):
+    white = standard_normal(jax.random.key(7), (2, N, 2, 8))
+    b = jnp.float32(beta)
+    share = jax.jit(colour_share, static_argnums=(3, 4))
+    out = share(white, colouring_matrix(b, N), b, count, 1)
     np.testing.assert_array_equal(np.asarray(out), np.asarray(white))

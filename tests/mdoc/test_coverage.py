@@ -4,17 +4,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import dynamics
+from mdoc import planner
 from mdoc.bench import coverage
 from mdoc.config import MDOCConfig
 from mdoc.diffusion import evaluate
 from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.horizon import planning_horizon
 from mdoc.maps import load_map
 from mdoc.problem import Problem
+from mdoc.result import FEASIBLE
+from mdoc.setups import make_setup
 
 TINY = {"num_samples": 32, "num_steps": 30}
 FIXTURES = Path(__file__).parent / "fixtures" / "custom_models.py"
@@ -26,6 +31,22 @@ def test_small_coverage_run_solves_and_verifies(name):
     assert row["solved"] == row["problems"] == 2
     assert row["verify_failed"] == 0
     assert row["H"] >= 64
+
+
+def test_the_unicycle_gets_round_the_zigzag_wall_ends_at_defaults():
+    # Pairs 3 and 42 of the coverage benchmark need two U-turns round wall ends. With white
+    # proposal noise for every candidate both failed at every key tried: the robot stopped
+    # against a wall's face (docs/results/coverage/hypotheses.md, "The unicycle at a wall end").
+    model, env = dynamics.get("unicycle"), load_map("zigzag")
+    pairs = [make_setup(env, "random", 1, seed=s) for s in (3, 42)]
+    starts, goals = (np.concatenate([p[i] for p in pairs]) for i in (0, 1))
+    config = MDOCConfig.create()
+    horizon = planning_horizon(model, env, starts, goals, slack=float(config.horizon_slack))
+    problems = [Problem.create(model, env, s, g) for s, g in zip(starts, goals, strict=True)]
+    keys = planner.problem_keys(jax.random.key(0), 45)[jnp.asarray([3, 42])]
+    result = planner.plan(model, env, problems, config.replace(horizon=horizon), key=keys)
+    assert np.all(np.asarray(result.status) == FEASIBLE), np.asarray(result.goal_error)
+    assert all(coverage.verify_one(model, env, result, i, goals[i], False) for i in range(2))
 
 
 def test_markdown_table_counts_every_row():
@@ -56,6 +77,10 @@ def test_proposals_are_scaled_by_each_control_box():
         ({"weighted_mean": "median"}, UnknownNameError, "unknown weighted_mean"),
         ({"horizon_slack": 0.5}, InvalidInputError, "horizon_slack must be at least 1"),
         ({"detour_weight": -1.0}, InvalidInputError, "detour_weight must be non-negative"),
+        ({"proposal_beta": 4.5}, InvalidInputError, r"proposal_beta must be in \[0, 4\]"),
+        ({"proposal_coloured": 1.5}, InvalidInputError, r"proposal_coloured must be in \[0, 1\]"),
+        ({"proposal_coloured": -0.1}, InvalidInputError, r"proposal_coloured must be in \[0, 1\]"),
+        ({"proposal_coloured": "half"}, InvalidInputError, "proposal_coloured must be a number"),
     ],
 )
 def test_new_options_are_validated(options, error, match):
@@ -69,3 +94,10 @@ def test_new_defaults():
     assert float(config.detour_weight) == 1.0 and float(config.horizon_slack) == 2.5
     assert float(config.goal_state_weight) == 10.0
     assert float(config.temperature) == pytest.approx(0.3)
+    assert config.proposal_coloured is None and float(config.proposal_beta) == 2.0
+    # Half the candidates coloured for a model with a heading, none without.
+    unicycle, point = dynamics.get("unicycle"), dynamics.get("single_integrator")
+    assert config.coloured_samples(unicycle) == 32 and config.coloured_samples(point) == 0
+    assert config.replace(num_samples=5).coloured_samples(unicycle) == 3
+    quarter = config.replace(proposal_coloured=0.25)
+    assert quarter.coloured_samples(unicycle) == quarter.coloured_samples(point) == 16
