@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import textwrap
 
 import numpy as np
@@ -106,6 +107,9 @@ def test_docstring_example_mixed_radii_plans_and_verifies(tmp_path):
     written = read_plan(tmp_path / "plan.json")
     np.testing.assert_array_equal(written.radii, [0.05, 0.06])
     assert verify.verify_plan(written).passed
+    # and every planner option, None (the model decides) included
+    options = json.loads((tmp_path / "plan.json").read_text())["planner"]["config"]
+    assert options["proposal_coloured"] is None and options["attempts"] == s.config.attempts
 
 
 MIXED_SWAP = {
