@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
-__all__ = ["Interrupted", "exit_status", "stop_on_signals"]
+__all__ = ["Interrupted", "exit_status", "run_command", "stop_on_signals"]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -63,3 +64,27 @@ def stop_on_signals() -> Iterator[None]:
     finally:
         for s, old in previous.items():
             signal.signal(s, signal.SIG_IGN if stopped else old)
+
+
+def run_command(prog: str, body: Callable[[], int]) -> int:
+    """Exit status of a command's ``body`` run under :func:`stop_on_signals`.
+
+    A user error (an unknown name, a malformed file, an impossible task: the
+    ``MdocError``, ``DynamicsError`` and ``VerifyError`` families) is printed
+    as one line ``prog: error: ...`` with status 2, never as a traceback; a
+    signal prints one line and gives 128 + its number.
+    """
+    from dynamics.errors import DynamicsError
+    from mdoc.errors import MdocError
+    from verify.errors import VerifyError
+
+    with stop_on_signals():
+        try:
+            return body()
+        except (MdocError, DynamicsError, VerifyError) as exc:
+            sys.stderr.write(f"{prog}: error: {exc}\n")
+            return 2
+        except KeyboardInterrupt as exc:  # Ctrl-C, SIGTERM: files and workers are cleaned up
+            status, what = exit_status(exc)
+            sys.stderr.write(f"{prog}: {what}\n")
+            return status

@@ -26,13 +26,11 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from dynamics.errors import DynamicsError
 from mdoc._args import add_cpus, add_options, add_plugin, key_value, pin_from_args
-from mdoc._signals import exit_status, stop_on_signals
+from mdoc._signals import run_command
 from mdoc._xla import apply_compile_cache, apply_cpu_flags, apply_gpu_memory
 from mdoc.defaults import ROBOT_RADIUS
-from mdoc.errors import InvalidInputError, MdocError
-from verify.errors import VerifyError
+from mdoc.errors import InvalidInputError
 
 DEFAULT_OUT = Path("mdoc_out")
 """Folder of the default plan file and pictures of ``mdoc plan``."""
@@ -568,19 +566,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     apply_gpu_memory()
     logging.basicConfig(level=logging.WARNING, format="mdoc: %(message)s")
     command = argv[0] if argv and argv[0] in COMMANDS else None
-    with stop_on_signals():
-        try:
-            if command is not None and COMMANDS[command][1] is None:  # parses its own arguments
-                return COMMANDS[command][2](argparse.Namespace(args=argv[1:]))
-            args = build_parser(command).parse_args(argv)
-            return args.run(args)
-        except (MdocError, DynamicsError, VerifyError) as exc:
-            sys.stderr.write(f"mdoc: error: {exc}\n")
-            return 2
-        except KeyboardInterrupt as exc:  # Ctrl-C, SIGTERM: files and workers are cleaned up
-            status, what = exit_status(exc)
-            sys.stderr.write(f"mdoc: {what}\n")
-            return status
+
+    def body() -> int:
+        if command is not None and COMMANDS[command][1] is None:  # parses its own arguments
+            return COMMANDS[command][2](argparse.Namespace(args=argv[1:]))
+        args = build_parser(command).parse_args(argv)
+        return args.run(args)
+
+    return run_command("mdoc", body)
 
 
 if __name__ == "__main__":

@@ -36,6 +36,7 @@ import numpy as np
 import dynamics
 from mdoc import planner
 from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
+from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
 from mdoc.config import MDOCConfig
@@ -230,4 +231,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(run_command("python -m mdoc.bench.coverage", main))

@@ -42,6 +42,7 @@ import numpy as np
 
 import dynamics
 from mdoc import pictures
+from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
 from mdoc.baselines import cem, mppi, rrt_star
 from mdoc.baselines.cem import CEMConfig
@@ -302,4 +303,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(run_command("python -m mdoc.bench.pf_yield", main))

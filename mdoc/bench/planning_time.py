@@ -2,9 +2,10 @@
 
 ``python -m mdoc.bench.planning_time --out bench_results/planning_time``
 
-For every (M, H) in the grid it plans single-integrator robots on the
-``conveyor`` map (circle setup starts and goals, K = 100 by default) and
-reports, separately:
+For every (M, H) in the grid it plans robots of one model (``--dynamics``,
+the single integrator by default; ``--plugin`` adds models) on the
+``conveyor`` map (circle setup starts and goals, K = 100 by default; planner
+options over the defaults with ``--option``) and reports, separately:
 
 * compile: tracing, lowering and XLA compilation of the single-plan call,
   ahead of time (no run; the calls after it reuse the compiled program);
@@ -35,7 +36,8 @@ import numpy as np
 
 import dynamics
 from mdoc import planner
-from mdoc._args import add_cpus, pin_from_args
+from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
+from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
 from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
@@ -48,6 +50,7 @@ FIELDS = (
     "M",
     "H",
     "K",
+    "model",
     "batch",
     "compile_s",
     "per_plan_ms",
@@ -74,14 +77,22 @@ def _timed(fn) -> float:
 
 
 def measure(
-    num_samples: int, horizon: int, num_steps: int, batch: int, repeats: int, map_name: str
+    num_samples: int,
+    horizon: int,
+    num_steps: int,
+    batch: int,
+    repeats: int,
+    map_name: str,
+    model_name: str = "single_integrator",
+    options: dict | None = None,
 ) -> dict:
-    """One row of the table (see the module docstring)."""
-    model = dynamics.get("single_integrator")
+    """One row of the table (see the module docstring); ``options`` over the defaults."""
+    model = dynamics.get(model_name)
     env = load_map(map_name)
     starts, goals = make_setup(env, "circle", max(batch, 1))
     problems = [Problem.create(model, env, s, g) for s, g in zip(starts, goals, strict=True)]
-    config = MDOCConfig.create(num_samples=num_samples, num_steps=num_steps, horizon=horizon)
+    grid = {"num_samples": num_samples, "num_steps": num_steps, "horizon": horizon}
+    config = MDOCConfig.create(**(grid | (options or {})))
 
     def run(probs, seed):
         return plan(model, env, probs, config, key=jax.random.key(seed))
@@ -100,6 +111,7 @@ def measure(
         "M": num_samples,
         "H": horizon,
         "K": num_steps,
+        "model": model_name,
         "batch": batch,
         "compile_s": round(compile_s, 2),
         "per_plan_ms": round(1e3 * statistics.median(single), 1),
@@ -131,6 +143,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--repeats", type=int, default=5, help="timed calls per measurement")
     parser.add_argument("--map", default="conveyor", help="built-in map name")
+    parser.add_argument("--dynamics", default="single_integrator", help="model name")
+    add_plugin(parser)
+    add_options(parser, "planner option over the defaults (repeatable), e.g. attempts=1")
     parser.add_argument("--out", type=Path, default=Path("bench_results/planning_time"))
     add_cpus(parser)
     args = parser.parse_args(argv)
@@ -139,11 +154,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InvalidInputError as e:
         parser.error(str(e))
     apply_cpu_flags()
+    for path in args.plugin:
+        dynamics.load_plugin(path)
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for horizon in args.horizons:
         for num_samples in args.samples:
-            row = measure(num_samples, horizon, args.steps, args.batch, args.repeats, args.map)
+            row = measure(
+                num_samples,
+                horizon,
+                args.steps,
+                args.batch,
+                args.repeats,
+                args.map,
+                args.dynamics,
+                dict(args.option),
+            )
             rows.append(row)
             print(
                 f"M={row['M']:4d} H={row['H']:4d}: compile {row['compile_s']:6.2f} s, "
@@ -161,4 +187,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(run_command("python -m mdoc.bench.planning_time", main))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from mdoc.bench import executors, plots, sweep
+from mdoc.bench import executors, planning_time, plots, sweep
 from mdoc.bench.verification import available_checks, verify_cell
 from mdoc.errors import InvalidInputError, UnknownNameError
 
@@ -206,6 +206,33 @@ def test_python_m_mdoc_bench_runs():
     assert done.returncode == 2
     assert done.stderr.startswith("mdoc bench: error: unknown preset 'nope'")
     assert done.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("module", "argv"),
+    [
+        ("coverage", ["--models", "nope", "--maps", "empty", "--seeds", "1"]),
+        ("planning_time", ["--dynamics", "nope", "--samples", "8", "--horizons", "16"]),
+        ("coverage", ["--option", "bogus=1", "--maps", "empty", "--seeds", "1"]),
+    ],
+)
+def test_the_benchmark_modules_refuse_bad_input_in_one_line(module, argv, tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", f"mdoc.bench.{module}", *argv, "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
+    assert f"python -m mdoc.bench.{module}: error: " in done.stderr, done.stderr
+
+
+def test_planning_time_measures_the_named_model_with_the_given_options():
+    row = planning_time.measure(8, 16, 2, 0, 2, "empty", "unicycle", {"attempts": 1})
+    assert row["model"] == "unicycle" and (row["M"], row["H"], row["K"]) == (8, 16, 2)
+    assert row["compile_s"] > 0 and row["per_plan_ms"] > 0
+    with pytest.raises(UnknownNameError, match="unknown planner option 'bogus'"):
+        planning_time.measure(8, 16, 2, 0, 1, "empty", "unicycle", {"bogus": 1})
 
 
 # ------------------------------------------------------------------------- resuming
