@@ -74,14 +74,15 @@ def colour(white: jax.Array, matrix: jax.Array, beta: jax.Array) -> jax.Array:
 
 
 def colour_share(
-    white: jax.Array, matrix: jax.Array, beta: jax.Array, count: int, axis: int
+    white: jax.Array, matrix: jax.Array | None, beta: jax.Array, count: int, axis: int
 ) -> jax.Array:
     """The first ``count`` candidates (last axis) coloured along time (``axis``), the rest white.
 
     Args:
       white: independent N(0, 1) draws with time on ``axis`` and the
         candidates on the last axis.
-      matrix: :func:`colouring_matrix` of ``beta`` for the length of ``axis``.
+      matrix: :func:`colouring_matrix` of ``beta`` for the length of ``axis``
+        (unused, and may be None, when ``count`` is 0).
       beta: the spectral exponent (traced scalar); 0 leaves every candidate white.
       count: how many candidates are coloured (static); only they pay for
         the matrix product.
@@ -91,10 +92,6 @@ def colour_share(
     """
     if count == 0:
         return white
-    head = white[..., :count]
-
-    def coloured(w):
-        return jnp.moveaxis(jnp.tensordot(matrix, w, axes=(1, axis)), 0, axis)
-
-    head = jax.lax.cond(beta > 0, coloured, lambda w: w, head)
+    head = jnp.moveaxis(white[..., :count], axis, 0)
+    head = jnp.moveaxis(colour(head, matrix, beta), 0, axis)
     return jnp.concatenate([head, white[..., count:]], axis=-1)

@@ -343,13 +343,14 @@ def _attempt(
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
 
     # One (H-1) x (H-1) product per reverse step on the coloured candidates' noise;
-    # for a model without a heading none is traced.
-    matrix = colouring_matrix(config.proposal_beta, config.horizon - 1)
+    # with none coloured (a model without a heading) nothing of it is traced.
+    coloured = config.coloured_samples(model)
+    matrix = colouring_matrix(config.proposal_beta, config.horizon - 1) if coloured else None
 
     def one_step(carry, inputs):
         state, _, kept = carry
         k, white = inputs
-        noise = colour_share(white, matrix, config.proposal_beta, config.coloured_samples(model), 0)
+        noise = colour_share(white, matrix, config.proposal_beta, coloured, 0)
         new, ev = step(model, env, problem, config, abar, state, k, noise)
         # a warm start leaves the iterate alone above its step k0 (``warm_state``)
         state = new if warm is None else new._replace(y=jnp.where(k <= start, new.y, state.y))
