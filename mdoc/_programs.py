@@ -38,6 +38,8 @@ from typing import Any
 
 import jax
 
+from mdoc._compiling import naming
+
 logger = logging.getLogger(__name__)
 
 FOLDER = "mdoc-programs"
@@ -64,8 +66,14 @@ def folder() -> Path | None:
 def call(fun: Callable, static: dict[str, Any], **dynamic: Any) -> Any:
     """``fun(**static, **dynamic)`` for a jitted ``fun`` whose ``static`` are its static arguments.
 
-    ``dynamic`` are pytrees of arrays; the result is the function's own.
+    ``dynamic`` are pytrees of arrays; the result is the function's own. Its
+    compiles are reported under the function's name (:mod:`mdoc._compiling`).
     """
+    with naming(_name(fun)):
+        return _call(fun, static, dynamic)
+
+
+def _call(fun: Callable, static: dict[str, Any], dynamic: dict[str, Any]) -> Any:
     where = folder()
     if where is None:
         return fun(**static, **dynamic)

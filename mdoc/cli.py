@@ -191,8 +191,9 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         "--time-limit",
         type=float,
         metavar="S",
-        help="search budget [s] (300), compilation included; checked between planner calls, so"
-        " a running call (the first one compiles) is finished first and the overrun reported",
+        help="search budget [s] (300); time spent compiling does not count (it is reported"
+        " apart); checked between planner calls, so a running call is finished first and the"
+        " overrun reported",
     )
     opts.add_argument(
         "--high-level",
@@ -218,8 +219,14 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     )
     out.add_argument("--result-yaml", metavar="PATH", help="also write a dynobench result YAML")
     out.add_argument("--no-verify", action="store_true", help="skip the independent verification")
-    out.add_argument("--quiet", action="store_true", help="no progress; a one-line summary")
-    out.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    out.add_argument(
+        "--quiet", action="store_true", help="no progress on stderr; a one-line summary"
+    )
+    out.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object on stdout (numbers in metres and seconds; README, 'Output')",
+    )
     add_cpus(parser)
 
 
@@ -242,44 +249,51 @@ def _scenario_from_args(args: argparse.Namespace):
 
 
 class _Progress:
-    """CBS progress lines on stderr, at most one a second (plus the last)."""
+    """CBS progress lines on stderr, at most one a second, through the command's
+    :class:`mdoc._compiling.Ticker` (which also reports compiles and fills silences)."""
 
-    def __init__(self, enabled: bool) -> None:
-        self.enabled, self.shown = enabled, -1.0
+    def __init__(self, ticker: Any) -> None:
+        self.ticker, self.shown = ticker, -1.0
 
     def say(self, text: str) -> None:
-        if self.enabled:
-            sys.stderr.write(text + "\n")
-            sys.stderr.flush()
+        self.ticker.say(text)
 
     def __call__(self, progress: Any) -> None:
         if progress.elapsed - self.shown >= 1.0:
             self.shown = progress.elapsed
             self.say(
-                f"  cbs: {progress.expansions} expansions, {progress.conflicts} conflicts"
+                f"  search: {progress.expansions} expansions, {progress.conflicts} conflicts"
                 f" in the node expanded, {progress.elapsed:.1f} s"
             )
 
 
 def _run_plan(args: argparse.Namespace) -> int:
     pin_from_args(args)
-    from mdoc.solving import solve_scenario, to_plan
+    from mdoc._compiling import Ticker
 
     _load_plugins(args.plugin)
     scenario = _scenario_from_args(args)
     outputs = _plan_outputs(args)
-    progress = _Progress(not args.quiet)
+    with Ticker(not args.quiet) as ticker:
+        return _plan_and_report(args, scenario, outputs, _Progress(ticker))
+
+
+def _plan_and_report(args, scenario, outputs: dict[str, Path], progress: _Progress) -> int:
+    from mdoc.solving import solve_scenario, to_plan
+
     progress.say(
         f"planning {scenario.num_robots} robots on {scenario.map.name} with"
         f" {_HIGH_LEVEL_NAMES[args.high_level]}"
         f" ({scenario.model.name}, H={scenario.config.horizon}, K={scenario.config.num_steps},"
-        f" M={scenario.config.num_samples}); the first call compiles"
+        f" M={scenario.config.num_samples}); time limit {scenario.search.time_limit:g} s of"
+        " search, compilation apart"
     )
+    progress.ticker.doing = "searching"
     result = solve_scenario(scenario, callback=progress, high_level=args.high_level)
     if min(result.robot_status) < 0:  # the search stopped before the root plans existed
         sys.stderr.write(
-            f"mdoc: {result.status} after {result.wall_time:.1f} s, before every robot had a"
-            " first plan; nothing written (raise --time-limit)\n"
+            f"mdoc: {result.status} after {result.wall_time:.1f} s of search, before every robot"
+            " had a first plan; nothing written (raise --time-limit)\n"
         )
         return 1
     if result.overrun > 0:
@@ -288,12 +302,14 @@ def _run_plan(args: argparse.Namespace) -> int:
             " call is not interrupted)\n"
         )
     plan = to_plan(scenario, result, created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+    progress.ticker.doing = "writing the outputs"
     written = _write_outputs(plan, outputs, progress)
     verdict = None
     if not args.no_verify:
         import verify
 
         progress.say("verifying the plan (model, FCL, MuJoCo) ...")
+        progress.ticker.doing = "verifying"
         verdict = verify.verify_plan(plan)
     ok = result.solved and (verdict is None or verdict.passed)
     _report(args, scenario, plan, result, verdict, written)
@@ -356,9 +372,25 @@ def _write_outputs(plan, outputs: dict[str, Path], progress: _Progress) -> dict[
     return {kind: str(path) for kind, path in outputs.items()}
 
 
-def _robot_rows(plan) -> list[dict[str, Any]]:
+_ROBOT_HEADERS = {
+    "robot": "robot",
+    "start": "start [m]",
+    "goal": "goal [m]",
+    "status": "status",
+    "conflicts_with": "in conflict with",
+    "goal_error": "goal error [m]",
+    "path_length": "path length [m]",
+}
+"""Keys of a robot's row in ``mdoc plan --json`` (plain names, metres) -> the text table's
+headers (with units)."""
+
+
+def _robot_rows(plan, margin: float) -> list[dict[str, Any]]:
+    """One row per robot: start and goal positions [m], low-level status, the robots its
+    path conflicts with (closer than ``R_i + R_j + margin``), goal error and path length [m]."""
     import numpy as np
 
+    from mdoc.conflicts import find_conflicts
     from mdoc.metrics import path_length
     from mdoc.pictures import plan_positions
     from mdoc.result import status_name
@@ -366,29 +398,52 @@ def _robot_rows(plan) -> list[dict[str, Any]]:
     positions = plan_positions(plan)
     lengths = path_length(positions)
     status = plan.planner.get("robot_status", [None] * plan.num_robots)
+    found = find_conflicts(positions, plan.radii, margin)
+    partners: list[list[int]] = [[] for _ in range(plan.num_robots)]
+    for (i, j), step in zip(np.asarray(found.pairs), np.asarray(found.first_step), strict=True):
+        if step >= 0:
+            partners[int(i)].append(int(j))
+            partners[int(j)].append(int(i))
     rows = []
     for i in range(plan.num_robots):
-        goal = np.asarray(plan.goals[i][:2])
+        goal = np.asarray(plan.goals[i][:2], np.float64)
         rows.append(
             {
                 "robot": i,
-                "start": f"({positions[i, 0, 0]:.2f}, {positions[i, 0, 1]:.2f})",
-                "goal": f"({goal[0]:.2f}, {goal[1]:.2f})",
+                "start": [round(float(v), 6) for v in positions[i, 0]],
+                "goal": [round(float(v), 6) for v in goal],
                 "status": "-" if status[i] is None else status_name(status[i]),
-                "goal error [m]": float(np.linalg.norm(positions[i, -1] - goal)),
-                "path length [m]": float(lengths[i]),
+                "conflicts_with": sorted(partners[i]),
+                "goal_error": float(np.linalg.norm(positions[i, -1] - goal)),
+                "path_length": float(lengths[i]),
             }
         )
     return rows
 
 
+def _table_cells(row: dict[str, Any]) -> dict[str, Any]:
+    """A robot row as the text table shows it: headers with units, positions as (x, y)."""
+    cells = {}
+    for key, header in _ROBOT_HEADERS.items():
+        value = row[key]
+        if key in ("start", "goal"):
+            value = f"({value[0]:.2f}, {value[1]:.2f})"
+        elif key == "conflicts_with":
+            value = ", ".join(str(j) for j in value) or "-"
+        cells[header] = value
+    return cells
+
+
 def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> None:
-    rows = _robot_rows(plan)
+    rows = _robot_rows(plan, scenario.search.margin)
+    in_conflict = [r["robot"] for r in rows if r["conflicts_with"]]
     summary = (
         f"{result.status}: {scenario.num_robots} robots, {result.conflicts} conflicts left,"
         f" {result.expansions} expansions, {result.low_level_calls} low-level calls,"
-        f" {result.wall_time:.1f} s (compilation included)"
+        f" {result.wall_time:.1f} s of search + {result.compile_time:.1f} s compiling"
     )
+    if in_conflict:
+        summary += f"; robots in conflict: {', '.join(str(r) for r in in_conflict)}"
     verdict_word = "skipped" if verdict is None else "PASS" if verdict.passed else "FAIL"
     if args.json:
         out = {
@@ -397,9 +452,11 @@ def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> N
             "solved": result.solved,
             "verified": None if verdict is None else verdict.passed,
             "conflicts": int(result.conflicts),
+            "robots_in_conflict": in_conflict,
             "expansions": int(result.expansions),
             "low_level_calls": int(result.low_level_calls),
-            "wall_time_s": float(result.wall_time),
+            "search_time": float(result.wall_time),
+            "compile_time": float(result.compile_time),
             "robots": rows,
             "files": written,
             "verdict": None if verdict is None else verdict.to_dict(),
@@ -409,7 +466,8 @@ def _report(args, scenario, plan, result, verdict, written: dict[str, str]) -> N
     if args.quiet:
         sys.stdout.write(f"{summary}; verification {verdict_word}; plan {written['plan']}\n")
         return
-    lines = [_table(rows), "", f"search: {summary}", *_goal_hints(scenario, result, rows)]
+    table = _table([_table_cells(r) for r in rows])
+    lines = [table, "", f"search: {summary}", *_goal_hints(scenario, result, rows)]
     if verdict is not None:
         lines += ["", verdict.table()]
     else:
@@ -425,7 +483,7 @@ def _goal_hints(scenario, result, rows: list[dict[str, Any]]) -> list[str]:
     if result.solved:
         return []
     tolerance = scenario.radii if scenario.goal_tolerance is None else scenario.goal_tolerance
-    errors = [row["goal error [m]"] for row in rows]
+    errors = [row["goal_error"] for row in rows]
     messages = goal_messages(
         result.robot_status, errors, scenario.config.horizon, scenario.model.dt, tolerance
     )

@@ -81,7 +81,8 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
 
     The plan carries the map geometry, radii, model, goals and, under
     ``planner``, the search status, conflicts left, expansions, low-level
-    calls, wall time, seeds, per-robot status codes, where the dynamics model
+    calls, search time (``wall_time_s``, compilation left out) and
+    compile time (``compile_time_s``), seeds, per-robot status codes, where the dynamics model
     came from (``dynamics_source``, docs/plan-format.md) and the planner options.
     A result without plans (``robot_status`` -1: the time ran out before the
     root) has none to convert.
@@ -103,6 +104,7 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         "low_level_calls": int(result.low_level_calls),
         "nodes": int(result.nodes),
         "wall_time_s": float(result.wall_time),
+        "compile_time_s": float(result.compile_time),
         "seed": scenario.seed,
         "setup": list(scenario.setup) if scenario.setup else None,
         "robot_status": [int(s) for s in np.asarray(result.robot_status)],

@@ -52,6 +52,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
+from mdoc._compiling import compile_seconds
 from mdoc.cbs._lowlevel import LowLevel
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
@@ -183,11 +184,19 @@ def make_problems(
 
 
 class _Clock:
+    """The search's clock: wall time since the start less the time spent compiling
+    (:func:`mdoc._compiling.compile_seconds`), so a time limit is for searching."""
+
     def __init__(self, limit: float) -> None:
-        self.start, self.limit = time.perf_counter(), limit
+        self.limit = limit
+        self.compiled_before, self.start = compile_seconds(), time.perf_counter()
+
+    def compile_time(self) -> float:
+        """[s] spent compiling since the start."""
+        return compile_seconds() - self.compiled_before
 
     def elapsed(self) -> float:
-        return time.perf_counter() - self.start
+        return time.perf_counter() - self.start - self.compile_time()
 
     def out(self) -> bool:
         return self.elapsed() >= self.limit
@@ -298,6 +307,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=next_id,
             wall_time=clock.elapsed(),
+            compile_time=clock.compile_time(),
             overrun=clock.overrun(),
             planner="cbs",
             bypasses=bypasses,

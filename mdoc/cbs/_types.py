@@ -26,9 +26,11 @@ class SearchOptions:
     """Options of MDOC-CBS and of prioritized planning (plain Python, never traced).
 
     Attributes:
-      time_limit: [s] wall-clock budget, compilation included, checked between
-        expansions and before every low-level call (a running batched call is
-        not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
+      time_limit: [s] search budget: wall-clock time less the time spent compiling
+        (``SearchResult.compile_time``), so a first run with empty caches gets
+        as long to search as a later one. Checked between expansions and before
+        every low-level call (a running batched call is not interrupted;
+        ``SearchResult.overrun`` reports by how much it ran over).
       max_expansions: stop after this many expansions (CBS, PBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it
@@ -189,13 +191,17 @@ class SearchResult:
       expansions: CBS nodes expanded (prioritized: replanning rounds).
       low_level_calls: batched planner calls.
       nodes: nodes generated (CBS) / robot plans made (prioritized).
-      wall_time: [s] of the whole search, compilation included.
+      wall_time: [s] of the search, the time spent compiling left out (what
+        ``SearchOptions.time_limit`` limits).
+      compile_time: [s] spent tracing, lowering and compiling JAX programs
+        during the search (0 once every shape is compiled in this process;
+        small when the compilation cache has them).
       planner: ``"cbs"``, ``"prioritized"`` or ``"pbs"``.
       bypasses: CBS expansions that adopted a child's plan instead of
         splitting (``SearchOptions.bypass``); 0 for prioritized planning and PBS.
       overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
-        the limit is checked between planner calls, and a running call -- the
-        root's first one includes compilation -- is never interrupted.
+        the limit is checked between planner calls, and a running call is never
+        interrupted.
     """
 
     status: str
@@ -209,6 +215,7 @@ class SearchResult:
     nodes: int
     wall_time: float
     planner: str
+    compile_time: float = 0.0
     overrun: float = 0.0
     bypasses: int = 0
 

@@ -183,6 +183,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=next_id,
             wall_time=clock.elapsed(),
+            compile_time=clock.compile_time(),
             overrun=clock.overrun(),
             planner="pbs",
         )

@@ -84,6 +84,7 @@ def solve(
             low_level_calls=low.calls,
             nodes=plans_made,
             wall_time=clock.elapsed(),
+            compile_time=clock.compile_time(),
             overrun=clock.overrun(),
             planner="prioritized",
         )

@@ -93,7 +93,7 @@ def test_plan_report_matches_plan_file(tiny_plan):
     plan = read_plan(tiny_plan["folder"] / "plan.json")
     for i, row in enumerate(tiny_plan["robots"]):
         goal_error = np.linalg.norm(plan.states[i, -1, :2] - plan.goals[i])
-        assert row["goal error [m]"] == pytest.approx(goal_error, abs=1e-9)
+        assert row["goal_error"] == pytest.approx(goal_error, abs=1e-9)
     assert tiny_plan["conflicts"] == plan.planner["conflicts"]
 
 
