@@ -10,6 +10,7 @@ Duplicate names are refused and a failed lookup lists the known names.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import importlib.metadata
 import importlib.util
@@ -98,6 +99,9 @@ class Registry:
             spec = obj
         elif callable(obj):
             spec = obj()
+            doc = (getattr(obj, "__doc__", None) or "").strip()
+            if isinstance(spec, ModelSpec) and not spec.description and doc:
+                spec = dataclasses.replace(spec, description=doc.splitlines()[0].rstrip("."))
         else:
             raise InvalidModelError(
                 "register() takes a dynamics.ModelSpec or a function returning one, "
@@ -240,7 +244,8 @@ class Registry:
 
         Each row holds text (a table printer must not round ``5/64``): ``name``,
         ``description``, ``source``, ``nx``, ``nu``, ``states`` and ``controls``
-        (name, unit and bounds of each entry, ``"v [m/s] in [-1, 1]"``),
+        (names with units, then the bounded entries, ``"x [m], v [m/s]; bounded: v in
+        [-1, 1]"``),
         ``parameters`` (name, default and, for ``dt``, unit), ``time``
         (discretisation) and ``relative degree``.
         """
@@ -275,14 +280,15 @@ class Registry:
 
 
 def _entries(names, units, lower, upper) -> str:
-    """``"x [m], v [m/s] in [-1, 1]"``: each entry's name, unit (if any) and finite bounds."""
-    out = []
-    for n, unit, lo, hi in zip(names, units, lower, upper, strict=True):
-        text = f"{n} [{unit}]" if unit else n
-        if math.isfinite(lo) or math.isfinite(hi):
-            text += f" in [{lo:g}, {hi:g}]"
-        out.append(text)
-    return ", ".join(out)
+    """``"x [m], v [m/s]; bounded: v in [-1, 1]"``: each entry's name and unit (if any),
+    then the entries with a finite bound, or ``"; unbounded"``."""
+    listed = ", ".join(f"{n} [{unit}]" if unit else n for n, unit in zip(names, units, strict=True))
+    bounded = [
+        f"{n} in [{lo:g}, {hi:g}]"
+        for n, lo, hi in zip(names, lower, upper, strict=True)
+        if math.isfinite(lo) or math.isfinite(hi)
+    ]
+    return f"{listed}; " + (f"bounded: {', '.join(bounded)}" if bounded else "unbounded")
 
 
 REGISTRY = Registry()

@@ -10,6 +10,7 @@ course needs CasADi expressions.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -93,6 +94,7 @@ class ModelSpec:
         ``params`` already has one. ``metadata`` takes the remaining fields
         (names, units, state bounds, ``heading_index``, ...).
         """
+        _check_metadata(name, metadata)
         params = dict(params or {})
         if "dt" not in params:
             import casadi as ca
@@ -132,6 +134,7 @@ class ModelSpec:
         create it, so the author declares its symbol and default,
         ``params={"dt": (dt, 0.1)}``, and uses ``dt`` in ``next_state`` as the model needs.
         """
+        _check_metadata(name, metadata)
         if not params or "dt" not in params:
             raise InvalidModelError(
                 f"model {name!r}: a discrete-time model needs its step in params, e.g."
@@ -149,4 +152,32 @@ class ModelSpec:
             control_lower=control_lower,
             control_upper=control_upper,
             **metadata,
+        )
+
+
+_METADATA = (
+    "state_lower",
+    "state_upper",
+    "state_names",
+    "state_units",
+    "control_names",
+    "control_units",
+    "heading_index",
+    "state_from_position",
+    "description",
+)
+"""The declaration keywords of :meth:`ModelSpec.continuous` and :meth:`ModelSpec.discrete`
+beyond their own arguments."""
+
+
+def _check_metadata(name: str, metadata: Mapping[str, Any]) -> None:
+    """Refuse an unknown declaration keyword in one line, naming the likely one."""
+    for key in metadata:
+        if key in _METADATA:
+            continue
+        close = [k for k in _METADATA if key in k] or difflib.get_close_matches(key, _METADATA)
+        hint = f"; did you mean {' or '.join(close)}?" if close else ""
+        raise InvalidModelError(
+            f"model {name!r}: unknown declaration keyword {key!r}{hint} (known: "
+            f"{', '.join(_METADATA)})"
         )

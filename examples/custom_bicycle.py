@@ -14,6 +14,7 @@ import jax
 import numpy as np
 
 import dynamics
+from mdoc.compiling import Ticker
 from mdoc.config import MDOCConfig
 from mdoc.maps import load_map
 from mdoc.planner import plan
@@ -93,13 +94,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=64, help="M, candidates per step")
     parser.add_argument("--steps", type=int, default=100, help="K, reverse diffusion steps")
     parser.add_argument("--horizon", type=int, default=64, help="H, states per trajectory")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0, help="planner PRNG seed")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     args = parser.parse_args(argv)
     model = register_bicycle()
     print(f"{model.name}: nx={model.nx}, nu={model.nu}, dt={model.dt} s, params={model.params}")
-    report = plan_bicycle(
-        num_samples=args.samples, num_steps=args.steps, horizon=args.horizon, seed=args.seed
-    )
+    with Ticker(not args.quiet):
+        report = plan_bicycle(
+            num_samples=args.samples, num_steps=args.steps, horizon=args.horizon, seed=args.seed
+        )
     for key, value in report.items():
         print(f"{key:>16}: {value}")
     ok = (

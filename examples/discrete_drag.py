@@ -29,6 +29,7 @@ import numpy as np
 
 import dynamics
 import mdoc
+from mdoc.compiling import Ticker
 
 START = (-0.6, -0.5)  # [m], at rest
 GOAL = (0.6, 0.5)  # [m]
@@ -120,8 +121,10 @@ def main(argv: list[str] | None = None) -> int:
         metavar=("M", "K", "H"),
         help="candidates per step, reverse diffusion steps, states per trajectory",
     )
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     args = parser.parse_args(argv)
-    rows = [plan_drag_point(drag, tuple(args.budget)) for drag in args.drag]
+    with Ticker(not args.quiet):
+        rows = [plan_drag_point(drag, tuple(args.budget)) for drag in args.drag]
     for row in rows:
         print(
             "  ".join(

@@ -6,7 +6,8 @@ cores, much of it compiling). It runs the trials of ``mdoc bench`` itself
 a warm-up run per compiled shape so times exclude compilation) for a few team
 sizes and seeds, and prints the summary next to the authors' MDOC-CBS numbers
 from ``reference_results.csv`` (their hardware: compare success, P and G, not
-times). The full sweep is ``mdoc bench --preset paper``.
+times). The full sweep is ``mdoc bench --preset paper``. The exit status is 0 only if
+every trial succeeds.
 """
 
 from __future__ import annotations
@@ -15,17 +16,29 @@ import argparse
 from pathlib import Path
 
 from mdoc.bench import sweep
+from mdoc.compiling import Ticker
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robots", type=int, nargs="+", default=[3, 4])
+    parser.add_argument("--robots", type=int, nargs="+", default=[3, 4], help="team sizes N")
     parser.add_argument("--trials", type=int, default=2, help="seeds 0 .. T-1 per team size")
-    parser.add_argument("--samples", type=int, default=64)
-    parser.add_argument("--steps", type=int, default=100)
-    parser.add_argument("--horizon", type=int, default=64)
-    parser.add_argument("--time-limit", type=float, default=60.0)
-    parser.add_argument("--reference", type=Path, default=sweep.REFERENCE_CSV)
+    parser.add_argument("--samples", type=int, default=64, help="M, candidates per step")
+    parser.add_argument("--steps", type=int, default=100, help="K, reverse diffusion steps")
+    parser.add_argument("--horizon", type=int, default=64, help="H, states per trajectory")
+    parser.add_argument(
+        "--time-limit",
+        type=float,
+        default=60.0,
+        help="search budget [s] per trial, compiling apart",
+    )
+    parser.add_argument(
+        "--reference",
+        type=Path,
+        default=sweep.REFERENCE_CSV,
+        help="the authors' results CSV (the shipped one)",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     args = parser.parse_args(argv)
     preset = sweep.Preset(
         instances=(("empty-circle", tuple(args.robots)),),
@@ -39,16 +52,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     trials = sweep.make_trials(preset, ["cbs"], preset.seeds, preset.time_limit)
     rows = []
-    for trial in trials:
-        row = sweep.run_trial(trial)
-        print(
-            f"N = {trial.robots}, seed {trial.seed}: {row['status']}, success {row['success']},"
-            f" {row['time_s']} s, {row['expansions']} expansions"
-        )
-        rows.append({k: str(v) for k, v in row.items()})
+    with Ticker(not args.quiet) as ticker:
+        for trial in trials:
+            ticker.doing = f"trial N = {trial.robots}, seed {trial.seed}"
+            row = sweep.run_trial(trial)
+            print(
+                f"N = {trial.robots}, seed {trial.seed}: {row['status']}, success {row['success']},"
+                f" {row['time_s']} s, {row['expansions']} expansions",
+                flush=True,
+            )
+            rows.append({k: str(v) for k, v in row.items()})
     print()
     print(sweep.markdown_table(sweep.summarize(rows), sweep.read_reference(args.reference)), end="")
-    return 0
+    return 0 if all(row["success"] == "1" for row in rows) else 1
 
 
 if __name__ == "__main__":

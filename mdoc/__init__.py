@@ -32,7 +32,8 @@ multi-robot search          :mod:`cbs` (``cbs.solve``, ``cbs.prioritized.solve``
                             ``cbs.pbs.solve``, ``cbs.make_problems``, ``cbs.check_solution``),
                             :class:`SearchOptions`, :class:`SearchResult`
 scenario files (task)       :class:`Scenario`, :func:`load_scenario`,
-                            :func:`scenario_from_dict`, :func:`solve_scenario`, :func:`to_plan`
+                            :func:`scenario_from_dict`, :func:`solve_scenario`, :func:`to_plan`;
+                            the modules :mod:`solving` and :mod:`task`
 baselines, metrics          :mod:`baselines` (CEM, MPPI, RRT*), :mod:`metrics`
 errors                      :class:`MdocError` and its subclasses (one-line messages)
 ==========================  ===========================================================
@@ -59,6 +60,8 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers (``X as X``: a r
     from mdoc import baselines as baselines
     from mdoc import cbs as cbs
     from mdoc import metrics as metrics
+    from mdoc import solving as solving
+    from mdoc import task as task
     from mdoc.cbs import SearchOptions as SearchOptions
     from mdoc.cbs import SearchResult as SearchResult
     from mdoc.config import MDOCConfig as MDOCConfig
@@ -79,7 +82,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers (``X as X``: a r
     from mdoc.setups import available_setups as available_setups
     from mdoc.setups import make_setup as make_setup
 
-_SUBMODULES = ("baselines", "cbs", "metrics")
+_SUBMODULES = ("baselines", "cbs", "metrics", "solving", "task")
 _NAMES = {
     "mdoc.planner": ("plan",),
     "mdoc.config": ("MDOCConfig",),

@@ -38,7 +38,7 @@ from typing import Any
 
 import jax
 
-from mdoc._compiling import naming
+from mdoc.compiling import naming
 
 logger = logging.getLogger(__name__)
 
@@ -67,7 +67,7 @@ def call(fun: Callable, static: dict[str, Any], **dynamic: Any) -> Any:
     """``fun(**static, **dynamic)`` for a jitted ``fun`` whose ``static`` are its static arguments.
 
     ``dynamic`` are pytrees of arrays; the result is the function's own. Its
-    compiles are reported under the function's name (:mod:`mdoc._compiling`).
+    compiles are reported under the function's name (:mod:`mdoc.compiling`).
     """
     with naming(_name(fun)):
         return _call(fun, static, dynamic)

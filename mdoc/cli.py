@@ -250,7 +250,7 @@ def _scenario_from_args(args: argparse.Namespace):
 
 class _Progress:
     """CBS progress lines on stderr, at most one a second, through the command's
-    :class:`mdoc._compiling.Ticker` (which also reports compiles and fills silences)."""
+    :class:`mdoc.compiling.Ticker` (which also reports compiles and fills silences)."""
 
     def __init__(self, ticker: Any) -> None:
         self.ticker, self.shown = ticker, -1.0
@@ -269,7 +269,7 @@ class _Progress:
 
 def _run_plan(args: argparse.Namespace) -> int:
     pin_from_args(args)
-    from mdoc._compiling import Ticker
+    from mdoc.compiling import Ticker
 
     _load_plugins(args.plugin)
     scenario = _scenario_from_args(args)

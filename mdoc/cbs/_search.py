@@ -52,7 +52,6 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc._compiling import compile_seconds
 from mdoc.cbs._lowlevel import LowLevel
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
@@ -63,6 +62,7 @@ from mdoc.cbs._types import (
     SearchOptions,
     SearchResult,
 )
+from mdoc.compiling import compile_seconds
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
 from mdoc.constraints import Paths, Spheres
@@ -185,7 +185,7 @@ def make_problems(
 
 class _Clock:
     """The search's clock: wall time since the start less the time spent compiling
-    (:func:`mdoc._compiling.compile_seconds`), so a time limit is for searching."""
+    (:func:`mdoc.compiling.compile_seconds`), so a time limit is for searching."""
 
     def __init__(self, limit: float) -> None:
         self.limit = limit

@@ -60,22 +60,13 @@ def test_mdoc_dynamics_lists_parameters_defaults_units_and_bounds(capsys):
     models = {b.splitlines()[0].split(":")[0]: b for b in blocks[:-1]}
     assert {"double_integrator", "single_integrator", "unicycle"} <= set(models)
     unicycle = models["unicycle"].splitlines()
-    assert unicycle[1].split() == [
-        "states",
-        "(nx",
-        "=",
-        "3)",
-        "x",
-        "[m],",
-        "y",
-        "[m],",
-        "theta",
-        "[rad]",
-    ]
-    assert "v [m/s] in [-1, 1], omega [rad/s] in [-2, 2]" in unicycle[2]
+    assert unicycle[1].endswith("(nx = 3)    x [m], y [m], theta [rad]; unbounded")
+    assert unicycle[2].endswith("v [m/s], omega [rad/s]; bounded: v in [-1, 1], omega in [-2, 2]")
     assert unicycle[3].split() == ["parameters", "dt", "=", "0.078125", "s"]
     assert "rk4 steps, relative degree 1" in unicycle[4] and "builtin" in unicycle[5]
-    assert "vx [m/s] in [-1, 1], vy [m/s] in [-1, 1]" in models["double_integrator"]
+    assert (
+        "vx [m/s], vy [m/s]; bounded: vx in [-1, 1], vy in [-1, 1]" in models["double_integrator"]
+    )
     assert "--param NAME=VALUE" in blocks[-1]  # how to change a default
 
 

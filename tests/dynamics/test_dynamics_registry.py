@@ -91,7 +91,9 @@ def test_builtins_and_module_level_functions():
     assert dynamics.get("unicycle").heading_index == 2
     assert dynamics.meta("single_integrator").default_dt == dynamics.DEFAULT_DT == 5 / 64
     rows = {row["name"]: row for row in dynamics.describe()}
-    assert rows["unicycle"]["controls"] == "v [m/s] in [-1, 1], omega [rad/s] in [-2, 2]"
+    assert rows["unicycle"]["controls"] == (
+        "v [m/s], omega [rad/s]; bounded: v in [-1, 1], omega in [-2, 2]"
+    )
     assert rows["double_integrator"]["parameters"] == "dt = 0.078125 s"
 
 

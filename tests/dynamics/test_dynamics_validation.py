@@ -245,3 +245,31 @@ def test_bad_lookups_name_the_problem():
         dynamics.get("unicycle", dt=float("nan"))
     with pytest.raises(InvalidParameterError, match="parameter 'dt' must be a number"):
         dynamics.get("unicycle", dt="fast")
+
+
+@pytest.mark.parametrize(
+    ("keyword", "hint"),
+    [("units", "did you mean state_units or control_units?"), ("state_unit", "state_units")],
+)
+def test_an_unknown_declaration_keyword_is_one_line_naming_the_right_one(keyword, hint):
+    with pytest.raises(dynamics.InvalidModelError) as info:
+        point_spec("worded", **{keyword: ("m", "m")})
+    text = str(info.value)
+    assert "\n" not in text and text.startswith("model 'worded': unknown declaration keyword")
+    assert repr(keyword) in text and hint in text
+
+
+def test_a_registered_functions_docstring_describes_the_model():
+    registry = dynamics.Registry(builtins=False, entry_points=False)
+
+    def documented():
+        """A point that moves where it is told.
+
+        More text that the listing leaves out."""
+        return point_spec("documented")
+
+    registry.register(documented)
+    registry.register(point_spec("described", description="its own line"))
+    rows = {row["name"]: row for row in registry.describe()}
+    assert rows["documented"]["description"] == "A point that moves where it is told"
+    assert rows["described"]["description"] == "its own line"

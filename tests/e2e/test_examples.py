@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import runpy
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 import verify
@@ -16,13 +18,31 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TINY = ["--samples", "8", "--steps", "4", "--horizon", "16"]
 
 
-def run_example(name: str, argv: list[str]) -> str:
-    """Run ``examples/<name>.py``'s ``main(argv)`` in this process; return its stdout."""
+def run_example(name: str, argv: list[str], status: int | None = 0) -> str:
+    """Run ``examples/<name>.py``'s ``main(argv)`` in this process; return its stdout.
+
+    ``status``: the exit status it must return; None: 0 exactly when no row says FAIL.
+    """
     module = runpy.run_path(str(EXAMPLES / f"{name}.py"))
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        assert module["main"](argv) == 0
+        code = module["main"]([*argv, "--quiet"])
+    if status is None:
+        status = 1 if "FAIL" in out.getvalue() else 0
+    assert code == status, out.getvalue()
     return out.getvalue()
+
+
+def _failing_verdicts(monkeypatch) -> None:
+    """Every verification fails from here on (the planted failure of the exit-status tests)."""
+    real = verify.verify_plan
+
+    def failing(plan, *args, **kwargs):
+        verdict = real(plan, *args, **kwargs)
+        checks = (verdict.checks[0].failed_with("planted by the test"), *verdict.checks[1:])
+        return dataclasses.replace(verdict, checks=checks)
+
+    monkeypatch.setattr(verify, "verify_plan", failing)
 
 
 def test_every_example_is_tested():
@@ -41,8 +61,9 @@ def test_plan_each_map(tmp_path):
     maps = ["empty", "narrow", "random"]
     assert set(maps) <= set(available_maps())
     argv = [*TINY, "--robots", "2", "--maps", *maps, "--out", str(tmp_path)]
-    out = run_example("plan_each_map", argv).splitlines()
-    assert len(out) == len(maps) + 2  # header, one row per map, the closing line
+    out = run_example("plan_each_map", argv, status=None).splitlines()
+    fails = sum("FAIL" in row for row in out[1:])
+    assert len(out) == len(maps) + 2 + (fails > 0)  # header, a row per map, closing line(s)
     for name, row in zip(maps, out[1:], strict=False):
         assert row.split()[0] == name
         assert ("  PASS" in row) != ("  FAIL: " in row)  # a verdict in every row
@@ -52,7 +73,8 @@ def test_plan_each_map(tmp_path):
 
 
 def test_plan_each_dynamics(tmp_path):
-    out = run_example("plan_each_dynamics", [*TINY, "--robots", "2", "--out", str(tmp_path)])
+    argv = [*TINY, "--robots", "2", "--out", str(tmp_path)]
+    out = run_example("plan_each_dynamics", argv, status=None)
     for name in ("single_integrator", "double_integrator", "unicycle"):
         assert name in out
         assert verify.read_plan(tmp_path / f"{name}.json").dynamics == name
@@ -61,10 +83,12 @@ def test_plan_each_dynamics(tmp_path):
 
 def test_batch_verify(tmp_path):
     argv = [*TINY, "--count", "3", "--robots", "2", "--out", str(tmp_path)]
-    out = run_example("batch_verify", argv)
+    out = run_example("batch_verify", argv, status=None)
     assert len(list(tmp_path.glob("random_*.json"))) == 3
     assert out.strip().splitlines()[-1].endswith("to verify them all)")
-    again = run_example("batch_verify", sorted(str(p) for p in tmp_path.glob("*.json")))
+    again = run_example(
+        "batch_verify", sorted(str(p) for p in tmp_path.glob("*.json")), status=None
+    )
     summary = out.strip().splitlines()[-1].split(" (")[0]  # "k of 3 plans pass"
     assert again.strip().splitlines()[-1].startswith(summary)
 
@@ -77,7 +101,7 @@ def test_paper_benchmark_small(tmp_path):
         "EmptyCircle,MDOC-CBS,2,10,1.0,1.5,1.1,1.0,1.7,0.6\n"
     )
     argv = [*TINY, "--robots", "2", "--trials", "1", "--reference", str(reference)]
-    out = run_example("paper_benchmark_small", argv).strip().splitlines()
+    out = run_example("paper_benchmark_small", argv, status=None).strip().splitlines()
     assert out[0].startswith("N = 2, seed 0: ")
     row = [c.strip() for c in out[-1].strip("|").split("|")]
     assert row[:5] == ["empty-circle", "single_integrator", "cbs", "2", "1"]
@@ -86,7 +110,39 @@ def test_paper_benchmark_small(tmp_path):
 
 
 def test_diffusion_process(tmp_path):
-    out = run_example("diffusion_process", [*TINY, "--maps", "narrow", "--out", str(tmp_path)])
+    argv = [*TINY, "--maps", "narrow", "--out", str(tmp_path)]
+    out = run_example("diffusion_process", argv, status=None)
     assert "narrow:" in out
     with Image.open(tmp_path / "diffusion_narrow.png") as image:
         assert image.format == "PNG" and image.size[0] > 2 * image.size[1]  # three panels
+
+
+def test_examples_exit_1_when_a_plan_fails(tmp_path, monkeypatch):
+    """A failed verification (planted) makes each planning example exit 1 and say so."""
+    made = tmp_path / "made"
+    run_example("batch_verify", [*TINY, "--count", "1", "--robots", "2", "--out", str(made)], None)
+    _failing_verdicts(monkeypatch)
+    out = run_example("batch_verify", [str(made / "random_0.json")], status=1)
+    assert out.strip().splitlines()[-1].startswith("0 of 1 plans pass")
+    argv = [*TINY, "--robots", "2", "--maps", "empty", "--out", str(tmp_path)]
+    out = run_example("plan_each_map", argv, status=1)
+    assert out.strip().splitlines()[-1] == "1 of 1 maps failed: empty"
+    argv = [*TINY, "--robots", "2", "--models", "single_integrator", "--out", str(tmp_path)]
+    out = run_example("plan_each_dynamics", argv, status=1)
+    assert out.strip().splitlines()[-1] == "1 of 1 models failed: single_integrator"
+
+
+def test_examples_describe_every_option():
+    for path in sorted(EXAMPLES.glob("*.py")):
+        module = runpy.run_path(str(path))
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out), pytest.raises(SystemExit):
+            module["main"](["--help"])
+        lines = out.getvalue().splitlines()
+        flags = [k for k, line in enumerate(lines) if line.strip().startswith("-")]
+        assert len(flags) > 1, path.name  # --help and the script's own
+        for k in flags:  # "  --name VALUE  what it is", or the description on the next line
+            described = len(lines[k].strip().split("  ")) > 1 or (
+                k + 1 < len(lines) and lines[k + 1].startswith(" " * 8) and k + 1 not in flags
+            )
+            assert described, (path.name, lines[k])

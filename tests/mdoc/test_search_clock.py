@@ -12,7 +12,7 @@ import pytest
 
 import dynamics
 import mdoc.cbs._lowlevel as lowlevel
-from mdoc import _compiling, cbs
+from mdoc import cbs, compiling
 from mdoc.cbs._search import _Clock
 from mdoc.config import MDOCConfig
 from mdoc.maps import load_map
@@ -74,14 +74,14 @@ def test_every_high_level_leaves_compilation_out_of_its_limit(solver, monkeypatc
 
 
 def _pretend_compile(seconds: float) -> None:
-    _compiling._stage_started(STAGE, 0.0, fun_name="pretend")
+    compiling._stage_started(STAGE, 0.0, fun_name="pretend")
     time.sleep(seconds)
-    _compiling._stage_ended(STAGE, 0.0, 0.0, fun_name="pretend")
+    compiling._stage_ended(STAGE, 0.0, 0.0, fun_name="pretend")
 
 
 def test_the_ticker_says_what_compiles_and_for_how_long():
     out = io.StringIO()
-    with _compiling.Ticker(announce=0.1, every=5.0, stream=out), _compiling.naming("the test"):
+    with compiling.Ticker(announce=0.1, every=5.0, stream=out), compiling.naming("the test"):
         _pretend_compile(0.6)
         time.sleep(0.5)  # the ticker polls every 0.2 s
     lines = out.getvalue().splitlines()
@@ -92,12 +92,12 @@ def test_the_ticker_says_what_compiles_and_for_how_long():
 
 def test_the_ticker_fills_silences_and_quiet_means_quiet():
     out = io.StringIO()
-    with _compiling.Ticker(every=0.3, stream=out) as ticker:
+    with compiling.Ticker(every=0.3, stream=out) as ticker:
         ticker.doing = "searching"
         time.sleep(0.8)
     assert re.fullmatch(r"(mdoc: searching: \d+ s\n)+", out.getvalue())
     quiet = io.StringIO()
-    with _compiling.Ticker(False, every=0.1, announce=0.0, stream=quiet) as ticker:
+    with compiling.Ticker(False, every=0.1, announce=0.0, stream=quiet) as ticker:
         ticker.say("progress")
         _pretend_compile(0.4)
     assert quiet.getvalue() == ""
