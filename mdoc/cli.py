@@ -164,7 +164,11 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         " (default: empty)",
     )
     what = parser.add_argument_group("instance (for a map; override a scenario's values)")
-    what.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
+    what.add_argument(
+        "--setup",
+        help="start/goal setup: circle, weave or random (default circle), or 'default': the"
+        " map's own start -> goal for one robot (mdoc maps lists them)",
+    )
     what.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
     what.add_argument(
         "--radius", type=float, metavar="R", help=f"robot radius [m] (default {ROBOT_RADIUS})"

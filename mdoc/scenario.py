@@ -82,6 +82,9 @@ DEFAULT_DYNAMICS = "single_integrator"
 
 MAP_SETUP = {"type": "circle", "robots": 8}
 """The robots a bare map gets (``mdoc plan empty``): the circle setup of 8."""
+DEFAULT_SETUP = "default"
+"""``mdoc plan MAP --setup default``: the map's own task, one robot from its default start
+to its default goal (``mdoc maps`` lists them), instead of a generated setup."""
 
 _SCENARIO_DIR = "data/scenarios"
 
@@ -209,7 +212,8 @@ def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
     """The scenario of what ``mdoc plan TARGET`` is given, with ``overrides`` applied.
 
     ``target`` is a built-in map or scenario name, a map file, a scenario file
-    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`.
+    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`, or with
+    ``overrides.setup`` :data:`DEFAULT_SETUP` its own task.
     """
     from mdoc import dynobench
 
@@ -233,8 +237,29 @@ def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
             base=path.parent,
             overrides=overrides,
         )
+    if overrides.setup == DEFAULT_SETUP:
+        return _map_default(target, path.stem, overrides)
     bare = {"map": target, "setup": dict(MAP_SETUP)}
     return scenario_from_dict(bare, source="input", name=path.stem, overrides=overrides)
+
+
+def _map_default(target: str, name: str, overrides: Overrides) -> Scenario:
+    """A map's own task (``--setup default``): one robot from its default start to its goal
+    (the ones ``mdoc maps`` lists)."""
+    env = load_map(target)
+    if env.default_start is None:
+        have = [m for m in available_maps() if load_map(m).default_start is not None]
+        raise InvalidInputError(
+            f"map {env.name!r} has no default start and goal (maps with one: {', '.join(have)})"
+        )
+    if overrides.robots not in (None, 1):
+        raise InvalidInputError(
+            f"--setup {DEFAULT_SETUP} plans the map's one robot; got --robots {overrides.robots}"
+        )
+    robot = {"start": list(env.default_start), "goal": list(env.default_goal)}
+    data = {"map": target, "robots": [robot]}
+    plain = dataclasses.replace(overrides, setup=None, robots=None)
+    return scenario_from_dict(data, source="input", name=name, overrides=plain)
 
 
 def scenario_from_dict(

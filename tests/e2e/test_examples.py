@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import io
+import re
 import runpy
 from pathlib import Path
 
@@ -21,14 +22,15 @@ TINY = ["--samples", "8", "--steps", "4", "--horizon", "16"]
 def run_example(name: str, argv: list[str], status: int | None = 0) -> str:
     """Run ``examples/<name>.py``'s ``main(argv)`` in this process; return its stdout.
 
-    ``status``: the exit status it must return; None: 0 exactly when no row says FAIL.
+    ``status``: the exit status it must return; None: 0 exactly when no row says FAIL
+    (or, for the benchmark, every trial succeeded).
     """
     module = runpy.run_path(str(EXAMPLES / f"{name}.py"))
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         code = module["main"]([*argv, "--quiet"])
     if status is None:
-        status = 1 if "FAIL" in out.getvalue() else 0
+        status = 1 if re.search(r"FAIL|success 0", out.getvalue()) else 0
     assert code == status, out.getvalue()
     return out.getvalue()
 

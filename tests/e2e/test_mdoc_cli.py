@@ -69,6 +69,19 @@ def test_plan_targets_and_overrides(tmp_path):
     assert on_file.num_robots == 3 and float(on_file.map.bounds[0]) == -2
 
 
+def test_setup_default_plans_the_maps_own_task(run_cli):
+    cup = _resolve(["cup", "--setup", "default"])
+    assert cup.num_robots == 1
+    np.testing.assert_allclose(cup.goals, [[0.7, 0.0]])  # as mdoc maps lists it
+    np.testing.assert_allclose(np.asarray(cup.problems()[0].start)[:2], [0.0, 0.0])
+    for argv, said in (
+        (["empty", "--setup", "default"], "map 'empty' has no default start and goal"),
+        (["cup", "--setup", "default", "--robots", "3"], "plans the map's one robot"),
+    ):
+        code, _, err = run_cli(["plan", *argv])
+        assert code == 2 and said in err and len(err.strip().splitlines()) == 1
+
+
 def test_plan_writes_plan_pictures_and_result(tiny_plan):
     folder = tiny_plan["folder"]
     plan = read_plan(folder / "plan.json")
