@@ -32,6 +32,7 @@ import re
 import shutil
 import statistics
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -819,15 +820,26 @@ def _chain(*fns: Callable[[dict], None]) -> Callable[[dict], None]:
     return call
 
 
+_REDRAW = 5.0
+"""[s] between redraws of the progress line of ``mdoc bench``."""
+
+
 class _Progress:
-    """One status line on stderr: trials done, successes, elapsed time."""
+    """One status line on stderr: trials done, successes, elapsed time; redrawn every
+    :data:`_REDRAW` seconds too, so a long trial (a worker compiling a new shape before
+    its warm-up run) never leaves the line standing still."""
 
     def __init__(self, total: int, done: int, *, quiet: bool) -> None:
         self.total, self.done, self.quiet = total, done, quiet
         self.wins = 0
         self.start = time.perf_counter()
         self.skipped = done
-        self._show("")
+        self.tail = "  (each worker compiles a shape at its first trial)"
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._show(self.tail)
+        if not quiet:
+            threading.Thread(target=self._redraw, name="bench-progress", daemon=True).start()
 
     def update(self, row: dict) -> None:
         self.done += 1
@@ -835,16 +847,25 @@ class _Progress:
         last = f"{row['instance']} {row['planner']} N={row['robots']} seed={row['seed']}:"
         self._show(f"  last {last} {row['status']} {row['time_s']} s")
 
+    def _redraw(self) -> None:
+        while not self._stop.wait(_REDRAW):
+            self._show(self.tail)
+
     def _show(self, tail: str) -> None:
         if self.quiet:
             return
-        run = self.done - self.skipped
-        elapsed = time.perf_counter() - self.start
-        sys.stderr.write(
-            f"\r[{self.done}/{self.total}] {self.wins}/{run} solved, {elapsed:.0f} s{tail}\033[K"
-        )
-        sys.stderr.flush()
+        with self._lock:
+            if self._stop.is_set():
+                return
+            self.tail = tail
+            run = self.done - self.skipped
+            elapsed = time.perf_counter() - self.start
+            head = f"[{self.done}/{self.total}] {self.wins}/{run} solved, {elapsed:.0f} s"
+            sys.stderr.write(f"\r{head}{tail}\033[K")
+            sys.stderr.flush()
 
     def close(self) -> None:
+        with self._lock:
+            self._stop.set()
         if not self.quiet:
             sys.stderr.write("\n")

@@ -7,6 +7,7 @@ import csv
 import dataclasses
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -458,3 +459,16 @@ def test_expansions_plot_covers_the_2x2_instances(tmp_path):
     path = plots.plot_expansions(rows, reference, sweep._PAPER_2X2, tmp_path)
     assert path == tmp_path / "expansions_2x2.png" and path.stat().st_size > 10_000
     assert plots.plot_expansions(rows, {}, ("empty-weave",), tmp_path / "none") is None
+
+
+def test_the_progress_line_is_redrawn_while_a_trial_runs(monkeypatch, capsys):
+    monkeypatch.setattr(sweep, "_REDRAW", 0.1)
+    progress = sweep._Progress(4, 0, quiet=False)
+    time.sleep(0.45)
+    progress.close()
+    drawn = capsys.readouterr().err
+    assert drawn.count("\r[0/4] 0/0 solved") >= 4 and "compiles a shape" in drawn
+    quiet = sweep._Progress(4, 0, quiet=True)
+    time.sleep(0.25)
+    quiet.close()
+    assert capsys.readouterr().err == ""
