@@ -11,6 +11,10 @@ atomically (:mod:`mdoc._output`): a failed call leaves no partial picture.
   rollouts of one robot at 90 %, 50 % and 10 % of the reverse diffusion
   process, from ``plan(..., record=True).history``.
 
+Every picture marks a start with an open disk and a goal with a cross (in the
+robot's colour where there are robots), with a legend; the MuJoCo video
+(:func:`save_mujoco_video`) marks them in each frame too, with each robot's trail.
+
 Plans are :class:`verify.planfile.Plan` objects (what ``mdoc plan`` writes);
 positions come from the plan's dynamics model (``model.position``), so a plan
 of a plugin model needs that plugin loaded first.
@@ -115,14 +119,35 @@ def _goal_positions(plan: Any) -> np.ndarray:
     return goals if plan.goal_is_position or plan.nx == 2 else _positions(plan, goals)
 
 
+_START = {"marker": "o", "mfc": "none", "ms": 8, "mew": 1.4, "ls": "none"}
+_GOAL = {"marker": "x", "ms": 8, "mew": 1.8, "ls": "none"}
+_MARK = "#333333"
+"""Colour of the start and goal markers where there is no robot colour (and in legends)."""
+
+
+def _legend(ax: Any, robot: str | None = None) -> None:
+    """The legend of the start and goal markers (and of the robot disk, if named)."""
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], color=_MARK, mec=_MARK, label="start", **_START),
+        Line2D([], [], color=_MARK, label="goal", **_GOAL),
+    ]
+    if robot is not None:
+        disk = {"marker": "o", "ms": 8, "mfc": "#999999", "mec": "black", "ls": "none"}
+        handles.append(Line2D([], [], label=robot, **disk))
+    ax.legend(handles=handles, loc="best", fontsize=7, framealpha=0.85)
+
+
 def map_figure(env: Any, *, size: float = 5.0) -> Figure:
     """A picture of a :class:`mdoc.maps.Map`: workspace, obstacles, default start and goal."""
     fig = _new_figure(size, size)
     ax = fig.add_subplot()
     _draw_map(ax, env.bounds, env.boxes, env.circles)
     if env.default_start is not None:
-        ax.plot(*env.default_start, "o", color="tab:green", ms=7)
-        ax.plot(*env.default_goal, "*", color="tab:red", ms=11)
+        ax.plot(*env.default_start, color=_MARK, mec=_MARK, zorder=5, **_START)
+        ax.plot(*env.default_goal, color=_MARK, zorder=5, **_GOAL)
+        _legend(ax)
     ax.set_title(env.name, fontsize=10)
     fig.tight_layout()
     return fig
@@ -148,7 +173,8 @@ def plan_figure(plan: Any, *, title: str | None = None, size: float = 6.0) -> Fi
         ax.plot(path[:, 0], path[:, 1], "-", color=colour, lw=1.4, zorder=2)
         ax.add_patch(Circle(path[0], r, fill=False, ec=colour, lw=1.2, zorder=3))
         ax.add_patch(Circle(path[-1], r, fc=colour, ec="black", lw=0.5, alpha=0.85, zorder=4))
-        ax.plot(*goals[i], "x", color=colour, ms=6, mew=1.6, zorder=5)
+        ax.plot(*goals[i], color=colour, zorder=5, **_GOAL)
+    _legend(ax, "robot at the end")
     if title is None:
         name = plan.map_name or "map"
         title = f"{name}: {plan.num_robots} robots, {plan.dynamics}, H = {plan.horizon}"
@@ -223,7 +249,10 @@ def save_gif(
     fig = _new_figure(size, size)
     ax = fig.add_subplot()
     _draw_map(ax, plan.bounds, plan.boxes, plan.circles)
-    ax.scatter(goals[:, 0], goals[:, 1], marker="x", c=colours, s=30, zorder=5)
+    for i, c in enumerate(colours):
+        ax.add_patch(Circle(positions[i, 0], float(plan.radii[i]), fill=False, ec=c, lw=1.0))
+        ax.plot(*goals[i], color=c, zorder=5, **_GOAL)
+    _legend(ax, "robot")
     trails = [ax.plot([], [], "-", color=c, lw=1.0, zorder=2)[0] for c in colours]
     disks = [
         ax.add_patch(Circle(positions[i, 0], float(plan.radii[i]), fc=c, ec="black", lw=0.5))
@@ -335,9 +364,11 @@ def diffusion_figure(
             p = np.asarray(final, np.float64).reshape(-1, 2)
             ax.plot(p[:, 0], p[:, 1], "--", color="black", lw=1.0, zorder=3)
         if start is not None:
-            ax.plot(*np.asarray(start, np.float64)[:2], "o", color="tab:green", ms=6, zorder=4)
+            ax.plot(*np.asarray(start, np.float64)[:2], color=_MARK, mec=_MARK, zorder=4, **_START)
         if goal is not None:
-            ax.plot(*np.asarray(goal, np.float64)[:2], "*", color="tab:red", ms=10, zorder=4)
+            ax.plot(*np.asarray(goal, np.float64)[:2], color=_MARK, zorder=4, **_GOAL)
+        if ax is axes[0] and (start is not None or goal is not None):
+            _legend(ax)
         ax.set_title(f"{round(100 * f)} % (step {num_recorded - i} of {num_recorded})", fontsize=9)
     if title:
         fig.suptitle(title, fontsize=10)
@@ -392,11 +423,12 @@ def save_mujoco_video(
     """A MuJoCo-rendered top-down animation of the plan (GIF), via offscreen OpenGL.
 
     Robots are mocap spheres placed at the plan's positions; nothing is
-    simulated. Needs a working offscreen OpenGL (``MUJOCO_GL=egl`` or
-    ``osmesa``; EGL is chosen when ``MUJOCO_GL`` is unset).
+    simulated. Each frame also shows every robot's start (a flat disk), goal (a
+    cross) and trail so far, in its colour. Needs a working offscreen OpenGL:
+    EGL, MuJoCo's choice here when ``MUJOCO_GL`` is unset, or ``MUJOCO_GL=osmesa``.
 
     Raises:
-      MdocError: one line, when MuJoCo cannot render here.
+      MdocError: one line, when MuJoCo cannot render here (naming the other backend).
     """
     check_suffix(path, animation=True)
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -411,15 +443,59 @@ def save_mujoco_video(
     try:
         renderer = mujoco.Renderer(model, pixels, pixels)
     except Exception as err:  # GL errors come as several types, all meaning "no OpenGL here"
+        chosen = os.environ["MUJOCO_GL"]
+        other = "osmesa" if chosen == "egl" else "egl"
         raise MdocError(
-            f"MuJoCo offscreen rendering is not available ({type(err).__name__}: {err});"
-            " it needs OpenGL through MUJOCO_GL=egl or MUJOCO_GL=osmesa"
+            f"MuJoCo offscreen rendering with MUJOCO_GL={chosen} is not available"
+            f" ({type(err).__name__}: {err}); try MUJOCO_GL={other}"
+            + (" (the default, unset)" if other == "egl" else "")
         ) from None
+    goals = _goal_positions(plan)
+    radii = np.asarray(plan.radii, np.float64)
     images = []
     with renderer:
         for t in frames_at:
             data.mocap_pos[:, :2] = positions[:, t]
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera="top")
+            _add_marks(renderer.scene, positions[:, : t + 1], goals, radii, colours)
             images.append(Image.fromarray(renderer.render()).quantize(colors=64))
     return _write_gif(images, plan.dt * stride, path)
+
+
+_TRAIL_SEGMENTS = 60
+"""Segments per robot trail in a MuJoCo video frame (a scene holds a bounded number of
+geoms)."""
+
+
+def _add_marks(scene: Any, trails: np.ndarray, goals: np.ndarray, radii, colours) -> None:
+    """Draw each robot's start disk, goal cross and trail (``trails (N, t, 2)`` [m], drawn
+    through at most ``_TRAIL_SEGMENTS + 1`` evenly spaced states) into a MuJoCo scene, as
+    extra geoms; a full scene draws no more."""
+    import mujoco
+
+    def add(kind: int, rgba, size=(0.0, 0.0, 0.0), pos=(0.0, 0.0, 0.0)) -> Any:
+        if scene.ngeom >= scene.maxgeom:
+            return None
+        scene.ngeom += 1
+        g = scene.geoms[scene.ngeom - 1]
+        mujoco.mjv_initGeom(g, kind, np.asarray(size), np.asarray(pos), np.eye(3).ravel(), rgba)
+        return g
+
+    def bar(a, b, width: float, rgba, height: float) -> None:
+        g = add(mujoco.mjtGeom.mjGEOM_CAPSULE, rgba)
+        if g is not None:
+            ends = [np.array([p[0], p[1], height]) for p in (a, b)]
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, width, *ends)
+
+    for path, goal, r, c in zip(trails, goals, radii, colours, strict=True):
+        rgba = np.array([c[0], c[1], c[2], 1.0], np.float32)
+        faint = np.array([c[0], c[1], c[2], 0.45], np.float32)
+        add(mujoco.mjtGeom.mjGEOM_CYLINDER, faint, (r, r, 0.002), (*path[0], 0.002))  # start
+        for sign in (1.0, -1.0):  # goal: a cross of two flat bars
+            offset = 0.7 * r * np.array([1.0, sign])
+            bar(goal - offset, goal + offset, 0.15 * r, rgba, 0.003)
+        at = np.unique(np.linspace(0, len(path) - 1, _TRAIL_SEGMENTS + 1).round().astype(int))
+        for a, b in zip(path[at[:-1]], path[at[1:]], strict=True):
+            if np.any(a != b):  # a robot standing still leaves no segment
+                bar(a, b, 0.12 * r, rgba, 0.004)

@@ -169,15 +169,22 @@ def test_show_defaults_to_png_next_to_plan(tiny_plan, tmp_path, run_cli):
     assert (tmp_path / "copy.png").is_file()
 
 
-def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path):
-    """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line."""
+@pytest.mark.parametrize("backend", [None, "osmesa"])
+def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, backend):
+    """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line
+    naming the other backend (EGL, the default, where OSMesa is missing)."""
     video = tmp_path / "v.gif"
     plan_file = str(tiny_plan["folder"] / "plan.json")
+    env = dict(os.environ)
+    env.pop("MUJOCO_GL", None)
+    if backend is not None:
+        env["MUJOCO_GL"] = backend
     proc = subprocess.run(
         [sys.executable, "-m", "mdoc.cli", "show", plan_file, "--video", str(video)],
         capture_output=True,
         text=True,
         timeout=300,
+        env=env,
     )
     if proc.returncode == 0:
         with Image.open(video) as image:
@@ -185,7 +192,9 @@ def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path):
             frame = np.asarray(image.convert("RGB"))
         assert frame.std() > 0  # not a blank render
     else:
-        assert proc.returncode == 2 and "OpenGL" in proc.stderr
+        assert proc.returncode == 2 and "MuJoCo offscreen rendering" in proc.stderr
+        other = "MUJOCO_GL=egl (the default, unset)" if backend else "MUJOCO_GL=osmesa"
+        assert f"try {other}" in proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1
         assert not video.exists()
 
