@@ -77,7 +77,6 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
     "cbs-expand4": ("cbs", {"expand_nodes": 4}),
-    "cbs-focal": ("cbs", {"focal_weight": 1.5}),
     "cbs-busiest": ("cbs", {"busiest_conflict": True}),
     "cbs-merge": ("cbs", {"merge_children": True}),
     "cbs-warm": ("cbs", {"warm_start": 0.25}),
@@ -91,6 +90,22 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "prioritized-spheres": ("prioritized", {"avoid_paths": False}),
     "pbs": ("pbs", {}),
 }
+
+RETIRED_PLANNERS = (
+    "cbs-expand4",
+    "cbs-focal",
+    "cbs-busiest",
+    "cbs-merge",
+    "cbs-warm",
+    "cbs-warm50",
+    "cbs-bypass",
+    "cbs-bypass50",
+    "cbs-warm-bypass",
+    "cbs-warm50-bypass",
+    "prioritized-all",
+)
+"""Planners of earlier revisions, measured and retired (docs/results/retired.md): their rows
+in old results CSVs still read and summarise, but no sweep runs them."""
 
 
 #: The paper's model, the dynamics of every trial unless a preset or ``--dynamics`` names others.
@@ -454,7 +469,7 @@ def row_problem(row: dict) -> str | None:
         return f"map and setup do not match instance {row['instance']!r}"
     if not row["model"]:
         return "no model"
-    if row["planner"] not in PLANNERS:
+    if row["planner"] not in PLANNERS and row["planner"] not in RETIRED_PLANNERS:
         return f"unknown planner {row['planner']!r}"
     for column, least in _COUNT_COLUMNS.items():
         try:

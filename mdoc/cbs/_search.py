@@ -2,9 +2,8 @@
 
 See docs/design.md, "Multi-robot search".
 
-Plain Python over a list of open node records, the next one by (conflicting
-pairs, sum of costs, node id), or ECBS-style within a focal list
-(``SearchOptions.focal_weight``). The root plans every robot in one batched call; each
+Plain Python over a heap of open node records, the next one by (conflicting
+pairs, sum of costs, node id). The root plans every robot in one batched call; each
 expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
 children -- robot i forbidden from a sphere of radius ``R_i + R_j + margin``
 (2R + margin in the paper, whose robots share one radius) around j's position
@@ -43,6 +42,7 @@ instance, the options and the key.
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import logging
 import time
 from collections.abc import Callable, Sequence
@@ -97,24 +97,9 @@ def _rank(node: _Node) -> tuple[int, float, int]:
 
 
 def _entry(node: _Node) -> tuple[int, float, int, _Node]:
-    """An open-list record: ``_rank(node)`` and the node."""
+    """An open-list record: ``_rank(node)`` and the node (node ids are unique, so a heap
+    never compares two nodes)."""
     return (*_rank(node), node)
-
-
-def _pop(open_nodes: list, weight: float | None) -> _Node:
-    """Remove and return the node to expand next (``SearchOptions.focal_weight``).
-
-    Without a weight the fewest conflicts, ties by sum of costs, then by node id;
-    with one the same order within the focal list, the records whose sum of
-    costs is at most ``weight`` times the open list's lowest (MDOC's costs are
-    positive).
-    """
-    focal = range(len(open_nodes))
-    if weight is not None:
-        bound = weight * min(e[1] for e in open_nodes)
-        focal = [k for k in focal if open_nodes[k][1] <= bound]
-    best = min(focal, key=lambda k: open_nodes[k][:3])
-    return open_nodes.pop(best)[3]
 
 
 def _bypasses(parent: _Node, child: _Node, robot: int, tolerance: float) -> bool:
@@ -355,7 +340,7 @@ def solve(
                 if not batch:
                     return result(EXPANSION_LIMIT, best)
                 break
-            node = _pop(open_nodes, options.focal_weight)
+            node = heapq.heappop(open_nodes)[3]
             if node.conflicts < best.conflicts:
                 best = node
             if node.conflict is None:
@@ -401,13 +386,15 @@ def solve(
                 node, [children[b] for b in pair], robots[2 * t : 2 * t + 2], options.bypass
             )
             if adopted is not None:
-                open_nodes.append(_entry(adopted))
+                heapq.heappush(open_nodes, _entry(adopted))
                 bypasses += 1
                 continue
-            open_nodes.extend(_entry(children[b]) for b in pair if children[b] is not None)
+            for b in pair:
+                if children[b] is not None:
+                    heapq.heappush(open_nodes, _entry(children[b]))
             if options.merge_children and all(children[b] is not None for b in pair):
                 both = child(node, pair, next_id, robots, spheres, plans)
-                open_nodes.append(_entry(both))
+                heapq.heappush(open_nodes, _entry(both))
                 next_id += 1
         for node in batch:
             expansions += 1

@@ -60,11 +60,6 @@ class SearchOptions:
         They only guide F: a child's or round's plan is valid by its spheres
         alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
         paper's low level, for ablations).
-      focal_weight: beyond the paper: None (the default) expands the open node
-        with the fewest conflicting pairs, ties by sum of costs; a number
-        ``w >= 1`` is ECBS-style focal search: the node with the fewest conflicts
-        among those whose sum of costs is at most ``w`` times the lowest of the
-        open list (``w = 1``: cost first, as in classic CBS).
       busiest_conflict: beyond the paper: CBS resolves the earliest conflict of
         the robot in the most conflicting pairs
         (:func:`mdoc.conflicts.busiest_conflict`); False resolves the earliest
@@ -99,7 +94,6 @@ class SearchOptions:
     all_conflicts: bool = False
     expand_nodes: int = 1
     avoid_paths: bool = True
-    focal_weight: float | None = None
     busiest_conflict: bool = False
     merge_children: bool = False
     warm_start: float | None = None
@@ -130,11 +124,6 @@ class SearchOptions:
         _check_int("expand_nodes", out.expand_nodes, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
-        weight = out.focal_weight
-        if weight is not None and not (
-            _is_number(weight) and math.isfinite(weight) and weight >= 1
-        ):
-            raise InvalidInputError(f"focal_weight must be None or a number >= 1, got {weight!r}")
         fraction = out.warm_start
         if fraction is not None and not (_is_number(fraction) and 0 < fraction <= 1):
             raise InvalidInputError(

@@ -34,13 +34,13 @@ def test_listed_robots_and_defaults():
     np.testing.assert_allclose(problems[1].start, [0, 0.5])
 
 
-def test_search_switches_and_focal_weight_from_a_file():
-    search = {"busiest_conflict": True, "merge_children": True, "focal_weight": 1.5}
+def test_search_switches_and_counts_from_a_file():
+    search = {"select_candidates": False, "avoid_paths": False, "window": 3}
     s = scenario_from_dict({"map": "empty", "robots": [ROBOT], "search": search})
-    assert s.search.busiest_conflict is True and s.search.merge_children is True
-    assert s.search.focal_weight == 1.5
-    with pytest.raises(InvalidInputError, match="search: focal_weight must be None or a number"):
-        scenario_from_dict({"map": "empty", "robots": [ROBOT], "search": {"focal_weight": 0.5}})
+    assert s.search.select_candidates is False and s.search.avoid_paths is False
+    assert s.search.window == 3
+    with pytest.raises(InvalidInputError, match="search: window must be an integer >= 0"):
+        scenario_from_dict({"map": "empty", "robots": [ROBOT], "search": {"window": -1}})
 
 
 def test_horizon_follows_map_size():

@@ -325,6 +325,16 @@ def test_row_problems_name_the_line_and_field(tmp_path, line, problem):
     assert sweep.read_results(path) == ([], [f"line 2: {problem}"])
 
 
+def test_rows_of_a_retired_planner_still_read(tmp_path):
+    path = tmp_path / "results.csv"
+    old = TEMPLATE | {"planner": "cbs-focal"}
+    path.write_text(",".join(sweep.COLUMNS) + "\n" + ",".join(old.values()) + "\n")
+    rows, problems = sweep.read_results(path)
+    assert problems == [] and [r["planner"] for r in rows] == ["cbs-focal"]
+    assert sweep.summarize(rows)[0]["planner"] == "cbs-focal"
+    assert "cbs-focal" not in sweep.PLANNERS
+
+
 def test_every_planted_value_error_is_caught():
     """Each column replaced by a value of the wrong kind makes the row invalid."""
     assert sweep.row_problem(TEMPLATE) is None

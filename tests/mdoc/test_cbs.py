@@ -19,7 +19,7 @@ import dynamics
 import mdoc.cbs._lowlevel as lowlevel
 import mdoc.cbs._search as search
 from mdoc import cbs
-from mdoc.cbs._search import _bypass, _bypasses, _entry, _Node, _pop
+from mdoc.cbs._search import _bypass, _bypasses, _entry, _Node
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import _find_conflicts, busiest_conflict, find_conflicts, first_conflict
 from mdoc.constraints import Paths
@@ -316,9 +316,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
         ({"busiest_conflict": "yes"}, InvalidInputError, "busiest_conflict"),
         ({"merge_children": 0}, InvalidInputError, "merge_children"),
-        ({"focal_weight": 0.9}, InvalidInputError, "focal_weight"),
-        ({"focal_weight": float("inf")}, InvalidInputError, "focal_weight"),
-        ({"focal_weight": True}, InvalidInputError, "focal_weight"),
         ({"warm_start": 0}, InvalidInputError, "warm_start"),
         ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
         ({"warm_start": float("nan")}, InvalidInputError, "warm_start"),
@@ -477,37 +474,21 @@ def test_overrun_reports_the_time_past_the_limit():
     assert on_time.status == "solved" and on_time.overrun == 0.0
 
 
-def test_focal_list_bounds_the_cost_and_orders_by_conflicts():
-    def entries():  # (conflicts, sum of costs, node id, node)
-        return [(3, 10.0, 1, "a"), (1, 20.0, 2, "b"), (2, 12.0, 3, "c"), (1, 30.0, 4, "d")]
-
-    for weight, node in ((None, "b"), (1.0, "a"), (1.25, "c"), (2.0, "b"), (3.0, "b")):
-        open_nodes = entries()
-        assert _pop(open_nodes, weight) == node
-        assert len(open_nodes) == 3 and node not in [e[3] for e in open_nodes]
-
-
 @pytest.mark.parametrize(
-    ("options", "busiest", "weight"),
-    [({}, False, None), ({"busiest_conflict": True, "focal_weight": 1.0}, True, 1.0)],
+    ("options", "busiest"),
+    [({}, False), ({"busiest_conflict": True}, True)],
 )
-def test_conflict_choice_and_focal_weight_reach_the_search(monkeypatch, options, busiest, weight):
-    chosen, weights = [], []
+def test_conflict_choice_reaches_the_search(monkeypatch, options, busiest):
+    chosen = []
 
     def spy_busiest(found):
         chosen.append(busiest_conflict(found))
         return chosen[-1]
 
-    def spy_pop(open_nodes, focal_weight):
-        weights.append(focal_weight)
-        return _pop(open_nodes, focal_weight)
-
     monkeypatch.setattr(search, "busiest_conflict", spy_busiest)
-    monkeypatch.setattr(search, "_pop", spy_pop)
     result = _solve(0, config=PROJECTED, **options)
     assert result.status == "solved" and cbs.check_solution(MODEL, ENV, result, GOALS).success
     assert result.expansions >= 1
-    assert len(weights) == result.expansions + 1 and set(weights) == {weight}
     assert len(chosen) >= (result.expansions + 1 if busiest else 0) and bool(chosen) == busiest
 
 
