@@ -30,7 +30,6 @@ from mdoc.geometry import closest_approach
 
 __all__ = [
     "Conflicts",
-    "busiest_conflict",
     "count_conflicts",
     "cross_conflicts",
     "find_conflicts",
@@ -125,43 +124,19 @@ def _find_conflicts(positions: jax.Array, radii: jax.Array, margin: jax.Array) -
     )
 
 
-def _earliest(conflicts: Conflicts, among: np.ndarray) -> tuple[int, int, int] | None:
-    """``(i, j, h)`` of the earliest conflict of the pairs ``among`` (a mask), or None.
+def first_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
+    """The conflict CBS resolves next: ``(i, j, h)``, or None without conflicts.
 
-    Ties in h go to the lowest pair index (lexicographically smallest ``(i, j)``):
-    argmin returns the first.
+    The earliest conflict time h over all pairs; ties go to the lowest pair
+    index (lexicographically smallest ``(i, j)``): argmin returns the first.
     """
     steps = np.asarray(conflicts.first_step)
-    hits = np.flatnonzero(among & (steps >= 0))
+    hits = np.flatnonzero(steps >= 0)
     if hits.size == 0:
         return None
     p = hits[np.argmin(steps[hits])]
     i, j = np.asarray(conflicts.pairs)[p]
     return int(i), int(j), int(steps[p])
-
-
-def first_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
-    """The conflict CBS resolves next: ``(i, j, h)``, or None without conflicts.
-
-    The earliest conflict time h over all pairs; ties go to the lowest pair
-    index (lexicographically smallest ``(i, j)``).
-    """
-    return _earliest(conflicts, np.ones(np.shape(conflicts.first_step), bool))
-
-
-def busiest_conflict(conflicts: Conflicts) -> tuple[int, int, int] | None:
-    """The earliest conflict ``(i, j, h)`` of the robot in the most conflicting pairs, or None.
-
-    Ties between robots go to the lowest index, between its pairs as in
-    :func:`first_conflict`. Resolving it replans the robot that blocks most
-    others (in one child) and one of them (in the other).
-    """
-    hit = np.asarray(conflicts.first_step) >= 0
-    if not hit.any():
-        return None
-    pairs = np.asarray(conflicts.pairs)
-    robot = int(np.argmax(np.bincount(pairs[hit].ravel())))
-    return _earliest(conflicts, np.any(pairs == robot, axis=1))
 
 
 def count_conflicts(positions: jax.Array, radius, margin: float = ROBOT_MARGIN) -> int:

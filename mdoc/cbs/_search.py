@@ -63,7 +63,7 @@ from mdoc.cbs._types import (
     SearchResult,
 )
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
+from mdoc.conflicts import find_conflicts, first_conflict
 from mdoc.constraints import Paths, Spheres
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
@@ -288,8 +288,6 @@ def solve(
             bypasses=bypasses,
         )
 
-    choose = busiest_conflict if options.busiest_conflict else first_conflict
-
     def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
         found = find_conflicts(positions, radii, options.margin)
         pairs = np.asarray(found.pairs)[np.asarray(found.first_step) >= 0]
@@ -302,7 +300,7 @@ def solve(
             costs,
             status,
             int(found.num_pairs),
-            choose(found),
+            first_conflict(found),
             frozenset((int(i), int(j)) for i, j in pairs),
         )
 

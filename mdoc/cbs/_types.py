@@ -60,10 +60,6 @@ class SearchOptions:
         They only guide F: a child's or round's plan is valid by its spheres
         alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
         paper's low level, for ablations).
-      busiest_conflict: beyond the paper: CBS resolves the earliest conflict of
-        the robot in the most conflicting pairs
-        (:func:`mdoc.conflicts.busiest_conflict`); False resolves the earliest
-        conflict of all (the paper's).
       merge_children: beyond the paper: when both children of an expansion have
         a plan, also add the node with both robots replanned (the union of the
         two children's constraints; it needs no planner call). False adds the
@@ -94,7 +90,6 @@ class SearchOptions:
     all_conflicts: bool = False
     expand_nodes: int = 1
     avoid_paths: bool = True
-    busiest_conflict: bool = False
     merge_children: bool = False
     warm_start: float | None = None
     bypass: float | None = None
@@ -138,7 +133,6 @@ class SearchOptions:
             "select_candidates",
             "all_conflicts",
             "avoid_paths",
-            "busiest_conflict",
             "merge_children",
         ):
             if not isinstance(getattr(out, name), bool):

@@ -5,7 +5,7 @@ partial order ``above[a, b]`` ("a has priority over b", transitively closed)
 and every robot's plan; in every node each robot's plan is clear of the
 robots above it. The root plans every robot alone (CBS's root call) with the
 empty order. Expanding a node takes its earliest conflict ``(i, j)``
-(``SearchOptions.busiest_conflict`` as in CBS) and makes two children, one
+(as CBS does) and makes two children, one
 with ``i`` above ``j`` and one with ``j`` above ``i``; a child whose new pair
 closes a cycle is dropped. In each child the lower robot and, in topological
 order, every robot below it is checked and, if its plan conflicts with a robot
@@ -63,7 +63,7 @@ from mdoc.cbs._types import (
     SearchResult,
 )
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
+from mdoc.conflicts import find_conflicts, first_conflict
 from mdoc.maps import Map
 from mdoc.problem import Problem
 
@@ -166,7 +166,6 @@ def solve(
     n, horizon = len(low.problems), config.horizon
     expansions = 0
     next_id = 1
-    choose = busiest_conflict if options.busiest_conflict else first_conflict
 
     def result(status: str, node: _Node | None) -> SearchResult:
         joint = no_plans(model.nx, model.nu, n, horizon) if node is None else node.joint
@@ -189,7 +188,7 @@ def solve(
 
     def make_node(node_id: int, above: np.ndarray, joint: Joint) -> _Node:
         found = find_conflicts(joint[2], low.radii, options.margin)
-        return _Node(node_id, above, joint, int(found.num_pairs), choose(found))
+        return _Node(node_id, above, joint, int(found.num_pairs), first_conflict(found))
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:

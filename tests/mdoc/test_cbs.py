@@ -21,7 +21,7 @@ import mdoc.cbs._search as search
 from mdoc import cbs
 from mdoc.cbs._search import _bypass, _bypasses, _entry, _Node
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import _find_conflicts, busiest_conflict, find_conflicts, first_conflict
+from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
 from mdoc.constraints import Paths
 from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.maps import Map, load_map
@@ -314,7 +314,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
         ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
-        ({"busiest_conflict": "yes"}, InvalidInputError, "busiest_conflict"),
         ({"merge_children": 0}, InvalidInputError, "merge_children"),
         ({"warm_start": 0}, InvalidInputError, "warm_start"),
         ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
@@ -474,24 +473,6 @@ def test_overrun_reports_the_time_past_the_limit():
     assert on_time.status == "solved" and on_time.overrun == 0.0
 
 
-@pytest.mark.parametrize(
-    ("options", "busiest"),
-    [({}, False), ({"busiest_conflict": True}, True)],
-)
-def test_conflict_choice_reaches_the_search(monkeypatch, options, busiest):
-    chosen = []
-
-    def spy_busiest(found):
-        chosen.append(busiest_conflict(found))
-        return chosen[-1]
-
-    monkeypatch.setattr(search, "busiest_conflict", spy_busiest)
-    result = _solve(0, config=PROJECTED, **options)
-    assert result.status == "solved" and cbs.check_solution(MODEL, ENV, result, GOALS).success
-    assert result.expansions >= 1
-    assert len(chosen) >= (result.expansions + 1 if busiest else 0) and bool(chosen) == busiest
-
-
 def _record_open_list(monkeypatch) -> list:
     """The nodes the search pushes onto its open list, in order (filled as it runs)."""
     pushed = []
@@ -542,7 +523,7 @@ def test_bypass_rule_needs_the_conflict_resolved_no_new_pairs_and_the_cost_kept(
     assert _bypasses(parent, _node(2, 2, {(1, 2), (0, 2)}, [1.0, 2.0, 1.0]), 0, 0.0)  # as many
     assert not _bypasses(parent, _node(3, 3, {(1, 2), (0, 2), (0, 1)}, [0.5, 2, 1]), 0, 0.05)
     assert not _bypasses(parent, _node(4, 1, {(0, 1)}, [0.5, 2.0, 1.0]), 0, 0.05)  # unresolved
-    # the conflict (i, j) may come with i > j (busiest conflict): the pair is looked up sorted
+    # a conflict (i, j) with i > j: the pair is looked up sorted
     assert not _bypasses(_node(5, 2, {(0, 1)}, [1, 2, 1], conflict=(1, 0, 3)), parent, 1, 1.0)
     # the adopted node: the best able child's plans and id, the parent's constraints
     cheaper = _node(6, 1, {(1, 2)}, [1.0, 1.9, 1.0], spheres=("t0", "t1", "t2"))

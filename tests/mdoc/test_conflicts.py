@@ -10,7 +10,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mdoc.conflicts import (
-    busiest_conflict,
     count_conflicts,
     cross_conflicts,
     find_conflicts,
@@ -197,7 +196,7 @@ def test_bad_input_is_one_line_error(positions, radius, margin, match):
     assert "\n" not in str(info.value)
 
 
-def test_busiest_conflict_is_the_earliest_of_the_robot_in_most_pairs():
+def test_first_conflict_is_the_earliest_of_all_pairs():
     # Robot 2 stands at the origin; robots 3, 0, 1 reach it at waypoints 2, 3, 4. Robots 0
     # and 1 start touching far from it: the earliest conflict of all, (0, 1) at 0.
     far0, far1, far3 = (-0.9, 0.9), (-0.85, 0.9), (0.9, 0.9)
@@ -222,6 +221,5 @@ def test_busiest_conflict_is_the_earliest_of_the_robot_in_most_pairs():
         (2, 3): 2,
     }
     assert first_conflict(c) == (0, 1, 0)
-    assert busiest_conflict(c) == (2, 3, 2)
     apart = np.zeros_like(positions) + np.arange(4.0, dtype=np.float32)[:, None, None]
-    assert busiest_conflict(find_conflicts(apart, RADIUS, MARGIN)) is None
+    assert first_conflict(find_conflicts(apart, RADIUS, MARGIN)) is None
