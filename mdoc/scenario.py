@@ -105,7 +105,6 @@ _SEARCH_SWITCHES = (
     "select_candidates",
     "all_conflicts",
     "avoid_paths",
-    "merge_children",
 )  # True / False options
 _SEARCH_COUNTS = (
     "max_expansions",

@@ -304,19 +304,17 @@ def solve(
             frozenset((int(i), int(j)) for i, j in pairs),
         )
 
-    def child(node, requests, node_id, robots, spheres, plans) -> _Node:
-        """``node`` with robot ``robots[b]`` replanned under ``spheres[b]`` (``plans`` row b)
-        for every b of ``requests``."""
+    def child(node: _Node, b: int, plans) -> _Node:
+        """``node`` with robot ``robots[b]`` replanned under ``spheres[b]`` (``plans`` row b)."""
+        z = robots[b]
         child_spheres = list(node.spheres)
+        child_spheres[z] = spheres[b]
         arrays = [a.copy() for a in (node.states, node.controls, node.positions)]
         arrays += [node.costs.copy(), node.status.copy()]
         new = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
-        for b in requests:
-            z = robots[b]
-            child_spheres[z] = spheres[b]
-            for full, rows in zip(arrays, new, strict=True):
-                full[z] = rows[b]
-        return make_node(node_id, child_spheres, *arrays)
+        for full, rows in zip(arrays, new, strict=True):
+            full[z] = rows[b]
+        return make_node(ids[b], child_spheres, *arrays)
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
@@ -375,8 +373,7 @@ def solve(
                 ),
             )
         children = [
-            child(parents[b], [b], ids[b], robots, spheres, plans) if plans.feasible[b] else None
-            for b in range(len(robots))
+            child(parents[b], b, plans) if plans.feasible[b] else None for b in range(len(robots))
         ]
         for t, node in enumerate(batch):  # requests 2t and 2t + 1: robots i and j of node
             pair = [2 * t, 2 * t + 1]
@@ -390,10 +387,6 @@ def solve(
             for b in pair:
                 if children[b] is not None:
                     heapq.heappush(open_nodes, _entry(children[b]))
-            if options.merge_children and all(children[b] is not None for b in pair):
-                both = child(node, pair, next_id, robots, spheres, plans)
-                heapq.heappush(open_nodes, _entry(both))
-                next_id += 1
         for node in batch:
             expansions += 1
             if callback is not None:

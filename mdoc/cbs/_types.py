@@ -60,10 +60,6 @@ class SearchOptions:
         They only guide F: a child's or round's plan is valid by its spheres
         alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
         paper's low level, for ablations).
-      merge_children: beyond the paper: when both children of an expansion have
-        a plan, also add the node with both robots replanned (the union of the
-        two children's constraints; it needs no planner call). False adds the
-        two children only (the paper's).
       warm_start: beyond the paper: None (the default) replans a child's robot
         from noise, as the paper; a fraction ``f`` in (0, 1] starts it from the
         robot's controls in the parent, ``round(f K)`` reverse steps before the
@@ -90,7 +86,6 @@ class SearchOptions:
     all_conflicts: bool = False
     expand_nodes: int = 1
     avoid_paths: bool = True
-    merge_children: bool = False
     warm_start: float | None = None
     bypass: float | None = None
 
@@ -133,7 +128,6 @@ class SearchOptions:
             "select_candidates",
             "all_conflicts",
             "avoid_paths",
-            "merge_children",
         ):
             if not isinstance(getattr(out, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(out, name)!r}")

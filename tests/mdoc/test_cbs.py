@@ -314,7 +314,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
         ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
-        ({"merge_children": 0}, InvalidInputError, "merge_children"),
         ({"warm_start": 0}, InvalidInputError, "warm_start"),
         ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
         ({"warm_start": float("nan")}, InvalidInputError, "warm_start"),
@@ -485,27 +484,20 @@ def _record_open_list(monkeypatch) -> list:
     return pushed
 
 
-@pytest.mark.parametrize("merge", [False, True])
-def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, merge):
+def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeypatch):
     pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, merge_children=merge)
+    result = _solve(0, config=PROJECTED, max_expansions=1)
     assert result.status == "expansion_limit" and result.expansions == 1
-    root, first, second = pushed[:3]  # the root, then the children replanning i and j
+    root, first, second = pushed  # the root, then the children replanning i and j
     (i,), (j,) = (
         [z for z in range(N) if not np.array_equal(c.states[z], root.states[z])]
         for c in (first, second)
     )
-    assert (i, j) == root.conflict[:2]
-    assert len(pushed) == 3 + merge and result.nodes == 3 + merge
-    if merge:
-        both = pushed[3]
-        assert both.id == 3
-        np.testing.assert_array_equal(both.states[i], first.states[i])
-        np.testing.assert_array_equal(both.states[j], second.states[j])
-        others = [z for z in range(N) if z not in (i, j)]
-        np.testing.assert_array_equal(both.states[others], root.states[others])
-        assert both.spheres[i] is first.spheres[i] and both.spheres[j] is second.spheres[j]
-        assert both.costs[i] == first.costs[i] and both.costs[j] == second.costs[j]
+    assert (i, j) == root.conflict[:2] and result.nodes == 3
+    for c, z in ((first, i), (second, j)):
+        others = [o for o in range(N) if o != z]
+        np.testing.assert_array_equal(c.states[others], root.states[others])
+        assert c.spheres[z].count == 1 and all(c.spheres[o] is root.spheres[o] for o in others)
 
 
 def _node(node_id, conflicts, pairs, costs, conflict=(0, 1, 3), spheres=("s0", "s1", "s2")):
