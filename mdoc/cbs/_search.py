@@ -28,11 +28,6 @@ Warm starts (``SearchOptions.warm_start``, beyond the paper): a child's robot
 is replanned from its controls in the parent at a lower noise level
 (:class:`mdoc.diffusion.WarmStart`) instead of from noise.
 
-Bypass (``SearchOptions.bypass``, beyond the paper): when a child's new plan
-resolves the parent's conflict without adding conflicting pairs or, beyond
-a tolerance, cost, the parent adopts that plan and goes back to the open
-list with its own constraints instead of being split (:func:`_bypasses`).
-
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
@@ -41,7 +36,6 @@ instance, the options and the key.
 
 from __future__ import annotations
 
-import dataclasses
 import heapq
 import logging
 import time
@@ -88,7 +82,6 @@ class _Node:
     status: np.ndarray  # (N,) int32
     conflicts: int  # conflicting pairs
     conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
-    pairs: frozenset[tuple[int, int]]  # the conflicting pairs (i, j), i < j
 
 
 def _rank(node: _Node) -> tuple[int, float, int]:
@@ -100,44 +93,6 @@ def _entry(node: _Node) -> tuple[int, float, int, _Node]:
     """An open-list record: ``_rank(node)`` and the node (node ids are unique, so a heap
     never compares two nodes)."""
     return (*_rank(node), node)
-
-
-def _bypasses(parent: _Node, child: _Node, robot: int, tolerance: float) -> bool:
-    """Whether ``child`` (``robot`` replanned) may lend its plan to ``parent``
-    (``SearchOptions.bypass``).
-
-    It must resolve the parent's conflict (that pair no longer conflicts), have
-    no more conflicting pairs, and the robot's cost may exceed its cost in the
-    parent by at most ``tolerance`` times that cost (MDOC's costs are positive).
-    The child's plan satisfies the parent's constraints, which are a subset of
-    its own, so the parent stays a valid node.
-    """
-    i, j, _ = parent.conflict
-    return (
-        (min(i, j), max(i, j)) not in child.pairs
-        and child.conflicts <= parent.conflicts
-        and child.costs[robot] <= (1.0 + tolerance) * parent.costs[robot]
-    )
-
-
-def _bypass(
-    parent: _Node, children: list[_Node | None], robots: list[int], tolerance: float | None
-) -> _Node | None:
-    """``parent`` with the plan of its best bypassing child (by open-list order), or None.
-
-    The node keeps the child's id and plans but the parent's constraints.
-    """
-    if tolerance is None:
-        return None
-    able = [
-        c
-        for c, z in zip(children, robots, strict=True)
-        if c is not None and _bypasses(parent, c, z, tolerance)
-    ]
-    if not able:
-        return None
-    best = min(able, key=_rank)
-    return dataclasses.replace(best, spheres=parent.spheres)
 
 
 def make_problems(
@@ -260,7 +215,7 @@ def solve(
     config, options = low.config, low.options
     n, horizon = len(low.problems), config.horizon
     radii = low.radii  # (N,) R_i [m]
-    expansions = bypasses = 0
+    expansions = 0
     next_id = 1
 
     def result(status: str, node: _Node | None) -> SearchResult:
@@ -285,12 +240,10 @@ def solve(
             wall_time=clock.elapsed(),
             overrun=clock.overrun(),
             planner="cbs",
-            bypasses=bypasses,
         )
 
     def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
         found = find_conflicts(positions, radii, options.margin)
-        pairs = np.asarray(found.pairs)[np.asarray(found.first_step) >= 0]
         return _Node(
             node_id,
             tuple(spheres),
@@ -301,7 +254,6 @@ def solve(
             status,
             int(found.num_pairs),
             first_conflict(found),
-            frozenset((int(i), int(j)) for i, j in pairs),
         )
 
     def child(node: _Node, b: int, plans) -> _Node:
@@ -375,18 +327,9 @@ def solve(
         children = [
             child(parents[b], b, plans) if plans.feasible[b] else None for b in range(len(robots))
         ]
-        for t, node in enumerate(batch):  # requests 2t and 2t + 1: robots i and j of node
-            pair = [2 * t, 2 * t + 1]
-            adopted = _bypass(
-                node, [children[b] for b in pair], robots[2 * t : 2 * t + 2], options.bypass
-            )
-            if adopted is not None:
-                heapq.heappush(open_nodes, _entry(adopted))
-                bypasses += 1
-                continue
-            for b in pair:
-                if children[b] is not None:
-                    heapq.heappush(open_nodes, _entry(children[b]))
+        for c in children:
+            if c is not None:
+                heapq.heappush(open_nodes, _entry(c))
         for node in batch:
             expansions += 1
             if callback is not None:

@@ -65,13 +65,6 @@ class SearchOptions:
         robot's controls in the parent, ``round(f K)`` reverse steps before the
         end (:class:`mdoc.diffusion.WarmStart`), so the new plan is a local
         repair of the old one around the new sphere.
-      bypass: beyond the paper: None (the default) always splits; a tolerance
-        ``t >= 0`` adopts a child's plan into its parent, which is expanded
-        again instead of splitting, when the child resolves the parent's
-        conflict (that pair no longer conflicts), has no more conflicting pairs
-        and the replanned robot's cost grew by at most ``t`` times its cost in
-        the parent (classic CBS bypass, which asks for an equal cost; MDOC's
-        costs vary from key to key, see docs/design.md).
     """
 
     time_limit: float = 300.0
@@ -87,7 +80,6 @@ class SearchOptions:
     expand_nodes: int = 1
     avoid_paths: bool = True
     warm_start: float | None = None
-    bypass: float | None = None
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -119,11 +111,6 @@ class SearchOptions:
             raise InvalidInputError(
                 f"warm_start must be None or a number in (0, 1], got {fraction!r}"
             )
-        tolerance = out.bypass
-        if tolerance is not None and not (
-            _is_number(tolerance) and math.isfinite(tolerance) and tolerance >= 0
-        ):
-            raise InvalidInputError(f"bypass must be None or a number >= 0, got {tolerance!r}")
         for name in (
             "select_candidates",
             "all_conflicts",
@@ -168,8 +155,6 @@ class SearchResult:
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
       planner: ``"cbs"``, ``"prioritized"`` or ``"pbs"``.
-      bypasses: CBS expansions that adopted a child's plan instead of
-        splitting (``SearchOptions.bypass``); 0 for prioritized planning and PBS.
       overrun: [s] wall time beyond ``SearchOptions.time_limit`` (0 within it):
         the limit is checked between planner calls, and a running call -- the
         root's first one includes compilation -- is never interrupted.
@@ -187,7 +172,6 @@ class SearchResult:
     wall_time: float
     planner: str
     overrun: float = 0.0
-    bypasses: int = 0
 
     @property
     def solved(self) -> bool:

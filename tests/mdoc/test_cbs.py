@@ -19,7 +19,7 @@ import dynamics
 import mdoc.cbs._lowlevel as lowlevel
 import mdoc.cbs._search as search
 from mdoc import cbs
-from mdoc.cbs._search import _bypass, _bypasses, _entry, _Node
+from mdoc.cbs._search import _entry
 from mdoc.config import MDOCConfig
 from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
 from mdoc.constraints import Paths
@@ -318,9 +318,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
         ({"warm_start": float("nan")}, InvalidInputError, "warm_start"),
         ({"warm_start": True}, InvalidInputError, "warm_start"),
-        ({"bypass": -0.01}, InvalidInputError, "bypass"),
-        ({"bypass": float("inf")}, InvalidInputError, "bypass"),
-        ({"bypass": "5%"}, InvalidInputError, "bypass"),
     ],
 )
 def test_bad_options_are_one_line_errors(options, error, match):
@@ -500,51 +497,6 @@ def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeyp
         assert c.spheres[z].count == 1 and all(c.spheres[o] is root.spheres[o] for o in others)
 
 
-def _node(node_id, conflicts, pairs, costs, conflict=(0, 1, 3), spheres=("s0", "s1", "s2")):
-    """A node for the rules of the search (its arrays hold only what they look at)."""
-    empty = np.zeros((3, 1, 2))
-    return _Node(node_id, spheres, empty, empty, empty, np.asarray(costs, float),
-                 np.zeros(3, np.int32), conflicts, conflict, frozenset(pairs))  # fmt: skip
-
-
-def test_bypass_rule_needs_the_conflict_resolved_no_new_pairs_and_the_cost_kept():
-    parent = _node(0, 2, {(0, 1), (1, 2)}, [1.0, 2.0, 1.0])
-    good = _node(1, 1, {(1, 2)}, [1.04, 2.0, 1.0])  # robot 0 replanned, 4 % dearer
-    assert _bypasses(parent, good, 0, 0.05)
-    assert not _bypasses(parent, good, 0, 0.03)  # beyond the tolerance
-    assert _bypasses(parent, _node(2, 2, {(1, 2), (0, 2)}, [1.0, 2.0, 1.0]), 0, 0.0)  # as many
-    assert not _bypasses(parent, _node(3, 3, {(1, 2), (0, 2), (0, 1)}, [0.5, 2, 1]), 0, 0.05)
-    assert not _bypasses(parent, _node(4, 1, {(0, 1)}, [0.5, 2.0, 1.0]), 0, 0.05)  # unresolved
-    # a conflict (i, j) with i > j: the pair is looked up sorted
-    assert not _bypasses(_node(5, 2, {(0, 1)}, [1, 2, 1], conflict=(1, 0, 3)), parent, 1, 1.0)
-    # the adopted node: the best able child's plans and id, the parent's constraints
-    cheaper = _node(6, 1, {(1, 2)}, [1.0, 1.9, 1.0], spheres=("t0", "t1", "t2"))
-    adopted = _bypass(parent, [good, cheaper], [0, 1], 0.05)
-    assert adopted.id == 6 and adopted.spheres == parent.spheres
-    np.testing.assert_array_equal(adopted.costs, cheaper.costs)
-    assert _bypass(parent, [None, cheaper], [0, 1], None) is None
-    assert _bypass(parent, [None, None], [0, 1], 0.05) is None
-
-
-@pytest.mark.parametrize("tolerance", [None, 10.0])
-def test_bypass_reexpands_the_parent_instead_of_splitting(monkeypatch, tolerance):
-    pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, bypass=tolerance)
-    assert result.expansions == 1
-    root = pushed[0]
-    if tolerance is None:
-        assert result.bypasses == 0 and len(pushed) == 3  # the root and both children
-        return
-    # with a wide tolerance a child of the crossing resolves the root's conflict: one node
-    # goes back to the open list, replanned robot and all, with the root's constraints
-    assert result.bypasses == 1 and len(pushed) == 2
-    adopted = pushed[1]
-    assert adopted.spheres == root.spheres and adopted.conflicts <= root.conflicts
-    changed = [z for z in range(N) if not np.array_equal(adopted.states[z], root.states[z])]
-    assert len(changed) == 1 and changed[0] in root.conflict[:2]
-    assert tuple(sorted(root.conflict[:2])) not in adopted.pairs
-
-
 def test_children_are_warm_started_from_their_parents_controls(monkeypatch):
     calls = []
 
@@ -570,8 +522,8 @@ def test_children_are_warm_started_from_their_parents_controls(monkeypatch):
     assert calls and all(w is None for w in calls)
 
 
-def test_no_recompilation_with_warm_starts_and_bypass():
-    options = {"config": PROJECTED, "warm_start": 0.5, "bypass": 0.05}
+def test_no_recompilation_with_warm_starts():
+    options = {"config": PROJECTED, "warm_start": 0.5}
     _solve(100, **options)
     _solve(100, avoid_paths=False, **options)
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
