@@ -113,7 +113,6 @@ _SEARCH_COUNTS = (
     "root_retries",
     "max_rounds",
     "restarts",
-    "expand_nodes",
 )
 
 

@@ -76,7 +76,6 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-no-avoid": ("cbs", {"avoid_paths": False}),
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
-    "cbs-expand4": ("cbs", {"expand_nodes": 4}),
     "cbs-warm": ("cbs", {"warm_start": 0.25}),
     "cbs-warm50": ("cbs", {"warm_start": 0.5}),
     "prioritized": ("prioritized", {}),

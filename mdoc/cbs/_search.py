@@ -9,10 +9,7 @@ children -- robot i forbidden from a sphere of radius ``R_i + R_j + margin``
 (2R + margin in the paper, whose robots share one radius) around j's position
 at h over states ``h - window .. h + window``, and the symmetric child for j
 -- and replans the two robots in one batched call.
-Children whose replanned robot has no feasible plan are discarded. Beyond the
-paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
-once, replanning their 2k children in one call (more work per call, which a
-GPU does at almost no extra cost).
+Children whose replanned robot has no feasible plan are discarded.
 
 Path guidance (``SearchOptions.avoid_paths``, beyond the paper): a child's
 robot is replanned with every other robot's path in the parent as a moving
@@ -256,17 +253,16 @@ def solve(
             first_conflict(found),
         )
 
-    def child(node: _Node, b: int, plans) -> _Node:
-        """``node`` with robot ``robots[b]`` replanned under ``spheres[b]`` (``plans`` row b)."""
-        z = robots[b]
+    def child(node: _Node, z: int, sphere: Spheres, node_id: int, plans, b: int) -> _Node:
+        """``node`` with robot ``z`` replanned under ``sphere`` (``plans`` row b)."""
         child_spheres = list(node.spheres)
-        child_spheres[z] = spheres[b]
+        child_spheres[z] = sphere
         arrays = [a.copy() for a in (node.states, node.controls, node.positions)]
         arrays += [node.costs.copy(), node.status.copy()]
         new = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
         for full, rows in zip(arrays, new, strict=True):
             full[z] = rows[b]
-        return make_node(ids[b], child_spheres, *arrays)
+        return make_node(node_id, child_spheres, *arrays)
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
@@ -278,41 +274,35 @@ def solve(
     best = root
     open_nodes = [_entry(root)]
     while open_nodes:
-        # Pop up to expand_nodes nodes; the search ends at the first conflict-free one.
-        batch: list[_Node] = []
-        while open_nodes and len(batch) < options.expand_nodes:
-            if clock.out():
-                return result(TIME_LIMIT, best)
-            limit = options.max_expansions
-            if limit is not None and expansions + len(batch) >= limit:
-                if not batch:
-                    return result(EXPANSION_LIMIT, best)
-                break
-            node = heapq.heappop(open_nodes)[3]
-            if node.conflicts < best.conflicts:
-                best = node
-            if node.conflict is None:
-                return result(SOLVED, node)
-            batch.append(node)
-        robots, spheres, ids, parents, paths, warm = [], [], [], [], [], []
-        for node in batch:
-            i, j, h = node.conflict
-            window = (max(0, h - options.window), min(horizon - 1, h + options.window))
-            sphere_radius = radii[i] + radii[j] + options.margin
-            for z, o in ((i, j), (j, i)):
-                robots.append(z)
-                spheres.append(node.spheres[z].add(node.positions[o, h], sphere_radius, *window))
-                ids.append(next_id)
-                parents.append(node)
-                warm.append(node.controls[z])
-                next_id += 1
-                if options.avoid_paths:
-                    clear = radii[z] + radii + options.margin  # (N,) R_z + R_o + margin
-                    paths.append(Paths.create(node.positions, clear, np.arange(n) != z))
+        if clock.out():
+            return result(TIME_LIMIT, best)
+        if options.max_expansions is not None and expansions >= options.max_expansions:
+            return result(EXPANSION_LIMIT, best)
+        node = heapq.heappop(open_nodes)[3]
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:
+            return result(SOLVED, node)
+        i, j, h = node.conflict
+        window = (max(0, h - options.window), min(horizon - 1, h + options.window))
+        sphere_radius = radii[i] + radii[j] + options.margin
+        robots, ids = [i, j], [next_id, next_id + 1]  # child b replans robots[b]
+        next_id += 2
+        spheres = [
+            node.spheres[z].add(node.positions[o, h], sphere_radius, *window)
+            for z, o in ((i, j), (j, i))
+        ]
+        warm = [node.controls[z] for z in robots]
+        paths = None
+        if options.avoid_paths:
+            paths = [
+                Paths.create(node.positions, radii[z] + radii + options.margin, np.arange(n) != z)
+                for z in robots
+            ]  # (N,) clearance R_z + R_o + margin to every other robot o
         keys = [jax.random.fold_in(key, c) for c in ids]
-        others = np.stack([node.positions for node in parents])
-        plans = low.replan(robots, spheres, keys, others, paths or None, warm)
-        failed = [b for b in range(len(robots)) if paths and not plans.feasible[b]]
+        others = np.stack([node.positions] * 2)
+        plans = low.replan(robots, spheres, keys, others, paths, warm)
+        failed = [b for b in range(2) if paths and not plans.feasible[b]]
         if failed and not clock.out():  # guided by the paths F found no plan: try without
             plans = plans.merged(
                 failed,
@@ -324,15 +314,12 @@ def solve(
                     warm=[warm[b] for b in failed],
                 ),
             )
-        children = [
-            child(parents[b], b, plans) if plans.feasible[b] else None for b in range(len(robots))
-        ]
-        for c in children:
-            if c is not None:
-                heapq.heappush(open_nodes, _entry(c))
-        for node in batch:
-            expansions += 1
-            if callback is not None:
-                callback(Progress(expansions, node.conflicts, clock.elapsed()))
-            logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
+        for b in range(2):
+            if plans.feasible[b]:
+                new = child(node, robots[b], spheres[b], ids[b], plans, b)
+                heapq.heappush(open_nodes, _entry(new))
+        expansions += 1
+        if callback is not None:
+            callback(Progress(expansions, node.conflicts, clock.elapsed()))
+        logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
     return result(NO_SOLUTION, best)

@@ -52,8 +52,6 @@ class SearchOptions:
       all_conflicts: prioritized planning: a round adds a sphere at every
         conflicting waypoint with an earlier robot (False, the default: only at
         the first; measured faster, see docs/CHANGELOG.md).
-      expand_nodes: beyond the paper: CBS expands this many of the best open
-        nodes per low-level call (1 = the paper's one node at a time).
       avoid_paths: replan a robot with other robots' current paths as moving
         disks of radius ``2R + margin`` that F keeps it away from (prioritized:
         robots ``0 .. k-1``; CBS: every other robot's path in the parent node).
@@ -77,7 +75,6 @@ class SearchOptions:
     max_rounds: int = 12
     restarts: int = 4
     all_conflicts: bool = False
-    expand_nodes: int = 1
     avoid_paths: bool = True
     warm_start: float | None = None
 
@@ -103,7 +100,6 @@ class SearchOptions:
         ):
             _check_int(name, getattr(out, name), low)
         _check_int("max_rounds", out.max_rounds, 1)
-        _check_int("expand_nodes", out.expand_nodes, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
         fraction = out.warm_start

@@ -307,7 +307,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"time_limit": 0}, InvalidInputError, "time_limit"),
         ({"margin": -1.0}, InvalidInputError, "margin"),
         ({"margin": "wide"}, InvalidInputError, "margin"),
-        ({"expand_nodes": 0}, InvalidInputError, "expand_nodes"),
         ({"max_rounds": 0}, InvalidInputError, "max_rounds"),
         ({"window": -1}, InvalidInputError, "window"),
         ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
@@ -338,30 +337,6 @@ def test_bad_instances_are_one_line_errors():
 def test_result_is_frozen(solved):
     with pytest.raises(dataclasses.FrozenInstanceError):
         solved.status = "x"
-
-
-def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
-    sizes = []
-
-    def spy(model, env, problems, config, **kwargs):
-        sizes.append(problems.start.shape[0])
-        return real(model, env, problems, config, **kwargs)
-
-    real = lowlevel.plan
-    monkeypatch.setattr(lowlevel, "plan", spy)
-    seen = []
-    opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2, avoid_paths=False)
-    # key 1 with the projected mean and no refinement: an instance whose search takes
-    # several expansions (key 0, or a refined root, is solved by the first)
-    paper = PROJECTED.replace(refine_steps=0)
-    result = cbs.solve(
-        MODEL, ENV, PROBLEMS, paper, key=jax.random.key(1), options=opts, callback=seen.append
-    )
-    assert result.status == "solved"
-    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
-    assert len(seen) == result.expansions and result.expansions >= 2
-    assert set(sizes[1:]) <= {2, 4} and 4 in sizes[1:]  # the root's batch of 4 is reused
-    assert result.low_level_calls < 1 + result.expansions  # fewer calls than expansions
 
 
 def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
