@@ -32,11 +32,6 @@ are what finds the way around obstacles, and refinement removes the jitter
 they leave without ever making the plan worse. The plan is the refined one,
 still a rollout of F.
 
-A :class:`WarmStart` (beyond the paper) starts the reverse process from given
-controls instead of noise: at step ``k0 = steps`` with ``Y_k0 = sqrt(abar_k0) y0``,
-so the first candidates are ``y0 + sigma_k0 eps``, and steps ``K .. k0 + 1``
-leave the iterate unchanged (see :func:`warm_state`).
-
 The solver is ``init`` / ``step`` / ``finalize`` with the K steps in one
 ``lax.scan``; :func:`solve` plans one problem and is what the planner vmaps.
 A plan that is not feasible gets another attempt from fresh noise, up to
@@ -95,33 +90,6 @@ class Evaluation(NamedTuple):
         )
 
 
-class WarmStart(NamedTuple):
-    """Initial controls of the reverse process, for one problem (leading axis B when batched).
-
-    Attributes:
-      controls: ``(H-1, nu)`` float32 controls in physical units (clipped to the box).
-      steps: ``()`` int32 in ``0 .. K``: reverse steps run from them, so the
-        process starts at noise level ``k0 = steps`` instead of K (0: the plan is
-        F of the given controls, refined).
-      given: ``()`` bool; False plans from ``init`` exactly as without a warm
-        start (``controls`` and ``steps`` are then ignored).
-
-    Why a lower noise level rather than the given controls as the mean of
-    noise at level K: at K the proposal's spread (``sigma_K`` = 0.81 for the
-    default schedule) is close to the box, so the candidates would forget the
-    controls within a few steps; starting at ``k0`` (SDEdit-style) keeps them
-    as the centre of a search of spread ``sigma_k0`` and lets the remaining
-    steps repair what a new constraint breaks. Every field is traced and the
-    scan keeps its K + 1 iterations, so warm and cold problems share one
-    compiled program and may share a batch; a warm start therefore saves no
-    time per call, only the search it starts from.
-    """
-
-    controls: jax.Array
-    steps: jax.Array
-    given: jax.Array
-
-
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
     """``Y_K``: standard normal noise (paper) or zeros."""
     key, sub = jax.random.split(key)
@@ -130,23 +98,6 @@ def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
     else:
         y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
-
-
-def warm_state(
-    model: Model, config: MDOCConfig, abar: jax.Array, state: State, warm: WarmStart
-) -> tuple[State, jax.Array]:
-    """``(Y_k0, k0)``: the iterate and step the reverse process starts from.
-
-    With ``warm.given`` the iterate is ``sqrt(abar_k0) y0`` for the normalised
-    given controls ``y0``, so step k0's candidates are centred on ``y0``
-    (``Y_k / sqrt(abar_k)`` is the clean estimate every step samples around);
-    otherwise it is ``state`` and ``k0 = K``.
-    """
-    _, _, centre, half = control_box(model)
-    y0 = jnp.clip((warm.controls - centre) / half, -1.0, 1.0)
-    start = jnp.where(warm.given, jnp.clip(warm.steps, 0, config.num_steps), config.num_steps)
-    y = jnp.where(warm.given, jnp.sqrt(abar[start]) * y0, state.y)
-    return state._replace(y=y), start
 
 
 def _positions(model: Model, states: jax.Array) -> jax.Array:
@@ -277,7 +228,6 @@ def solve(
     key: jax.Array,
     return_candidates: bool = False,
     record: bool = False,
-    warm: WarmStart | None = None,
 ) -> PlanResult:
     """Plan one robot with MDOC.
 
@@ -287,19 +237,16 @@ def solve(
       return_candidates: also return the M rollouts of the last reverse step
         (``k = 1``).
       record: also return the candidate positions of every reverse step as
-        ``history (K, M, H, 2)`` (index 0 is step K, the noisiest; with a warm
-        start the steps above k0 are evaluated but unused).
-      warm: initial controls (:class:`WarmStart`); None plans from ``init``
-        with the program of today (no warm-start operation is traced).
+        ``history (K, M, H, 2)`` (index 0 is step K, the noisiest).
 
     An attempt is the reverse diffusion and its refinement. While the plan is
     not feasible, more attempts run, up to ``config.attempts`` in all, attempt
-    ``i`` with the key ``fold_in(key_{i-1}, 2)`` (a warm start is kept); the
+    ``i`` with the key ``fold_in(key_{i-1}, 2)``; the
     first feasible one is the plan, else the one of lowest cost. Under
     ``vmap`` a batch runs as many attempts as its slowest member, so a batch
     whose plans are all feasible costs one attempt.
     """
-    flags = {"return_candidates": return_candidates, "record": record, "warm": warm}
+    flags = {"return_candidates": return_candidates, "record": record}
     if config.attempts == 1:
         return _attempt(model, env, problem, config, key=key, **flags)
 
@@ -329,13 +276,10 @@ def _attempt(
     key: jax.Array,
     return_candidates: bool,
     record: bool,
-    warm: WarmStart | None,
 ) -> PlanResult:
     """One attempt of :func:`solve`: the reverse diffusion from ``key``, then refinement."""
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
-    if warm is not None:
-        state, start = warm_state(model, config, abar, state, warm)
     shape = jax.eval_shape(
         lambda y: evaluate(model, env, problem, config, y, hold=False),
         jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
@@ -351,9 +295,7 @@ def _attempt(
         state, _, kept = carry
         k, white = inputs
         noise = colour_share(white, matrix, config.proposal_beta, coloured, 0)
-        new, ev = step(model, env, problem, config, abar, state, k, noise)
-        # a warm start leaves the iterate alone above its step k0 (``warm_state``)
-        state = new if warm is None else new._replace(y=jnp.where(k <= start, new.y, state.y))
+        state, ev = step(model, env, problem, config, abar, state, k, noise)
         out = _positions(model, ev.states) if record else None
         # Only candidate 0 is carried (at the end: F(Y_0), the plan); with
         # return_candidates also the evaluation of k = 1, the last noisy step.

@@ -24,7 +24,7 @@ import numpy as np
 from dynamics import Model
 from mdoc import _programs
 from mdoc.config import MDOCConfig
-from mdoc.diffusion import WarmStart, solve
+from mdoc.diffusion import solve
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map
 from mdoc.problem import Problem, stack_problems
@@ -35,12 +35,11 @@ Solve = Callable[..., PlanResult]
 
 
 @partial(jax.jit, static_argnames=("solve", "model", "flags"))
-def _plan_batch(solve, model, env, problems, config, keys, flags, warm=None):
-    def one(problem, key, *warm_one):
-        extra = {"warm": warm_one[0]} if warm_one else {}
-        return solve(model, env, problem, config, key=key, **dict(flags), **extra)
+def _plan_batch(solve, model, env, problems, config, keys, flags):
+    def one(problem, key):
+        return solve(model, env, problem, config, key=key, **dict(flags))
 
-    return jax.vmap(one)(problems, keys, *(() if warm is None else (warm,)))
+    return jax.vmap(one)(problems, keys)
 
 
 def problem_keys(key: jax.Array, count: int) -> jax.Array:
@@ -92,7 +91,6 @@ def plan_with(
     config: Any,
     *,
     key: jax.Array,
-    warm: WarmStart | None = None,
     **flags: bool,
 ) -> PlanResult:
     """``solve`` for a batch of problems in one jitted vmap (the contract of :func:`plan`).
@@ -101,8 +99,6 @@ def plan_with(
       solve: a pure per-problem planner, a module-level function or another
         hashable callable (it is a static argument: a new object recompiles).
       config_type: the type ``config`` must have.
-      warm: batched initial controls, passed to ``solve`` as ``warm`` (only
-        when given: solvers without a warm start never see the argument).
       flags: static keyword options of ``solve`` (``return_candidates``, ...).
 
     Returns:
@@ -110,41 +106,8 @@ def plan_with(
     """
     problems, keys = _arguments(config_type, model, problems, config, key)
     static = {"solve": solve, "model": model, "flags": _static(flags)}
-    # the warm start is part of the argument tree, so the kept program's key covers it
-    extra = {} if warm is None else {"warm": warm}
-    dynamic = {"env": env, "problems": problems, "config": config, "keys": keys, **extra}
+    dynamic = {"env": env, "problems": problems, "config": config, "keys": keys}
     return _programs.call(_plan_batch, static, **dynamic)
-
-
-def warm_start(controls, steps, given) -> WarmStart:
-    """Batched initial controls for :func:`plan`, checked and cast to fixed dtypes.
-
-    Args:
-      controls: ``(B, H-1, nu)`` controls [physical units] to start from.
-      steps: ``(B,)`` (or one) integer in ``0 .. num_steps``: reverse steps run
-        from them (:class:`mdoc.diffusion.WarmStart`).
-      given: ``(B,)`` (or one) bool; False plans that problem from noise, as
-        without a warm start.
-
-    float32 / int32 / bool whatever the input, so that a search that passes
-    warm starts never recompiles for a dtype.
-    """
-    controls = np.asarray(controls, np.float32)
-    if controls.ndim != 3:
-        raise InvalidInputError(f"warm-start controls must be (B, H-1, nu), got {controls.shape}")
-    batch = controls.shape[0]
-    if not np.all(np.isfinite(controls)):
-        raise InvalidInputError("warm-start controls have non-finite entries")
-    raw_steps = np.asarray(steps)
-    if raw_steps.dtype.kind not in "iu" or np.any(raw_steps < 0):
-        raise InvalidInputError(f"warm-start steps must be integers >= 0, got {steps!r}")
-    if np.asarray(given).dtype != np.bool_:
-        raise InvalidInputError(f"warm-start given must be True or False, got {given!r}")
-    return WarmStart(
-        jnp.asarray(controls),
-        jnp.asarray(np.broadcast_to(raw_steps, (batch,)), jnp.int32),
-        jnp.asarray(np.broadcast_to(np.asarray(given), (batch,))),
-    )
 
 
 def plan(
@@ -156,7 +119,6 @@ def plan(
     key: jax.Array,
     return_candidates: bool = False,
     record: bool = False,
-    warm: WarmStart | None = None,
 ) -> PlanResult:
     """Plan a batch of independent single-robot problems with MDOC in one compiled call.
 
@@ -169,32 +131,13 @@ def plan(
       key: one PRNG key (problem i uses ``fold_in(key, i)``) or ``(B,)`` keys.
       return_candidates: include the last step's M rollouts.
       record: include every step's candidate positions (for figures).
-      warm: initial controls per problem (:func:`warm_start`); None, or
-        ``given`` False for a problem, plans from noise as the paper. The
-        result of a problem without one is bit-identical to a call without.
 
     Returns:
       A ``PlanResult`` whose leaves have leading axis B.
     """
     config = MDOCConfig.create() if config is None else config
     flags = {"return_candidates": return_candidates, "record": record}
-    if warm is not None:
-        if not isinstance(warm, WarmStart):
-            raise InvalidInputError(
-                f"warm must come from mdoc.planner.warm_start, got a {type(warm).__name__}"
-            )
-        batch = np.shape(problems.start)[0] if isinstance(problems, Problem) else len(problems)
-        shape = (batch, config.horizon - 1, model.nu)
-        if tuple(np.shape(warm.controls)) != shape or np.shape(warm.steps) != (batch,):
-            raise InvalidInputError(
-                f"warm-start controls must be {shape} for these problems, got"
-                f" {tuple(np.shape(warm.controls))}"
-            )
-        if np.any(np.asarray(warm.steps) > config.num_steps):
-            raise InvalidInputError(
-                f"warm-start steps must be at most num_steps = {config.num_steps}"
-            )
-    return plan_with(solve, MDOCConfig, model, env, problems, config, key=key, warm=warm, **flags)
+    return plan_with(solve, MDOCConfig, model, env, problems, config, key=key, **flags)
 
 
 def lower(

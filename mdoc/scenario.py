@@ -103,7 +103,6 @@ _DYNAMICS_KEYS = ("name", "params")
 _MAP_KEYS = ("name", "bounds", "boxes", "circles", "start", "goal")
 _SEARCH_SWITCHES = (
     "select_candidates",
-    "all_conflicts",
     "avoid_paths",
 )  # True / False options
 _SEARCH_COUNTS = (

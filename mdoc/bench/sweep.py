@@ -76,10 +76,7 @@ PLANNERS: dict[str, tuple[str, dict]] = {
     "cbs-no-avoid": ("cbs", {"avoid_paths": False}),
     "cbs-no-select": ("cbs", {"select_candidates": False}),
     "cbs-no-retry": ("cbs", {"root_retries": 0}),
-    "cbs-warm": ("cbs", {"warm_start": 0.25}),
-    "cbs-warm50": ("cbs", {"warm_start": 0.5}),
     "prioritized": ("prioritized", {}),
-    "prioritized-all": ("prioritized", {"all_conflicts": True}),
     "prioritized-spheres": ("prioritized", {"avoid_paths": False}),
     "pbs": ("pbs", {}),
 }

@@ -11,8 +11,8 @@ from (``mdoc.constraints.Paths``, when ``SearchOptions.avoid_paths``). It keeps
 the feasible plan with the fewest conflicting higher robots (ties: cost) and,
 while conflicts remain, adds for each conflicting higher robot o a sphere of
 radius ``R_k + R_o + margin`` around o's position at the conflict time h over
-states ``h - window .. h + window`` -- lazily, the way CBS adds constraints
-(every conflicting waypoint with ``SearchOptions.all_conflicts``). After
+states ``h - window .. h + window`` at its first conflict with o -- lazily,
+the way CBS adds constraints. After
 ``SearchOptions.max_rounds`` rounds without such a plan the robot has failed.
 
 Several robots' rounds (of one search or of sibling PBS nodes) go into one
@@ -133,14 +133,13 @@ class Avoidance:
         self.accepted = not np.any(self.hits >= 0)
         horizon = positions.shape[1]
         for o in np.flatnonzero(np.any(self.hits >= 0, axis=1)):
-            steps = np.unique(self.hits[o][self.hits[o] >= 0])
-            for h in steps if options.all_conflicts else steps[:1]:
-                self.spheres = self.spheres.add(
-                    positions[o, h],
-                    self.limit[o],
-                    max(0, int(h) - options.window),
-                    min(horizon - 1, int(h) + options.window),
-                )
+            h = int(np.min(self.hits[o][self.hits[o] >= 0]))
+            self.spheres = self.spheres.add(
+                positions[o, h],
+                self.limit[o],
+                max(0, h - options.window),
+                min(horizon - 1, h + options.window),
+            )
 
 
 def replan_round(low: LowLevel, jobs: Sequence[Avoidance]) -> None:

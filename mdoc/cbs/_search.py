@@ -21,10 +21,6 @@ its spheres alone, as in the paper. A guided child without a feasible plan
 replanned once more without them, with the same key, in one call for all such
 children of the expansion.
 
-Warm starts (``SearchOptions.warm_start``, beyond the paper): a child's robot
-is replanned from its controls in the parent at a lower noise level
-(:class:`mdoc.diffusion.WarmStart`) instead of from noise.
-
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
@@ -292,7 +288,6 @@ def solve(
             node.spheres[z].add(node.positions[o, h], sphere_radius, *window)
             for z, o in ((i, j), (j, i))
         ]
-        warm = [node.controls[z] for z in robots]
         paths = None
         if options.avoid_paths:
             paths = [
@@ -301,7 +296,7 @@ def solve(
             ]  # (N,) clearance R_z + R_o + margin to every other robot o
         keys = [jax.random.fold_in(key, c) for c in ids]
         others = np.stack([node.positions] * 2)
-        plans = low.replan(robots, spheres, keys, others, paths, warm)
+        plans = low.replan(robots, spheres, keys, others, paths)
         failed = [b for b in range(2) if paths and not plans.feasible[b]]
         if failed and not clock.out():  # guided by the paths F found no plan: try without
             plans = plans.merged(
@@ -311,7 +306,6 @@ def solve(
                     [spheres[b] for b in failed],
                     [keys[b] for b in failed],
                     others[failed],
-                    warm=[warm[b] for b in failed],
                 ),
             )
         for b in range(2):

@@ -49,20 +49,12 @@ class SearchOptions:
       restarts: prioritized planning: how often a robot left without a plan
         after ``max_rounds`` is moved to the front of the order and the search
         goes on (0 = give up at once).
-      all_conflicts: prioritized planning: a round adds a sphere at every
-        conflicting waypoint with an earlier robot (False, the default: only at
-        the first; measured faster, see docs/CHANGELOG.md).
       avoid_paths: replan a robot with other robots' current paths as moving
         disks of radius ``2R + margin`` that F keeps it away from (prioritized:
         robots ``0 .. k-1``; CBS: every other robot's path in the parent node).
         They only guide F: a child's or round's plan is valid by its spheres
         alone (``mdoc.cbs._lowlevel``). False relies on spheres alone (the
         paper's low level, for ablations).
-      warm_start: beyond the paper: None (the default) replans a child's robot
-        from noise, as the paper; a fraction ``f`` in (0, 1] starts it from the
-        robot's controls in the parent, ``round(f K)`` reverse steps before the
-        end (:class:`mdoc.diffusion.WarmStart`), so the new plan is a local
-        repair of the old one around the new sphere.
     """
 
     time_limit: float = 300.0
@@ -74,9 +66,7 @@ class SearchOptions:
     root_retries: int = 2
     max_rounds: int = 12
     restarts: int = 4
-    all_conflicts: bool = False
     avoid_paths: bool = True
-    warm_start: float | None = None
 
     @classmethod
     def create(cls, **options) -> SearchOptions:
@@ -102,14 +92,8 @@ class SearchOptions:
         _check_int("max_rounds", out.max_rounds, 1)
         if out.max_expansions is not None:
             _check_int("max_expansions", out.max_expansions, 0)
-        fraction = out.warm_start
-        if fraction is not None and not (_is_number(fraction) and 0 < fraction <= 1):
-            raise InvalidInputError(
-                f"warm_start must be None or a number in (0, 1], got {fraction!r}"
-            )
         for name in (
             "select_candidates",
-            "all_conflicts",
             "avoid_paths",
         ):
             if not isinstance(getattr(out, name), bool):

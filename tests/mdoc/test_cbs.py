@@ -168,8 +168,7 @@ def test_prioritized_solves_the_crossing():
     assert result.expansions >= 1  # later robots had to be replanned around earlier ones
 
 
-@pytest.mark.parametrize("all_conflicts", [True, False])
-def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
+def test_prioritized_sphere_rule(monkeypatch):
     counts = []
 
     def spy(model, env, problems, config, **kwargs):
@@ -178,14 +177,14 @@ def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED, all_conflicts=all_conflicts)
+    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED)
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     rounds = counts[1:]  # after the root: two requests for the same robot, same spheres
     assert all(r[0] == r[1] for r in rounds)
-    if not all_conflicts:  # one sphere per earlier conflicting robot and round at most
-        growth = [b[0] - a[0] for a, b in zip(rounds, rounds[1:], strict=False) if b[0] >= a[0]]
-        assert all(g <= N - 1 for g in growth)
+    # one sphere per earlier conflicting robot and round at most
+    growth = [b[0] - a[0] for a, b in zip(rounds, rounds[1:], strict=False) if b[0] >= a[0]]
+    assert all(g <= N - 1 for g in growth)
 
 
 @pytest.mark.parametrize("avoid_paths", [True, False])
@@ -312,11 +311,6 @@ def test_no_recompilation_over_twenty_expansions():
         ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
-        ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
-        ({"warm_start": 0}, InvalidInputError, "warm_start"),
-        ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
-        ({"warm_start": float("nan")}, InvalidInputError, "warm_start"),
-        ({"warm_start": True}, InvalidInputError, "warm_start"),
     ],
 )
 def test_bad_options_are_one_line_errors(options, error, match):
@@ -394,8 +388,8 @@ def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
     calls = []
     real = lowlevel.LowLevel.replan
 
-    def fail_guided(self, robots, spheres, keys, others, paths=None, warm=None):
-        plans = real(self, robots, spheres, keys, others, paths, warm)
+    def fail_guided(self, robots, spheres, keys, others, paths=None):
+        plans = real(self, robots, spheres, keys, others, paths)
         calls.append((list(robots), paths is not None))
         if paths is not None:  # as if F, kept away from the paths, missed every goal
             plans = dataclasses.replace(
@@ -470,46 +464,6 @@ def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeyp
         others = [o for o in range(N) if o != z]
         np.testing.assert_array_equal(c.states[others], root.states[others])
         assert c.spheres[z].count == 1 and all(c.spheres[o] is root.spheres[o] for o in others)
-
-
-def test_children_are_warm_started_from_their_parents_controls(monkeypatch):
-    calls = []
-
-    def spy(*args, warm=None, **kwargs):
-        calls.append(warm)
-        return real(*args, warm=warm, **kwargs)
-
-    real = lowlevel.plan
-    monkeypatch.setattr(lowlevel, "plan", spy)
-    pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, warm_start=0.5)
-    assert result.expansions == 1
-    root_warm, child_warm = calls[0], calls[1]
-    assert not np.any(np.asarray(root_warm.given))  # the root plans from noise
-    np.testing.assert_array_equal(np.asarray(child_warm.given), [True, True])
-    np.testing.assert_array_equal(np.asarray(child_warm.steps), [10, 10])  # 0.5 of K = 20
-    root = pushed[0]
-    i, j, _ = root.conflict
-    np.testing.assert_array_equal(np.asarray(child_warm.controls), root.controls[[i, j]])
-    # off: no warm start reaches the planner at all
-    calls.clear()
-    _solve(0, config=PROJECTED, max_expansions=1)
-    assert calls and all(w is None for w in calls)
-
-
-def test_no_recompilation_with_warm_starts():
-    options = {"config": PROJECTED, "warm_start": 0.5}
-    _solve(100, **options)
-    _solve(100, avoid_paths=False, **options)
-    caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
-    before = [f._cache_size() for f in caches]
-    expansions = 0
-    for seed in range(101, 161):
-        expansions += _solve(seed, max_expansions=25, **options).expansions
-        if expansions >= 12:
-            break
-    assert expansions >= 12
-    assert [f._cache_size() for f in caches] == before
 
 
 # ------------------------------------------------------------ priority-based search

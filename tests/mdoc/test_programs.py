@@ -110,15 +110,14 @@ def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypa
     np.testing.assert_array_equal(kept_plan.states, plain.states)
 
 
-def test_a_warm_start_is_its_own_kept_program_and_loads_bit_identically(kept):
+def test_another_batch_is_its_own_kept_program_and_loads_bit_identically(kept):
     where, new_process = kept
     model, env, config, problem, key = _tiny_plan()
-    warm = planner.warm_start(np.full((2, 7, 2), 0.3), 1, np.array([True, False]))
     planner.plan(model, env, [problem] * 2, config, key=key)
-    kept_plan = planner.plan(model, env, [problem] * 2, config, key=key, warm=warm)
-    assert len(list(where.iterdir())) == 2  # the warm start's tree is part of the key
+    kept_plan = planner.plan(model, env, [problem] * 3, config, key=key)
+    assert len(list(where.iterdir())) == 2  # the argument shapes are part of the key
     new_process()
-    loaded = planner.plan(model, env, [problem] * 2, config, key=key, warm=warm)
+    loaded = planner.plan(model, env, [problem] * 3, config, key=key)
     assert len(list(where.iterdir())) == 2
     for a, b in zip(jax.tree.leaves(kept_plan), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(a, b)
