@@ -18,10 +18,6 @@ import numpy as np
 
 from mdoc.errors import InvalidInputError, UnknownNameError
 
-PROPOSALS = ("paper", "mbd")
-INITS = ("noise", "zeros")
-WEIGHTED_MEANS = ("nominal", "projected")
-
 #: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
 MAX_NOISE_BETA = 4.0
 
@@ -45,12 +41,6 @@ class MDOCConfig:
       num_samples: M, candidate control sequences per reverse step.
       num_steps: K, reverse diffusion steps.
       horizon: H, number of states per trajectory (H - 1 controls).
-      proposal: ``"paper"`` samples ``N(Y/sqrt(abar), (1/abar - 1) I)`` (paper eq. 6);
-        ``"mbd"`` uses the same mean with std ``sqrt(1 - abar)`` (the MBD code).
-      init: ``"noise"`` starts from ``Y_K ~ N(0, I)`` (paper), ``"zeros"`` from 0.
-      weighted_mean: the controls whose Boltzmann-weighted mean is ``Ybar_k``:
-        ``"nominal"`` the candidates as sampled, clipped to the control box;
-        ``"projected"`` the candidates after F (the paper's ``Ybar``).
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
@@ -121,9 +111,6 @@ class MDOCConfig:
     num_samples: int = _static(default=64)
     num_steps: int = _static(default=100)
     horizon: int = _static(default=64)
-    proposal: str = _static(default="paper")
-    init: str = _static(default="noise")
-    weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
     refine_steps: int = _static(default=10)
     unroll: int = _static(default=0)
@@ -140,7 +127,6 @@ class MDOCConfig:
     progress_weight: jax.Array = 5.0
     path_weight: jax.Array = 1.0
     effort_weight: jax.Array = 0.01
-    smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
@@ -180,17 +166,6 @@ class MDOCConfig:
             if not 0.0 <= float(share) <= 1.0:
                 raise InvalidInputError(f"proposal_coloured must be in [0, 1], got {float(share)}")
             values["proposal_coloured"] = float(share)
-        if values["proposal"] not in PROPOSALS:
-            raise UnknownNameError(
-                f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
-            )
-        if values["weighted_mean"] not in WEIGHTED_MEANS:
-            raise UnknownNameError(
-                f"unknown weighted_mean {values['weighted_mean']!r};"
-                f" known: {', '.join(WEIGHTED_MEANS)}"
-            )
-        if values["init"] not in INITS:
-            raise UnknownNameError(f"unknown init {values['init']!r}; known: {', '.join(INITS)}")
         traced = [f.name for f in dataclasses.fields(cls) if not f.metadata.get("static")]
         for name in traced:
             v = values[name]

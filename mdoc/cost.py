@@ -4,8 +4,6 @@
 ``  + goal_weight * ||p_H - g||``                 (terminal distance to the goal)
 ``  + progress_weight * mean_h ||p_h - g||``       (running distance to the goal)
 ``  + effort_weight * mean_h ||y_h||^2``           (control effort, normalised units)
-``  + smooth_weight * mean_h ||y_{h+1} - y_h||^2``  (control rate; 0 by default, see
-                                                   docs/design.md, "Defaults")
 ``  + collision_weight * max(0, -clearance)``      (only for candidates F could not
                                                    keep safe; feasible ones pay 0)
 ``  + goal_state_weight * ||s_H - s_g||_given``      (terminal error of the given
@@ -68,18 +66,16 @@ def trajectory_cost(
 
     The running terms are summed over time in one reduction of an ``(H-1, *batch)``
     array (row h: the step from p_h to p_{h+1}, control h, the goal distance of
-    p_{h+1}, the rate y_h - y_{h-1} with row 0 zero), which XLA evaluates in
+    p_{h+1}), which XLA evaluates in
     one kernel instead of one (or two) per term.
     """
     y = normalized_controls
     horizon = positions.shape[0]
     dist = goal_distance(positions, goal, guide, config.detour_weight)
-    rate = jnp.diff(y, axis=0, prepend=y[:1])
     running = (
         config.path_weight * _norm(jnp.diff(positions, axis=0))
         + (config.progress_weight / horizon) * dist[1:]
         + (config.effort_weight / (horizon - 1)) * jnp.sum(y * y, axis=1)
-        + (config.smooth_weight / max(horizon - 2, 1)) * jnp.sum(rate * rate, axis=1)
     )
     return (
         jnp.sum(running, axis=0)

@@ -14,7 +14,7 @@ Symbols (paper -> code):
                     first ``config.coloured_samples(model)`` (``mdoc.colour``)
 ``F``               ``mdoc.feasibility.rollout``
 ``J``, ``lambda``   ``mdoc.cost.rollout_cost``, ``config.temperature``
-``Ybar_k``          weighted mean of the candidate controls (``config.weighted_mean``)
+``Ybar_k``          weighted mean of the candidate controls, clipped to the box
 ``S_k``             MCSA score ``-Y_k/(1-abar_k) + sqrt(abar_k)/(1-abar_k) Ybar_k``
 ==================  =========================================================
 
@@ -91,12 +91,9 @@ class Evaluation(NamedTuple):
 
 
 def init(model: Model, config: MDOCConfig, *, key: jax.Array) -> State:
-    """``Y_K``: standard normal noise (paper) or zeros."""
+    """``Y_K``: standard normal noise (the paper's)."""
     key, sub = jax.random.split(key)
-    if config.init == "noise":
-        y = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
-    else:
-        y = jnp.zeros((config.horizon - 1, model.nu), jnp.float32)
+    y = jax.random.normal(sub, (config.horizon - 1, model.nu), jnp.float32)
     return State(y=y, key=key)
 
 
@@ -155,11 +152,9 @@ def boltzmann_weights(cost: jax.Array, feasible: jax.Array, temperature) -> jax.
     return jax.nn.softmax(logits)
 
 
-def proposal_std(config: MDOCConfig, abar_k: jax.Array) -> jax.Array:
-    """Standard deviation of Omega_k (see ``MDOCConfig.proposal``)."""
-    if config.proposal == "paper":
-        return jnp.sqrt(1.0 / abar_k - 1.0)
-    return jnp.sqrt(1.0 - abar_k)
+def proposal_std(abar_k: jax.Array) -> jax.Array:
+    """Standard deviation ``sqrt(1/abar_k - 1)`` of Omega_k (paper eq. 6)."""
+    return jnp.sqrt(1.0 / abar_k - 1.0)
 
 
 def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: jax.Array):
@@ -174,11 +169,11 @@ def step(model, env, problem, config, abar, state: State, k: jax.Array, noise: j
     the rollout in the compiled program (roughly halving compile time).
     """
     abar_k, abar_prev = abar[k], abar[jnp.maximum(k - 1, 0)]
-    samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(config, abar_k) * noise
+    samples = state.y[..., None] / jnp.sqrt(abar_k) + proposal_std(abar_k) * noise
     ev = evaluate(model, env, problem, config, samples, hold=False)
     w = boltzmann_weights(ev.cost, ev.clearance >= 0.0, config.temperature)
-    averaged = ev.y if config.weighted_mean == "projected" else jnp.clip(samples, -1.0, 1.0)
-    y_bar = jnp.sum(w * averaged, axis=-1)
+    # the mean of the nominal candidates, not of F's projections (docs/design.md, "Departures")
+    y_bar = jnp.sum(w * jnp.clip(samples, -1.0, 1.0), axis=-1)
     noisy = 1.0 - abar_k
     score = -state.y / noisy + jnp.sqrt(abar_k) / noisy * y_bar
     alpha_k = abar_k / abar_prev

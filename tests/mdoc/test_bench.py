@@ -186,8 +186,8 @@ def test_bad_arguments_are_one_line_errors(tmp_path, changes, error, match):
 def test_planner_options_reach_every_trial(tmp_path, monkeypatch):
     ran = []
     monkeypatch.setattr(executors, "run_local", lambda todo, *a, **k: ran.append(list(todo)))
-    sweep.run(_args(tmp_path, option=[("smooth_weight", 2.0), ("num_steps", 10)], no_plots=True))
-    assert ran and all(dict(t.config)["smooth_weight"] == 2.0 for t in ran[0])
+    sweep.run(_args(tmp_path, option=[("effort_weight", 2.0), ("num_steps", 10)], no_plots=True))
+    assert ran and all(dict(t.config)["effort_weight"] == 2.0 for t in ran[0])
     # the option overrides the preset's own value and keeps the others
     assert all(dict(t.config)["num_steps"] == 10 for t in ran[0])
     assert all(dict(t.config)["num_samples"] == 16 for t in ran[0])
@@ -356,7 +356,7 @@ def test_every_planted_value_error_is_caught():
 def test_rows_are_keyed_by_time_limit_and_options(tmp_path, fake_runs):
     assert sweep.run(_args(tmp_path, no_plots=True)) == 0
     sweep.run(_args(tmp_path, no_plots=True, time_limit=60.0))  # another limit: all again
-    sweep.run(_args(tmp_path, no_plots=True, option=[("smooth_weight", 2.0)]))  # same
+    sweep.run(_args(tmp_path, no_plots=True, option=[("effort_weight", 2.0)]))  # same
     assert fake_runs == [[0, 1, 2]] * 3
     sweep.run(_args(tmp_path, no_plots=True, time_limit=60.0))  # those rows are there
     sweep.run(_args(tmp_path, no_plots=True, option=[("num_steps", 20)]))  # the preset's value

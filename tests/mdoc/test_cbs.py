@@ -9,6 +9,7 @@ candidates, on two robots).
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -34,11 +35,8 @@ RADIUS, MARGIN = 0.05, 0.005
 MODEL = dynamics.get("single_integrator", dt=0.2)
 ENV = load_map("empty")
 CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
-# Three search-mechanics tests count expansions and batches of this exact tiny setup, found
-# with the mean of the projected candidates (the nominal mean takes other search paths).
-PROJECTED = CONFIG.replace(weighted_mean="projected")
-# Without refinement key 0's root plans conflict; refined, they already pass each other, so
-# the tests of what a search does after the root use the diffusion's plans.
+# Refined root plans often pass each other already, so the tests of what a search does
+# after the root use the diffusion's plans.
 UNREFINED = CONFIG.replace(refine_steps=0)
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
@@ -48,6 +46,26 @@ PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
 def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, env=ENV, config=CONFIG, **options):
     opts = cbs.SearchOptions.create(**{"time_limit": 120.0, **options})
     return solver(MODEL, env, problems, config, key=jax.random.key(seed), options=opts)
+
+
+def _root_plans(seed, config=UNREFINED):
+    """The root's plans as the search makes them (same keys, same batch)."""
+    root_key = jax.random.fold_in(jax.random.key(seed), 0)
+    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, config, cbs.SearchOptions.create())
+    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
+    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned)
+
+
+@functools.cache
+def _conflicting_seed() -> int:
+    """The first key whose unrefined root plans are all feasible and conflict, so that a
+    test of what an expansion does never hangs on one key's search path."""
+    for seed in range(20):
+        root = _root_plans(seed)
+        if root.feasible.all() and find_conflicts(root.positions, RADIUS, MARGIN).num_pairs:
+            return seed
+    pytest.fail("no key of 20 gives a conflicting root: the crossing is too easy")
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +110,8 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, max_expansions=3, config=PROJECTED)
+    seed = _conflicting_seed()
+    result = _solve(seed, max_expansions=3, config=UNREFINED)
     assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
     root, children = calls[0][0], [c[0] for c in calls[1:]]
     assert len(children) == result.expansions  # no root retries needed here
@@ -114,7 +133,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
             assert np.all(last <= CONFIG.horizon - 1)
     # the first expansion constrains each robot around the other's root position at h
     first_child = children[0]
-    root_positions = _root_positions()
+    root_positions = _root_plans(seed).positions
     i, j, h = first_conflict(find_conflicts(root_positions, RADIUS, MARGIN))
     np.testing.assert_allclose(first_child.start, np.asarray(STARTS)[[i, j]], atol=1e-6)
     centres = np.asarray(first_child.spheres.centers)[:, 0]
@@ -123,15 +142,6 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
     assert int(first_child.spheres.first[0, 0]) == max(0, h - 2)
     assert int(first_child.spheres.last[0, 0]) == min(CONFIG.horizon - 1, h + 2)
     assert root.start.shape[0] == N
-
-
-def _root_positions():
-    """The root's positions as the search planned them (same keys, same batch)."""
-    root_key = jax.random.fold_in(jax.random.key(0), 0)
-    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, PROJECTED, cbs.SearchOptions.create())
-    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
-    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 
 
 def test_time_limit_and_expansion_limit_stop_the_search():
@@ -286,13 +296,13 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
 def test_no_recompilation_over_twenty_expansions():
     # Warm-up: the root and the child programs, guided and (the fallback of a guided
     # child without a plan) unguided, each compiled once.
-    _solve(100, config=PROJECTED)
-    _solve(100, config=PROJECTED, avoid_paths=False)
+    _solve(100, config=UNREFINED)
+    _solve(100, config=UNREFINED, avoid_paths=False)
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
     before = [f._cache_size() for f in caches]
     expansions = 0
     for seed in range(101, 161):
-        expansions += _solve(seed, max_expansions=25, config=PROJECTED).expansions
+        expansions += _solve(seed, max_expansions=25, config=UNREFINED).expansions
         if expansions >= 20:
             break
     assert expansions >= 20
@@ -342,26 +352,18 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    # the weighted mean this instance was found with: its root needs no retry
-    result = _solve(1, max_expansions=1, config=PROJECTED)
+    seed = _conflicting_seed()
+    result = _solve(seed, max_expansions=1, config=UNREFINED)
     assert result.expansions == 1
     (_, root_paths), (starts, paths) = calls[0], calls[1]
     assert not root_paths.active.any()  # the root plans every robot alone
-    root_positions = _root_positions_of_key(1, PROJECTED)
+    root_positions = _root_plans(seed).positions
     for b in range(2):  # each child: every other robot's parent path, its own row off
         robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
         expected = np.arange(N) != robot
         np.testing.assert_array_equal(paths.active[b], expected)
         np.testing.assert_allclose(paths.centers[b][expected], root_positions[expected], atol=1e-6)
         np.testing.assert_allclose(paths.radii[b][expected], 2 * RADIUS + MARGIN, rtol=1e-6)
-
-
-def _root_positions_of_key(seed, config=CONFIG):
-    root_key = jax.random.fold_in(jax.random.key(seed), 0)
-    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, config, cbs.SearchOptions.create())
-    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
-    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 
 
 @pytest.mark.parametrize("select", [True, False])
@@ -452,7 +454,7 @@ def _record_open_list(monkeypatch) -> list:
 
 def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeypatch):
     pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1)
+    result = _solve(_conflicting_seed(), config=UNREFINED, max_expansions=1)
     assert result.status == "expansion_limit" and result.expansions == 1
     root, first, second = pushed  # the root, then the children replanning i and j
     (i,), (j,) = (

@@ -74,7 +74,7 @@ def test_proposals_are_scaled_by_each_control_box():
 @pytest.mark.parametrize(
     ("options", "error", "match"),
     [
-        ({"weighted_mean": "median"}, UnknownNameError, "unknown weighted_mean"),
+        ({"weighted_mean": "nominal"}, UnknownNameError, "unknown planner option 'weighted_mean'"),
         ({"horizon_slack": 0.5}, InvalidInputError, "horizon_slack must be at least 1"),
         ({"detour_weight": -1.0}, InvalidInputError, "detour_weight must be non-negative"),
         ({"proposal_beta": 4.5}, InvalidInputError, r"proposal_beta must be in \[0, 4\]"),
@@ -90,7 +90,6 @@ def test_new_options_are_validated(options, error, match):
 
 def test_new_defaults():
     config = MDOCConfig.create()
-    assert config.weighted_mean == "nominal"
     assert float(config.detour_weight) == 1.0 and float(config.horizon_slack) == 2.5
     assert float(config.goal_state_weight) == 10.0
     assert float(config.temperature) == pytest.approx(0.3)
