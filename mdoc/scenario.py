@@ -108,7 +108,6 @@ _SEARCH_SWITCHES = (
 _SEARCH_COUNTS = (
     "max_expansions",
     "window",
-    "sphere_capacity",
     "root_retries",
     "max_rounds",
     "restarts",

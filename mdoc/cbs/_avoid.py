@@ -30,7 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._lowlevel import SPHERE_CAPACITY, LowLevel
 from mdoc.conflicts import step_conflicts
 from mdoc.constraints import Paths, Spheres
 
@@ -87,7 +87,7 @@ class Avoidance:
         self.limit = low.radii[k] + low.radii + low.options.margin  # (N,) to each other robot
         self.hits = _conflicting(joint[2], k, higher, self.limit)
         self.accepted = bool(joint[4][k] == 0 and not np.any(self.hits >= 0))
-        self.spheres = Spheres.empty(low.options.sphere_capacity)
+        self.spheres = Spheres.empty(SPHERE_CAPACITY)
         self.rounds = 0
 
     @property

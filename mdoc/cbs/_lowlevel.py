@@ -61,6 +61,12 @@ class Plans:
         return Plans(**out)
 
 
+SPHERE_CAPACITY = 4
+"""Sphere slots per robot a search starts with; the buffer doubles only when a robot holds
+more (one recompile each time). Small: every slot costs F one barrier row per step, active
+or not (16 slots made a search 29 % slower, docs/benchmarks.md)."""
+
+
 def batch_size(count: int) -> int:
     """Padded batch size: the next power of two up to 8 (at least 2), then the next
     multiple of 8 (a root of 20 robots plans 24, not 32)."""
@@ -125,7 +131,7 @@ class LowLevel:
         self.model, self.env, self.config, self.options = model, env, config, options
         self.problems = problems
         self.radii = np.array([float(p.radius) for p in problems])  # (N,) R_i [m]
-        self.capacity = options.sphere_capacity
+        self.capacity = SPHERE_CAPACITY
         self.calls = 0
 
     def replan(

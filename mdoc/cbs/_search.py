@@ -39,7 +39,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._lowlevel import SPHERE_CAPACITY, LowLevel
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -136,7 +136,7 @@ def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray,
     """
     n = len(low.problems)
     root_key = jax.random.fold_in(key, 0)
-    empty = Spheres.empty(low.options.sphere_capacity)
+    empty = Spheres.empty(SPHERE_CAPACITY)
     unplanned = np.full((n,) + (low.config.horizon, 2), np.nan)
     robots = list(range(n))
     keys = [jax.random.fold_in(root_key, r) for r in robots]
@@ -263,7 +263,7 @@ def solve(
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
         return result(TIME_LIMIT, None)
-    empty = Spheres.empty(options.sphere_capacity)
+    empty = Spheres.empty(SPHERE_CAPACITY)
     root = make_node(0, [empty] * n, *root_plans)
     if np.any(root.status != 0):
         return result(NO_SOLUTION, root)

@@ -35,9 +35,6 @@ class SearchOptions:
         is also the extra radius of a CBS sphere (radius ``R_i + R_j + margin``).
       window: a sphere for a conflict at waypoint h holds over states
         ``h - window .. h + window``.
-      sphere_capacity: initial padded number of sphere slots per robot; the
-        buffer doubles only when a robot holds more (one recompile each time).
-        Small by default: every slot costs F one barrier row per step.
       select_candidates: beyond the paper: among the M final candidate rollouts
         (and the plan itself) take the feasible one with the fewest conflicts
         with the other robots' current paths, ties by cost. False takes the
@@ -61,7 +58,6 @@ class SearchOptions:
     max_expansions: int | None = None
     margin: float = ROBOT_MARGIN
     window: int = 2
-    sphere_capacity: int = 4
     select_candidates: bool = True
     root_retries: int = 2
     max_rounds: int = 12
@@ -84,7 +80,6 @@ class SearchOptions:
             raise InvalidInputError(f"margin must be a number >= 0, got {out.margin!r}")
         for name, low in (
             ("window", 0),
-            ("sphere_capacity", 1),
             ("root_retries", 0),
             ("restarts", 0),
         ):

@@ -123,7 +123,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
         for b in range(2):
             active = np.asarray(problems.spheres.active[b])
             assert active.any()
-            capacity = cbs.SearchOptions.create().sphere_capacity
+            capacity = lowlevel.SPHERE_CAPACITY
             assert problems.spheres.active.shape[-1] == capacity  # fixed, no recompile
             radii = np.asarray(problems.spheres.radii[b])[active]
             np.testing.assert_allclose(radii, sphere_radius, rtol=1e-6)
@@ -318,7 +318,7 @@ def test_no_recompilation_over_twenty_expansions():
         ({"margin": "wide"}, InvalidInputError, "margin"),
         ({"max_rounds": 0}, InvalidInputError, "max_rounds"),
         ({"window": -1}, InvalidInputError, "window"),
-        ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
+        ({"sphere_capacity": 4}, UnknownNameError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
     ],
