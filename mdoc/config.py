@@ -92,9 +92,6 @@ class MDOCConfig:
         distances of the cost (``mdoc.guide``); 0 = straight-line distance.
       goal_state_weight: weight of the terminal error of the given goal-state
         components (a heading, a zero velocity; ``mdoc.cost``).
-      horizon_slack: time budget of the horizon rule over the straight
-        bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
-        not inside the compiled planner).
       proposal_beta: exponent of that coloured noise's ``1/f^beta`` spectrum,
         in [0, 4]; 0 is white noise.
       refine_noise: std of the refinement's proposal noise, in normalised
@@ -130,7 +127,6 @@ class MDOCConfig:
     collision_weight: jax.Array = 100.0
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
-    horizon_slack: jax.Array = 2.5
     proposal_beta: jax.Array = 2.0
     refine_noise: jax.Array = 0.1
     refine_beta: jax.Array = 2.0
@@ -181,10 +177,6 @@ class MDOCConfig:
         for name in ("cbf_decay", "hocbf_decay"):
             if not 0.0 < float(values[name]) <= 1.0:
                 raise InvalidInputError(f"{name} must be in (0, 1], got {float(values[name])}")
-        if float(values["horizon_slack"]) < 1.0:
-            raise InvalidInputError(
-                f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
-            )
         for name in ("proposal_beta", "refine_beta"):
             beta = float(values[name])
             if beta > MAX_NOISE_BETA:

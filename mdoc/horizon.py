@@ -26,7 +26,8 @@ little time and wastes steps on a fast one. The rule here:
    ``mdoc.guide``), the largest over the robots planned together.
 3. ``H = 1 + ceil(slack * steps)``, rounded up to a multiple of
    :data:`ROUND_TO` (fewer distinct shapes to compile) and never below the
-   map's own horizon :func:`map_horizon`. ``slack`` (``MDOCConfig.horizon_slack``)
+   map's own horizon :func:`map_horizon`. ``slack`` (the task option ``horizon_slack``,
+   :data:`SLACK` by default)
    covers what a straight bang-bang line ignores: turning, slowing near
    obstacles, braking at the goal.
 """
@@ -52,6 +53,31 @@ DIRECTIONS = 64
 
 #: Longest straight-line rollout [steps] tried before a model is declared unable to move.
 MAX_STEPS = 16_384
+
+#: The horizon rule's time budget over the straight bang-bang time to the goal.
+SLACK = 2.5
+
+SLACK_OPTION = "horizon_slack"
+"""The planner option that sets the slack: read where H is chosen (:func:`take_slack`),
+never by the compiled planner, so it is no field of ``MDOCConfig``."""
+
+
+def take_slack(options: dict) -> float:
+    """Remove :data:`SLACK_OPTION` from planner ``options`` and return it (default :data:`SLACK`).
+
+    Raises:
+      InvalidInputError: not a finite number >= 1.
+    """
+    value = options.pop(SLACK_OPTION, SLACK)
+    try:
+        slack = float(value) if not isinstance(value, (bool, str)) else None
+    except (TypeError, ValueError):
+        slack = None
+    if slack is None:
+        raise InvalidInputError(f"{SLACK_OPTION} must be a number, got {value!r}")
+    if not math.isfinite(slack) or slack < 1.0:
+        raise InvalidInputError(f"{SLACK_OPTION} must be at least 1, got {value!r}")
+    return slack
 
 
 def map_horizon(env: Map) -> int:
@@ -191,7 +217,9 @@ def free_distance(env: Map, start, goal, radius: float) -> float:
     return float(goal_distance(p, jnp.asarray(np.asarray(goal, np.float32)), guide)[0, 0])
 
 
-def planning_horizon(model, env: Map, starts, goals, *, slack: float, radius: float = 0.05) -> int:
+def planning_horizon(
+    model, env: Map, starts, goals, *, slack: float = SLACK, radius: float = 0.05
+) -> int:
     """H for robots planned together on ``env``: the largest :func:`horizon_for` over them.
 
     ``starts``, ``goals``: ``(N, 2)`` positions [m]. Never below :func:`map_horizon`.

@@ -55,6 +55,7 @@ from mdoc.cbs import SearchOptions
 from mdoc.config import MDOCConfig
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError, MdocError, UnknownNameError
+from mdoc.horizon import SLACK_OPTION
 from mdoc.maps import Map, available_maps, load_map, map_from_dict
 from mdoc.setups import available_setups
 from mdoc.solving import HIGH_LEVELS, solve_scenario, to_plan
@@ -353,7 +354,7 @@ def _check_finite_tree(value: Any, where: str) -> None:
 
 
 def _config_names() -> tuple[str, ...]:
-    return tuple(f.name for f in dataclasses.fields(MDOCConfig))
+    return tuple(f.name for f in dataclasses.fields(MDOCConfig)) + (SLACK_OPTION,)
 
 
 # ------------------------------------------------------------------------------ sections

@@ -32,6 +32,7 @@ from mdoc.cbs import SearchOptions
 from mdoc.config import MDOCConfig
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError, MdocError
+from mdoc.horizon import planning_horizon, take_slack
 from mdoc.maps import Map, check_positions
 from mdoc.problem import Problem
 from mdoc.setups import make_setup
@@ -136,12 +137,10 @@ def default_horizon(
 
     The model-aware rule of :func:`mdoc.horizon.planning_horizon`: the time the
     model needs to cover the longest start-goal distance through free space at
-    its reachable speed, times ``slack`` (``MDOCConfig.horizon_slack``), never
+    its reachable speed, times ``slack`` (the planner option ``horizon_slack``), never
     below the paper's horizon for the map's size (64 / 128 / 196). Starts
     ``(N, 2 or nx)`` and goals ``(N, 2)`` [m]; ``radius`` [m] the largest robot's.
     """
-    from mdoc.horizon import planning_horizon
-
     return planning_horizon(
         model, map, _start_positions(model, starts), goals, slack=slack, radius=radius
     )
@@ -196,8 +195,8 @@ def build_task(
         setup = None
     options = dict(planner or {})
     try:
+        slack = take_slack(options)
         if "horizon" not in options:
-            slack = float(MDOCConfig.create(**options).horizon_slack)
             radius = float(np.max(radii))
             options["horizon"] = default_horizon(
                 model, map, starts, goals, slack=slack, radius=radius

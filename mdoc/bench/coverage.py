@@ -41,7 +41,7 @@ from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
 from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
-from mdoc.horizon import map_horizon, planning_horizon
+from mdoc.horizon import map_horizon, planning_horizon, take_slack
 from mdoc.maps import Map, available_maps, load_map
 from mdoc.problem import Problem, stack_problems
 from mdoc.result import FEASIBLE, GOAL_MISSED
@@ -108,12 +108,12 @@ def coverage_row(
     problems = stack_problems(
         [Problem.create(model, env, s, g) for s, g in zip(starts, goals, strict=True)]
     )
+    options = dict(options)
+    slack = take_slack(options)
     config = MDOCConfig.create(**options)
     if "horizon" not in options:
         horizon = (
-            map_horizon(env)
-            if by_map
-            else planning_horizon(model, env, starts, goals, slack=float(config.horizon_slack))
+            map_horizon(env) if by_map else planning_horizon(model, env, starts, goals, slack=slack)
         )
         config = config.replace(horizon=horizon)
     keys = planner.problem_keys(jax.random.key(seed), seeds)

@@ -15,7 +15,7 @@ from mdoc.bench import coverage
 from mdoc.config import MDOCConfig
 from mdoc.diffusion import evaluate
 from mdoc.errors import InvalidInputError, UnknownNameError
-from mdoc.horizon import planning_horizon
+from mdoc.horizon import SLACK, planning_horizon
 from mdoc.maps import load_map
 from mdoc.problem import Problem
 from mdoc.result import FEASIBLE
@@ -41,7 +41,7 @@ def test_the_unicycle_gets_round_the_zigzag_wall_ends_at_defaults():
     pairs = [make_setup(env, "random", 1, seed=s) for s in (3, 42)]
     starts, goals = (np.concatenate([p[i] for p in pairs]) for i in (0, 1))
     config = MDOCConfig.create()
-    horizon = planning_horizon(model, env, starts, goals, slack=float(config.horizon_slack))
+    horizon = planning_horizon(model, env, starts, goals)
     problems = [Problem.create(model, env, s, g) for s, g in zip(starts, goals, strict=True)]
     keys = planner.problem_keys(jax.random.key(0), 45)[jnp.asarray([3, 42])]
     result = planner.plan(model, env, problems, config.replace(horizon=horizon), key=keys)
@@ -75,7 +75,6 @@ def test_proposals_are_scaled_by_each_control_box():
     ("options", "error", "match"),
     [
         ({"weighted_mean": "nominal"}, UnknownNameError, "unknown planner option 'weighted_mean'"),
-        ({"horizon_slack": 0.5}, InvalidInputError, "horizon_slack must be at least 1"),
         ({"detour_weight": -1.0}, InvalidInputError, "detour_weight must be non-negative"),
         ({"proposal_beta": 4.5}, InvalidInputError, r"proposal_beta must be in \[0, 4\]"),
         ({"proposal_coloured": 1.5}, InvalidInputError, r"proposal_coloured must be in \[0, 1\]"),
@@ -90,7 +89,7 @@ def test_new_options_are_validated(options, error, match):
 
 def test_new_defaults():
     config = MDOCConfig.create()
-    assert float(config.detour_weight) == 1.0 and float(config.horizon_slack) == 2.5
+    assert float(config.detour_weight) == 1.0 and SLACK == 2.5
     assert float(config.goal_state_weight) == 10.0
     assert float(config.temperature) == pytest.approx(0.3)
     assert config.proposal_coloured is None and float(config.proposal_beta) == 2.0

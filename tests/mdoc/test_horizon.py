@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import dynamics
-from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
 from mdoc.horizon import (
     ROUND_TO,
+    SLACK,
     horizon_for,
     map_horizon,
     planning_horizon,
@@ -95,7 +95,7 @@ def test_horizon_is_slack_times_steps_rounded_up():
 def test_horizon_never_below_the_map_size_horizon():
     model = dynamics.get("single_integrator")
     env = load_map("empty")
-    slack = float(MDOCConfig.create().horizon_slack)
+    slack = SLACK
     assert planning_horizon(model, env, [[-0.1, 0.0]], [[0.1, 0.0]], slack=slack) == 64
     assert map_horizon(load_map("empty_large")) == 128
     assert map_horizon(load_map("empty_xlarge")) == 196
@@ -122,7 +122,23 @@ def test_the_slow_model_gets_time_for_the_circle(custom):
 
     env = load_map("empty")
     starts, goals = make_setup(env, "circle", 4)
-    slack = float(MDOCConfig.create().horizon_slack)
+    slack = SLACK
     expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 69)) / ROUND_TO)
     assert planning_horizon(custom["slow_point"], env, starts, goals, slack=slack) == expected
     assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64
+
+
+def test_the_slack_is_a_planner_option_of_the_task_not_of_the_compiled_planner():
+    from mdoc.scenario import scenario_from_dict
+
+    task = {"map": "empty", "dynamics": "unicycle", "setup": {"type": "circle", "robots": 2}}
+    default = scenario_from_dict(task)
+    longer = scenario_from_dict(task | {"planner": {"horizon_slack": 4 * SLACK}})
+    assert longer.config.horizon > default.config.horizon
+    assert not hasattr(longer.config, "horizon_slack")
+    bad_values = ((0.5, "at least 1"), ("long", "a number"), (True, "a number"))
+    for bad, match in bad_values:
+        expected = f"planner: horizon_slack must be {match}"
+        with pytest.raises(InvalidInputError, match=expected) as info:
+            scenario_from_dict(task | {"planner": {"horizon_slack": bad}})
+        assert "\n" not in str(info.value)

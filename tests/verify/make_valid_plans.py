@@ -46,8 +46,7 @@ def generate(model_name: str, map_name: str, seeds: int) -> tuple[Plan | None, s
     env = load_map(map_name)
     for seed in range(seeds):
         starts, goals = _instance(env, seed)
-        slack = float(MDOCConfig.create().horizon_slack)
-        config = MDOCConfig.create(horizon=planning_horizon(model, env, starts, goals, slack=slack))
+        config = MDOCConfig.create(horizon=planning_horizon(model, env, starts, goals))
         problems = [
             Problem.create(model, env, s, g, radius=RADIUS)
             for s, g in zip(starts, goals, strict=True)
