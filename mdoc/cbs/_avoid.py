@@ -30,27 +30,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mdoc.cbs._lowlevel import SPHERE_CAPACITY, LowLevel
+from mdoc.cbs._lowlevel import SPHERE_CAPACITY, Joint, LowLevel
 from mdoc.conflicts import step_conflicts
 from mdoc.constraints import Paths, Spheres
 
 _steps = jax.jit(step_conflicts)
-
-Joint = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-"""Every robot's current plan: ``(states (N, H, nx), controls (N, H-1, nu),
-positions (N, H, 2) [m], costs (N,), status (N,) int32)``."""
-
-
-def no_plans(nx: int, nu: int, n: int, horizon: int) -> Joint:
-    """The :data:`Joint` a search reports when the time ran out before the root plans:
-    zeros, status -1."""
-    return (
-        np.zeros((n, horizon, nx)),
-        np.zeros((n, horizon - 1, nu)),
-        np.zeros((n, horizon, 2)),
-        np.zeros(n),
-        np.full(n, -1, np.int32),
-    )
 
 
 class Avoidance:
@@ -85,8 +69,8 @@ class Avoidance:
         self.guide = higher if guide is None else guide
         self.tries = tries
         self.limit = low.radii[k] + low.radii + low.options.margin  # (N,) to each other robot
-        self.hits = _conflicting(joint[2], k, higher, self.limit)
-        self.accepted = bool(joint[4][k] == 0 and not np.any(self.hits >= 0))
+        self.hits = _conflicting(joint.positions, k, higher, self.limit)
+        self.accepted = bool(joint.status[k] == 0 and not np.any(self.hits >= 0))
         self.spheres = Spheres.empty(SPHERE_CAPACITY)
         self.rounds = 0
 
@@ -102,7 +86,7 @@ class Avoidance:
 
     def _requests(self):
         """The requests of the next round, one per try: ``(robot, spheres, key, others, paths)``."""
-        positions = self.joint[2]
+        positions = self.joint.positions
         pair = jax.random.split(jax.random.fold_in(self.key, self.rounds))
         others = np.where(self.higher[:, None, None], positions, np.nan)
         paths = None
@@ -112,7 +96,7 @@ class Avoidance:
 
     def _take(self, plans, rows: Sequence[int]) -> None:
         """Take the round's result, ``plans`` rows ``rows`` (its requests)."""
-        k, positions, options = self.k, self.joint[2], self.low.options
+        k, positions, options = self.k, self.joint.positions, self.low.options
         self.rounds += 1
         tries = [
             _conflicting(_with_row(positions, k, plans.positions[r]), k, self.higher, self.limit)
@@ -126,9 +110,7 @@ class Avoidance:
         r = rows[best]
         if not plans.feasible[r]:
             return
-        fields = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
-        for full, new in zip(self.joint, fields, strict=True):
-            full[k] = new[r]
+        self.joint.take(k, plans, r)
         self.hits = tries[best]
         self.accepted = not np.any(self.hits >= 0)
         horizon = positions.shape[1]

@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from functools import partial
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -61,10 +62,39 @@ class Plans:
         return Plans(**out)
 
 
+class Joint(NamedTuple):
+    """Every robot's current plan in a high level (host arrays, N robots, H states)."""
+
+    states: np.ndarray  # (N, H, nx)
+    controls: np.ndarray  # (N, H-1, nu)
+    positions: np.ndarray  # (N, H, 2) [m]
+    costs: np.ndarray  # (N,)
+    status: np.ndarray  # (N,) int32 low-level status
+
+    @classmethod
+    def empty(cls, nx: int, nu: int, n: int, horizon: int) -> Joint:
+        """What a search reports when the time ran out before the root plans: zeros, status -1."""
+        zeros = (np.zeros((n, horizon, nx)), np.zeros((n, horizon - 1, nu)))
+        return cls(*zeros, np.zeros((n, horizon, 2)), np.zeros(n), np.full(n, -1, np.int32))
+
+    @classmethod
+    def of(cls, plans: Plans) -> Joint:
+        """The plans of a batch of every robot, robot r in row r (copies)."""
+        return cls(*(getattr(plans, name).copy() for name in cls._fields))
+
+    def copy(self) -> Joint:
+        return Joint(*(a.copy() for a in self))
+
+    def take(self, robot: int, plans: Plans, row: int) -> None:
+        """Replace ``robot``'s plan, in place, by request ``row`` of ``plans``."""
+        for name, full in zip(self._fields, self, strict=True):
+            full[robot] = getattr(plans, name)[row]
+
+
 SPHERE_CAPACITY = 4
 """Sphere slots per robot a search starts with; the buffer doubles only when a robot holds
 more (one recompile each time). Small: every slot costs F one barrier row per step, active
-or not (16 slots made a search 29 % slower, docs/benchmarks.md)."""
+or not (docs/benchmarks.md, "XLA and kernel choices")."""
 
 
 def batch_size(count: int) -> int:

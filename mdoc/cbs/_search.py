@@ -39,7 +39,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._lowlevel import SPHERE_CAPACITY, LowLevel
+from mdoc.cbs._lowlevel import SPHERE_CAPACITY, Joint, LowLevel
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -68,18 +68,14 @@ class _Node:
 
     id: int
     spheres: tuple[Spheres, ...]
-    states: np.ndarray  # (N, H, nx)
-    controls: np.ndarray  # (N, H-1, nu)
-    positions: np.ndarray  # (N, H, 2)
-    costs: np.ndarray  # (N,)
-    status: np.ndarray  # (N,) int32
+    joint: Joint
     conflicts: int  # conflicting pairs
     conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
 
 
 def _rank(node: _Node) -> tuple[int, float, int]:
     """The open list's order: (conflicting pairs, sum of costs, node id)."""
-    return node.conflicts, float(np.sum(node.costs)), node.id
+    return node.conflicts, float(np.sum(node.joint.costs)), node.id
 
 
 def _entry(node: _Node) -> tuple[int, float, int, _Node]:
@@ -129,10 +125,10 @@ class _Clock:
         return max(0.0, self.elapsed() - self.limit)
 
 
-def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray, ...] | None:
+def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> Joint | None:
     """Plan every robot alone in one batched call, retrying failed robots with fresh keys.
 
-    Returns ``(states, controls, positions, costs, status)`` or None if the time ran out.
+    Returns every robot's plan, or None if the time ran out.
     """
     n = len(low.problems)
     root_key = jax.random.fold_in(key, 0)
@@ -140,23 +136,49 @@ def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray,
     unplanned = np.full((n,) + (low.config.horizon, 2), np.nan)
     robots = list(range(n))
     keys = [jax.random.fold_in(root_key, r) for r in robots]
-    plans = low.replan(robots, [empty] * n, keys, unplanned)
-    states, controls = plans.states.copy(), plans.controls.copy()
-    positions, costs, status = plans.positions.copy(), plans.costs.copy(), plans.status.copy()
+    joint = Joint.of(low.replan(robots, [empty] * n, keys, unplanned))
     for attempt in range(1, low.options.root_retries + 1):
-        failed = [int(r) for r in np.flatnonzero(~np.asarray(status == 0))]
+        failed = [int(r) for r in np.flatnonzero(~np.asarray(joint.status == 0))]
         if not failed:
             break
         if clock.out():
             return None
         retry_key = jax.random.fold_in(root_key, n + attempt)
         keys = [jax.random.fold_in(retry_key, r) for r in failed]
-        current = np.where((status == 0)[:, None, None], positions, np.nan)
+        current = np.where((joint.status == 0)[:, None, None], joint.positions, np.nan)
         again = low.replan(failed, [empty] * len(failed), keys, current)
         for b, r in enumerate(failed):
-            states[r], controls[r] = again.states[b], again.controls[b]
-            positions[r], costs[r], status[r] = again.positions[b], again.costs[b], again.status[b]
-    return states, controls, positions, costs, status
+            joint.take(r, again, b)
+    return joint
+
+
+def finish(
+    planner: str,
+    status: str,
+    joint: Joint,
+    low: LowLevel,
+    clock: _Clock,
+    *,
+    conflicts: int,
+    expansions: int,
+    nodes: int,
+) -> SearchResult:
+    """A high level's last step: its :class:`SearchResult` for the plans ``joint``."""
+    logger.info("%s: %s after %d expansions, %.1f s", planner, status, expansions, clock.elapsed())
+    return SearchResult(
+        status=status,
+        states=joint.states,
+        controls=joint.controls,
+        costs=joint.costs,
+        robot_status=joint.status,
+        conflicts=conflicts,
+        expansions=expansions,
+        low_level_calls=low.calls,
+        nodes=nodes,
+        wall_time=clock.elapsed(),
+        overrun=clock.overrun(),
+        planner=planner,
+    )
 
 
 def start_search(
@@ -212,60 +234,37 @@ def solve(
     next_id = 1
 
     def result(status: str, node: _Node | None) -> SearchResult:
-        if node is None:
-            nx, nu = model.nx, model.nu
-            arrays = (np.zeros((n, horizon, nx)), np.zeros((n, horizon - 1, nu)), np.zeros(n))
-            node_status, conflicts = np.full(n, -1, np.int32), -1
-        else:
-            arrays = (node.states, node.controls, node.costs)
-            node_status, conflicts = node.status, node.conflicts
-        logger.info("cbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
-        return SearchResult(
-            status=status,
-            states=arrays[0],
-            controls=arrays[1],
-            costs=arrays[2],
-            robot_status=node_status,
+        joint = Joint.empty(model.nx, model.nu, n, horizon) if node is None else node.joint
+        conflicts = -1 if node is None else node.conflicts
+        return finish(
+            "cbs",
+            status,
+            joint,
+            low,
+            clock,
             conflicts=conflicts,
             expansions=expansions,
-            low_level_calls=low.calls,
             nodes=next_id,
-            wall_time=clock.elapsed(),
-            overrun=clock.overrun(),
-            planner="cbs",
         )
 
-    def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
-        found = find_conflicts(positions, radii, options.margin)
-        return _Node(
-            node_id,
-            tuple(spheres),
-            states,
-            controls,
-            positions,
-            costs,
-            status,
-            int(found.num_pairs),
-            first_conflict(found),
-        )
+    def make_node(node_id: int, spheres, joint: Joint) -> _Node:
+        found = find_conflicts(joint.positions, radii, options.margin)
+        return _Node(node_id, tuple(spheres), joint, int(found.num_pairs), first_conflict(found))
 
     def child(node: _Node, z: int, sphere: Spheres, node_id: int, plans, b: int) -> _Node:
         """``node`` with robot ``z`` replanned under ``sphere`` (``plans`` row b)."""
-        child_spheres = list(node.spheres)
-        child_spheres[z] = sphere
-        arrays = [a.copy() for a in (node.states, node.controls, node.positions)]
-        arrays += [node.costs.copy(), node.status.copy()]
-        new = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
-        for full, rows in zip(arrays, new, strict=True):
-            full[z] = rows[b]
-        return make_node(node_id, child_spheres, *arrays)
+        spheres = list(node.spheres)
+        spheres[z] = sphere
+        joint = node.joint.copy()
+        joint.take(z, plans, b)
+        return make_node(node_id, spheres, joint)
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
         return result(TIME_LIMIT, None)
     empty = Spheres.empty(SPHERE_CAPACITY)
-    root = make_node(0, [empty] * n, *root_plans)
-    if np.any(root.status != 0):
+    root = make_node(0, [empty] * n, root_plans)
+    if np.any(root.joint.status != 0):
         return result(NO_SOLUTION, root)
     best = root
     open_nodes = [_entry(root)]
@@ -285,17 +284,19 @@ def solve(
         robots, ids = [i, j], [next_id, next_id + 1]  # child b replans robots[b]
         next_id += 2
         spheres = [
-            node.spheres[z].add(node.positions[o, h], sphere_radius, *window)
+            node.spheres[z].add(node.joint.positions[o, h], sphere_radius, *window)
             for z, o in ((i, j), (j, i))
         ]
         paths = None
         if options.avoid_paths:
             paths = [
-                Paths.create(node.positions, radii[z] + radii + options.margin, np.arange(n) != z)
+                Paths.create(
+                    node.joint.positions, radii[z] + radii + options.margin, np.arange(n) != z
+                )
                 for z in robots
             ]  # (N,) clearance R_z + R_o + margin to every other robot o
         keys = [jax.random.fold_in(key, c) for c in ids]
-        others = np.stack([node.positions] * 2)
+        others = np.stack([node.joint.positions] * 2)
         plans = low.replan(robots, spheres, keys, others, paths)
         failed = [b for b in range(2) if paths and not plans.feasible[b]]
         if failed and not clock.out():  # guided by the paths F found no plan: try without

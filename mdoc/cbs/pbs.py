@@ -14,11 +14,9 @@ robots above it (:class:`mdoc.cbs._avoid.Avoidance`, the rounds of
 prioritized planning, here with one plan per round). Unlike prioritized
 planning, F is guided away from the current paths of *every* other robot, as
 in CBS's children (``SearchOptions.avoid_paths``); only the robots above decide
-acceptance and get spheres. That is the conflict-avoidance idea of MAPF search
-inside the low level: the new plan seldom runs into the robots below or beside
-it, which on EmptyCircle N = 20 halved the expansions and cut the low-level
-calls from about 145 to 18 (docs/results/cbs/pbs.md). A child in which one
-such robot finds no plan within
+acceptance and get spheres, so that the new plan seldom runs into the robots
+below or beside it (the conflict-avoidance idea of MAPF search; measured in
+docs/results/cbs/pbs.md). A child in which one such robot finds no plan within
 ``SearchOptions.max_rounds`` rounds is dropped. The surviving children go on
 a stack, the better one (fewer conflicting pairs, then lower sum of costs) on
 top, and the first conflict-free node popped is the solution. PBS is
@@ -50,9 +48,9 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._avoid import Avoidance, Joint, no_plans, replan_round
-from mdoc.cbs._lowlevel import LowLevel
-from mdoc.cbs._search import Callback, plan_root, start_search
+from mdoc.cbs._avoid import Avoidance, replan_round
+from mdoc.cbs._lowlevel import Joint, LowLevel
+from mdoc.cbs._search import Callback, finish, plan_root, start_search
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -72,10 +70,9 @@ __all__ = ["solve"]
 logger = logging.getLogger(__name__)
 
 _TRIES = 1
-"""Plans per robot and round. One, not prioritized planning's two: the search
-branches already, and guided by every path the first round mostly suffices;
-the second key doubled the planner work for the same expansions (EmptyCircle
-N = 8, docs/results/cbs/pbs.md)."""
+"""Plans per robot and round: one, not prioritized planning's two, since the search
+branches already (a second key doubled the planner work for the same expansions,
+docs/results/cbs/pbs.md)."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +87,7 @@ class _Node:
 
     def rank(self) -> tuple[int, float, int]:
         """Smaller is better: conflicting pairs, sum of costs, id."""
-        return self.conflicts, float(np.sum(self.joint[3])), self.id
+        return self.conflicts, float(np.sum(self.joint.costs)), self.id
 
 
 def add_priority(above: np.ndarray, high: int, low: int) -> np.ndarray | None:
@@ -138,12 +135,25 @@ def _update(
     return True
 
 
-def _advance(process: Generator[Avoidance, None, bool]) -> tuple[Avoidance | None, bool]:
-    """``(the next job, True)`` of an update, or ``(None, its outcome)`` once it is done."""
-    try:
-        return next(process), True
-    except StopIteration as done:
-        return None, done.value
+@dataclass
+class _Child:
+    """A child under construction: its id, order and plans, the update replanning them
+    (:func:`_update`), the update's job of the current round (None once it is done) and
+    whether every robot found a plan (so far)."""
+
+    id: int
+    above: np.ndarray
+    joint: Joint
+    update: Generator[Avoidance, None, bool]
+    job: Avoidance | None = None
+    ok: bool = True
+
+    def advance(self) -> None:
+        """Run the update to its next job, or to its end."""
+        try:
+            self.job = next(self.update)
+        except StopIteration as done:
+            self.job, self.ok = None, done.value
 
 
 def solve(
@@ -168,33 +178,28 @@ def solve(
     next_id = 1
 
     def result(status: str, node: _Node | None) -> SearchResult:
-        joint = no_plans(model.nx, model.nu, n, horizon) if node is None else node.joint
-        states, controls, _, costs, robot_status = joint
-        logger.info("pbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
-        return SearchResult(
-            status=status,
-            states=states,
-            controls=controls,
-            costs=costs,
-            robot_status=robot_status,
-            conflicts=-1 if node is None else node.conflicts,
+        joint = Joint.empty(model.nx, model.nu, n, horizon) if node is None else node.joint
+        conflicts = -1 if node is None else node.conflicts
+        return finish(
+            "pbs",
+            status,
+            joint,
+            low,
+            clock,
+            conflicts=conflicts,
             expansions=expansions,
-            low_level_calls=low.calls,
             nodes=next_id,
-            wall_time=clock.elapsed(),
-            overrun=clock.overrun(),
-            planner="pbs",
         )
 
     def make_node(node_id: int, above: np.ndarray, joint: Joint) -> _Node:
-        found = find_conflicts(joint[2], low.radii, options.margin)
+        found = find_conflicts(joint.positions, low.radii, options.margin)
         return _Node(node_id, above, joint, int(found.num_pairs), first_conflict(found))
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
         return result(TIME_LIMIT, None)
     root = make_node(0, np.zeros((n, n), bool), root_plans)
-    if np.any(root.joint[4] != 0):
+    if np.any(root.joint.status != 0):
         return result(NO_SOLUTION, root)
     best = root
     stack = [root]
@@ -209,22 +214,23 @@ def solve(
         if node.conflict is None:
             return result(SOLVED, node)
         i, j, _ = node.conflict
-        children = []  # [id, order, joint, update process, its current job, its outcome]
+        children = []
         for high, lowest in ((i, j), (j, i)):
             above = add_priority(node.above, high, lowest)
             if above is not None:
-                joint = tuple(a.copy() for a in node.joint)
-                process = _update(low, joint, above, lowest, jax.random.fold_in(key, next_id))
-                children.append([next_id, above, joint, process, *_advance(process)])
+                joint = node.joint.copy()
+                update = _update(low, joint, above, lowest, jax.random.fold_in(key, next_id))
+                children.append(_Child(next_id, above, joint, update))
+                children[-1].advance()
             next_id += 1
         # Run the children's updates in lockstep, one low-level call per round of both.
-        while running := [c for c in children if c[4] is not None]:
+        while running := [c for c in children if c.job is not None]:
             if clock.out():
                 return result(TIME_LIMIT, best)
-            replan_round(low, [c[4] for c in running])
+            replan_round(low, [c.job for c in running])
             for c in running:
-                c[4:] = _advance(c[3])
-        kept = [make_node(c[0], c[1], c[2]) for c in children if c[5]]
+                c.advance()
+        kept = [make_node(c.id, c.above, c.joint) for c in children if c.ok]
         stack.extend(sorted(kept, key=_Node.rank, reverse=True))  # the better child on top
         expansions += 1
         if callback is not None:

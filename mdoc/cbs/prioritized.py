@@ -27,8 +27,9 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._avoid import Avoidance, no_plans, replan_round
-from mdoc.cbs._search import Callback, plan_root, start_search
+from mdoc.cbs._avoid import Avoidance, replan_round
+from mdoc.cbs._lowlevel import Joint
+from mdoc.cbs._search import Callback, finish, plan_root, start_search
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -69,28 +70,22 @@ def solve(
     radii = low.radii  # (N,) R_i [m]
     rounds = plans_made = 0
 
-    def result(status: str, arrays) -> SearchResult:
-        states, controls, positions, costs, robot_status = arrays
-        found = find_conflicts(positions, radii, options.margin)
-        logger.info("prioritized: %s after %d rounds, %.1f s", status, rounds, clock.elapsed())
-        return SearchResult(
-            status=status,
-            states=states,
-            controls=controls,
-            costs=costs,
-            robot_status=robot_status,
-            conflicts=int(found.num_pairs),
+    def result(status: str, joint: Joint) -> SearchResult:
+        conflicts = int(find_conflicts(joint.positions, radii, options.margin).num_pairs)
+        return finish(
+            "prioritized",
+            status,
+            joint,
+            low,
+            clock,
+            conflicts=conflicts,
             expansions=rounds,
-            low_level_calls=low.calls,
             nodes=plans_made,
-            wall_time=clock.elapsed(),
-            overrun=clock.overrun(),
-            planner="prioritized",
         )
 
     root = plan_root(low, key, clock)
     if root is None:
-        return result(TIME_LIMIT, no_plans(model.nx, model.nu, n, config.horizon))
+        return result(TIME_LIMIT, Joint.empty(model.nx, model.nu, n, config.horizon))
     joint, plans_made = root, n
     order = list(range(n))
     for restart in range(options.restarts + 1):

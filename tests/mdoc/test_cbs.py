@@ -458,13 +458,13 @@ def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeyp
     assert result.status == "expansion_limit" and result.expansions == 1
     root, first, second = pushed  # the root, then the children replanning i and j
     (i,), (j,) = (
-        [z for z in range(N) if not np.array_equal(c.states[z], root.states[z])]
+        [z for z in range(N) if not np.array_equal(c.joint.states[z], root.joint.states[z])]
         for c in (first, second)
     )
     assert (i, j) == root.conflict[:2] and result.nodes == 3
     for c, z in ((first, i), (second, j)):
         others = [o for o in range(N) if o != z]
-        np.testing.assert_array_equal(c.states[others], root.states[others])
+        np.testing.assert_array_equal(c.joint.states[others], root.joint.states[others])
         assert c.spheres[z].count == 1 and all(c.spheres[o] is root.spheres[o] for o in others)
 
 
