@@ -16,7 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.errors import InvalidInputError, check_names
 
 #: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
 MAX_NOISE_BETA = 4.0
@@ -52,36 +52,26 @@ class MDOCConfig:
         (0 = choose per backend: 1 on CPU, 8 on GPU).
       attempts: most attempts per problem, each the reverse diffusion from
         fresh noise and its refinement; one after the first runs only while
-        the plan is not feasible (``mdoc.diffusion.solve``). A goal missed
-        behind an obstacle is mostly the draw's doing: with another key the
-        same problem is solved. 1 = the paper's single attempt.
+        the plan is not feasible (``mdoc.diffusion.solve``), since a missed
+        goal is mostly the draw's doing. 1 = the paper's single attempt.
       proposal_coloured: share in [0, 1] of each reverse step's candidates
         whose proposal noise is coloured along time (``mdoc.colour``,
         ``proposal_beta``), the first ``ceil(share * M)``; the rest keep the
         paper's white noise. None (the default): :data:`HEADING_COLOURED` for
-        a model with a heading, 0 for one without (:meth:`coloured_samples`).
-        A heading integrates a turn-rate control, and white turn-rate noise
-        averages out over a few steps, so without coloured candidates none
-        turns far enough to get round a wall end; models without a heading
-        found every detour with white noise, and coloured candidates only
-        lengthened their paths (docs/design.md, "The coloured share").
-        0 = white noise for every candidate, the paper's proposal.
+        a model with a heading, 0 for one without (:meth:`coloured_samples`):
+        white turn-rate noise averages out over a few steps, so a heading
+        needs coloured candidates to turn round a wall end (docs/design.md,
+        "The coloured share"). 0 = white noise for every candidate, the paper's.
 
     Traced (change without recompiling):
-      temperature: lambda of the Boltzmann weights on z-scored costs. Below
-        the authors' 0.5: sharper weights follow the best candidates instead
-        of averaging ones that go different ways, and reach more goals behind
-        detours and around wall ends, mostly with the unicycle and the double
-        integrator. Not lower: still sharper weights give bang-bang plans
-        whose long steps cut box corners (docs/design.md, "Defaults").
+      temperature: lambda of the Boltzmann weights on z-scored costs; below
+        the authors' 0.5, so that the weights follow the best candidates
+        instead of averaging ones that go different ways.
       cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
         fraction per step (models of relative degree 1).
       hocbf_decay: the same for the two levels of the discrete high-order CBF
-        of relative-degree-2 models (double integrator). Smaller than
-        ``cbf_decay`` because the bounded acceleration cannot brake late: with
-        |a| <= 1 a decay of 0.8 lets the robot reach the obstacle before the
-        half-spaces become feasible (measured: 0.8 collides, 0.4 and below stop
-        in front of boxes, circles, spheres and walls).
+        of relative-degree-2 models (double integrator); smaller than
+        ``cbf_decay`` because a bounded acceleration cannot brake late.
       beta_start, beta_end: linear noise schedule.
       obstacle_margin: [m] added to the robot radius for static obstacles and
         walls inside the planner (covers the motion between waypoints; the
@@ -99,8 +89,7 @@ class MDOCConfig:
       refine_beta: exponent of that noise's ``1/f^beta`` spectrum over the
         horizon (``mdoc.colour``), in [0, 4]; 0 is white noise.
       refine_warp: the fastest replay of the plan among refinement's proposals
-        (``mdoc.refine.warp``), in [1, 4]; 1 = none. 2 reached fewer goals on
-        the hardest coverage rows than 1.5: faster replays saturate the box.
+        (``mdoc.refine.warp``), in [1, 4]; 1 = none.
       refine_smooth_weight: [1/m^2] weight of the bending term
         ``sum_t ||p_{t+2} - 2 p_{t+1} + p_t||^2`` that refinement adds to J.
     """
@@ -136,12 +125,7 @@ class MDOCConfig:
     @classmethod
     def create(cls, **options) -> MDOCConfig:
         """Validated config; unknown option names are an error, never ignored."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(options) - names)
-        if unknown:
-            raise UnknownNameError(
-                f"unknown planner option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
-            )
+        check_names(options, (f.name for f in dataclasses.fields(cls)), "planner option")
         values = {f.name: options.get(f.name, f.default) for f in dataclasses.fields(cls)}
         for name in ("num_samples", "num_steps", "horizon", "projection_passes", "attempts"):
             v = values[name]

@@ -33,6 +33,18 @@ class MissingDependencyError(MdocError, ImportError):
     """An optional extra that a feature needs is not installed."""
 
 
+def check_names(given: Iterable[str], known: Iterable[str], what: str) -> None:
+    """Refuse the first name of ``given`` that is not ``known``, as ``unknown <what> 'x'; ...``.
+
+    Raises:
+      UnknownNameError: with :func:`did_you_mean`'s tail.
+    """
+    known = sorted(known)
+    unknown = sorted(set(given) - set(known))
+    if unknown:
+        raise UnknownNameError(f"unknown {what} {unknown[0]!r}{did_you_mean(unknown[0], known)}")
+
+
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """The tail of an unknown-name message: ``"; did you mean 'x'?"`` or the known names."""
     names = sorted(choices)

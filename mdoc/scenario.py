@@ -39,7 +39,6 @@ given -- a map, a scenario or a dynobench instance -- into a scenario.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import os
 from collections.abc import Mapping
@@ -54,7 +53,7 @@ from mdoc._input import read_yaml
 from mdoc.cbs import SearchOptions
 from mdoc.config import MDOCConfig
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
-from mdoc.errors import InvalidInputError, MdocError, UnknownNameError
+from mdoc.errors import InvalidInputError, MdocError, UnknownNameError, did_you_mean
 from mdoc.horizon import SLACK_OPTION
 from mdoc.maps import Map, available_maps, load_map, map_from_dict
 from mdoc.setups import available_setups
@@ -124,7 +123,8 @@ def available_scenarios() -> tuple[str, ...]:
 def builtin_scenario(name: str) -> Path:
     """Path of the shipped scenario ``name`` (a scenario or a dynobench instance file)."""
     if name not in available_scenarios():
-        raise UnknownNameError(f"unknown scenario {name!r}{_suggest(name, available_scenarios())}")
+        hint = did_you_mean(name, available_scenarios())
+        raise UnknownNameError(f"unknown scenario {name!r}{hint}")
     return Path(str(resources.files("mdoc").joinpath(_SCENARIO_DIR, f"{name}.yaml")))
 
 
@@ -299,17 +299,13 @@ def _build(data: Mapping[str, Any], name: str, base: Path | None) -> Scenario:
 # ------------------------------------------------------------------------ validation helpers
 
 
-def _suggest(word: str, choices: tuple[str, ...] | list[str]) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(choices)}"
-
-
 def _keys(entry: Any, allowed: tuple[str, ...], where: str, required: tuple[str, ...] = ()):
     if not isinstance(entry, Mapping):
         raise InvalidInputError(f"{where} must be a mapping, got {entry!r}")
     for key in entry:
         if key not in allowed:
-            raise InvalidInputError(f"unknown key {key!r} in {where}{_suggest(str(key), allowed)}")
+            hint = did_you_mean(str(key), allowed)
+            raise InvalidInputError(f"unknown key {key!r} in {where}{hint}")
     for key in required:
         if key not in entry:
             raise InvalidInputError(f"{where} needs {key!r}")
@@ -367,7 +363,7 @@ def _parse_map(value: Any, base: Path | None) -> Map:
         path = Path(value) if base is None or Path(value).is_absolute() else base / value
         if path.suffix.lower() in (".yaml", ".yml", ".json") or os.sep in value:
             return load_map(path)
-        raise UnknownNameError(f"map: unknown map {value!r}{_suggest(value, available_maps())}")
+        raise UnknownNameError(f"map: unknown map {value!r}{did_you_mean(value, available_maps())}")
     _keys(value, _MAP_KEYS, "map", required=("bounds",))
     return map_from_dict(dict(value), source="map", default_name="inline")
 
@@ -382,7 +378,7 @@ def _parse_dynamics(value: Any) -> dynamics.Model:
     known = dynamics.available()
     if not isinstance(name, str) or name not in known:
         raise UnknownNameError(
-            f"dynamics.name: unknown dynamics model {name!r}{_suggest(str(name), known)}"
+            f"dynamics.name: unknown dynamics model {name!r}{did_you_mean(str(name), known)}"
             f" ({dynamics.errors.REGISTER_HINT})"
         )
     params = value.get("params") or {}
@@ -393,7 +389,7 @@ def _parse_dynamics(value: Any) -> dynamics.Model:
     for key, v in params.items():
         if key not in names:
             raise InvalidInputError(
-                f"unknown key {key!r} in dynamics.params of {name}{_suggest(str(key), names)}"
+                f"unknown key {key!r} in dynamics.params of {name}{did_you_mean(str(key), names)}"
             )
         clean[key] = _number(v, f"dynamics.params.{key}", positive=key == "dt")
     try:
@@ -422,7 +418,7 @@ def _parse_setup(value: Any, radius: float) -> Setup:
     kind = spec["type"]
     if kind not in available_setups():
         raise UnknownNameError(
-            f"setup.type: unknown setup {kind!r}{_suggest(str(kind), available_setups())}"
+            f"setup.type: unknown setup {kind!r}{did_you_mean(str(kind), available_setups())}"
         )
     count = _integer(spec["robots"], "setup.robots", 1)
     return Setup(kind, count, _integer(spec.get("seed", 0), "setup.seed", 0), radius)

@@ -10,7 +10,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mdoc.defaults import ROBOT_MARGIN
-from mdoc.errors import InvalidInputError, UnknownNameError
+from mdoc.errors import InvalidInputError, check_names
 
 SOLVED = "solved"
 TIME_LIMIT = "time_limit"
@@ -23,7 +23,8 @@ One robot's plan has an int32 code of :mod:`mdoc.result` instead (``FEASIBLE``, 
 
 @dataclass(frozen=True)
 class SearchOptions:
-    """Options of MDOC-CBS and of prioritized planning (plain Python, never traced).
+    """Options of the three high levels: MDOC-CBS, prioritized planning and PBS (plain
+    Python, never traced).
 
     Attributes:
       time_limit: [s] wall-clock budget, compilation included, checked between
@@ -67,12 +68,7 @@ class SearchOptions:
     @classmethod
     def create(cls, **options) -> SearchOptions:
         """Validated options; unknown names are an error, never ignored."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(options) - names)
-        if unknown:
-            raise UnknownNameError(
-                f"unknown search option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
-            )
+        check_names(options, (f.name for f in dataclasses.fields(cls)), "search option")
         out = cls(**options)
         if not (_is_number(out.time_limit) and out.time_limit > 0):
             raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
