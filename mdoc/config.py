@@ -16,11 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mdoc.errors import InvalidInputError, UnknownNameError
-
-PROPOSALS = ("paper", "mbd")
-INITS = ("noise", "zeros")
-WEIGHTED_MEANS = ("nominal", "projected")
+from mdoc.errors import InvalidInputError, check_names
 
 #: Above 1/f^4 the noise is nearly a constant offset over a horizon (neighbours correlate > 0.998).
 MAX_NOISE_BETA = 4.0
@@ -45,12 +41,6 @@ class MDOCConfig:
       num_samples: M, candidate control sequences per reverse step.
       num_steps: K, reverse diffusion steps.
       horizon: H, number of states per trajectory (H - 1 controls).
-      proposal: ``"paper"`` samples ``N(Y/sqrt(abar), (1/abar - 1) I)`` (paper eq. 6);
-        ``"mbd"`` uses the same mean with std ``sqrt(1 - abar)`` (the MBD code).
-      init: ``"noise"`` starts from ``Y_K ~ N(0, I)`` (paper), ``"zeros"`` from 0.
-      weighted_mean: the controls whose Boltzmann-weighted mean is ``Ybar_k``:
-        ``"nominal"`` the candidates as sampled, clipped to the control box;
-        ``"projected"`` the candidates after F (the paper's ``Ybar``).
       projection_passes: passes of the cyclic half-space projection; each pass
         projects onto every violated half-space in turn, then clips to the
         control box.
@@ -62,36 +52,26 @@ class MDOCConfig:
         (0 = choose per backend: 1 on CPU, 8 on GPU).
       attempts: most attempts per problem, each the reverse diffusion from
         fresh noise and its refinement; one after the first runs only while
-        the plan is not feasible (``mdoc.diffusion.solve``). A goal missed
-        behind an obstacle is mostly the draw's doing: with another key the
-        same problem is solved. 1 = the paper's single attempt.
+        the plan is not feasible (``mdoc.diffusion.solve``), since a missed
+        goal is mostly the draw's doing. 1 = the paper's single attempt.
       proposal_coloured: share in [0, 1] of each reverse step's candidates
         whose proposal noise is coloured along time (``mdoc.colour``,
         ``proposal_beta``), the first ``ceil(share * M)``; the rest keep the
         paper's white noise. None (the default): :data:`HEADING_COLOURED` for
-        a model with a heading, 0 for one without (:meth:`coloured_samples`).
-        A heading integrates a turn-rate control, and white turn-rate noise
-        averages out over a few steps, so without coloured candidates none
-        turns far enough to get round a wall end; models without a heading
-        found every detour with white noise, and coloured candidates only
-        lengthened their paths (docs/design.md, "The coloured share").
-        0 = white noise for every candidate, the paper's proposal.
+        a model with a heading, 0 for one without (:meth:`coloured_samples`):
+        white turn-rate noise averages out over a few steps, so a heading
+        needs coloured candidates to turn round a wall end (docs/design.md,
+        "The coloured share"). 0 = white noise for every candidate, the paper's.
 
     Traced (change without recompiling):
-      temperature: lambda of the Boltzmann weights on z-scored costs. Below
-        the authors' 0.5: sharper weights follow the best candidates instead
-        of averaging ones that go different ways, and reach more goals behind
-        detours and around wall ends, mostly with the unicycle and the double
-        integrator. Not lower: still sharper weights give bang-bang plans
-        whose long steps cut box corners (docs/design.md, "Defaults").
+      temperature: lambda of the Boltzmann weights on z-scored costs; below
+        the authors' 0.5, so that the weights follow the best candidates
+        instead of averaging ones that go different ways.
       cbf_decay: gamma * dt in (0, 1]; the barrier may shrink by at most this
         fraction per step (models of relative degree 1).
       hocbf_decay: the same for the two levels of the discrete high-order CBF
-        of relative-degree-2 models (double integrator). Smaller than
-        ``cbf_decay`` because the bounded acceleration cannot brake late: with
-        |a| <= 1 a decay of 0.8 lets the robot reach the obstacle before the
-        half-spaces become feasible (measured: 0.8 collides, 0.4 and below stop
-        in front of boxes, circles, spheres and walls).
+        of relative-degree-2 models (double integrator); smaller than
+        ``cbf_decay`` because a bounded acceleration cannot brake late.
       beta_start, beta_end: linear noise schedule.
       obstacle_margin: [m] added to the robot radius for static obstacles and
         walls inside the planner (covers the motion between waypoints; the
@@ -102,9 +82,6 @@ class MDOCConfig:
         distances of the cost (``mdoc.guide``); 0 = straight-line distance.
       goal_state_weight: weight of the terminal error of the given goal-state
         components (a heading, a zero velocity; ``mdoc.cost``).
-      horizon_slack: time budget of the horizon rule over the straight
-        bang-bang time to the goal (``mdoc.horizon``; used where H is chosen,
-        not inside the compiled planner).
       proposal_beta: exponent of that coloured noise's ``1/f^beta`` spectrum,
         in [0, 4]; 0 is white noise.
       refine_noise: std of the refinement's proposal noise, in normalised
@@ -112,8 +89,7 @@ class MDOCConfig:
       refine_beta: exponent of that noise's ``1/f^beta`` spectrum over the
         horizon (``mdoc.colour``), in [0, 4]; 0 is white noise.
       refine_warp: the fastest replay of the plan among refinement's proposals
-        (``mdoc.refine.warp``), in [1, 4]; 1 = none. 2 reached fewer goals on
-        the hardest coverage rows than 1.5: faster replays saturate the box.
+        (``mdoc.refine.warp``), in [1, 4]; 1 = none.
       refine_smooth_weight: [1/m^2] weight of the bending term
         ``sum_t ||p_{t+2} - 2 p_{t+1} + p_t||^2`` that refinement adds to J.
     """
@@ -121,9 +97,6 @@ class MDOCConfig:
     num_samples: int = _static(default=64)
     num_steps: int = _static(default=100)
     horizon: int = _static(default=64)
-    proposal: str = _static(default="paper")
-    init: str = _static(default="noise")
-    weighted_mean: str = _static(default="nominal")
     projection_passes: int = _static(default=2)
     refine_steps: int = _static(default=10)
     unroll: int = _static(default=0)
@@ -140,11 +113,9 @@ class MDOCConfig:
     progress_weight: jax.Array = 5.0
     path_weight: jax.Array = 1.0
     effort_weight: jax.Array = 0.01
-    smooth_weight: jax.Array = 0.0
     collision_weight: jax.Array = 100.0
     detour_weight: jax.Array = 1.0
     goal_state_weight: jax.Array = 10.0
-    horizon_slack: jax.Array = 2.5
     proposal_beta: jax.Array = 2.0
     refine_noise: jax.Array = 0.1
     refine_beta: jax.Array = 2.0
@@ -154,12 +125,7 @@ class MDOCConfig:
     @classmethod
     def create(cls, **options) -> MDOCConfig:
         """Validated config; unknown option names are an error, never ignored."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(options) - names)
-        if unknown:
-            raise UnknownNameError(
-                f"unknown planner option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
-            )
+        check_names(options, (f.name for f in dataclasses.fields(cls)), "planner option")
         values = {f.name: options.get(f.name, f.default) for f in dataclasses.fields(cls)}
         for name in ("num_samples", "num_steps", "horizon", "projection_passes", "attempts"):
             v = values[name]
@@ -180,17 +146,6 @@ class MDOCConfig:
             if not 0.0 <= float(share) <= 1.0:
                 raise InvalidInputError(f"proposal_coloured must be in [0, 1], got {float(share)}")
             values["proposal_coloured"] = float(share)
-        if values["proposal"] not in PROPOSALS:
-            raise UnknownNameError(
-                f"unknown proposal {values['proposal']!r}; known: {', '.join(PROPOSALS)}"
-            )
-        if values["weighted_mean"] not in WEIGHTED_MEANS:
-            raise UnknownNameError(
-                f"unknown weighted_mean {values['weighted_mean']!r};"
-                f" known: {', '.join(WEIGHTED_MEANS)}"
-            )
-        if values["init"] not in INITS:
-            raise UnknownNameError(f"unknown init {values['init']!r}; known: {', '.join(INITS)}")
         traced = [f.name for f in dataclasses.fields(cls) if not f.metadata.get("static")]
         for name in traced:
             v = values[name]
@@ -206,10 +161,6 @@ class MDOCConfig:
         for name in ("cbf_decay", "hocbf_decay"):
             if not 0.0 < float(values[name]) <= 1.0:
                 raise InvalidInputError(f"{name} must be in (0, 1], got {float(values[name])}")
-        if float(values["horizon_slack"]) < 1.0:
-            raise InvalidInputError(
-                f"horizon_slack must be at least 1, got {float(values['horizon_slack'])}"
-            )
         for name in ("proposal_beta", "refine_beta"):
             beta = float(values[name])
             if beta > MAX_NOISE_BETA:

@@ -2,18 +2,14 @@
 
 See docs/design.md, "Multi-robot search".
 
-Plain Python over a list of open node records, the next one by (conflicting
-pairs, sum of costs, node id), or ECBS-style within a focal list
-(``SearchOptions.focal_weight``). The root plans every robot in one batched call; each
+Plain Python over a heap of open node records, the next one by (conflicting
+pairs, sum of costs, node id). The root plans every robot in one batched call; each
 expansion resolves the earliest conflict ``(i, j, h)`` by creating *both*
 children -- robot i forbidden from a sphere of radius ``R_i + R_j + margin``
 (2R + margin in the paper, whose robots share one radius) around j's position
 at h over states ``h - window .. h + window``, and the symmetric child for j
 -- and replans the two robots in one batched call.
-Children whose replanned robot has no feasible plan are discarded. Beyond the
-paper, ``SearchOptions.expand_nodes = k`` expands the k best open nodes at
-once, replanning their 2k children in one call (more work per call, which a
-GPU does at almost no extra cost).
+Children whose replanned robot has no feasible plan are discarded.
 
 Path guidance (``SearchOptions.avoid_paths``, beyond the paper): a child's
 robot is replanned with every other robot's path in the parent as a moving
@@ -25,15 +21,6 @@ its spheres alone, as in the paper. A guided child without a feasible plan
 replanned once more without them, with the same key, in one call for all such
 children of the expansion.
 
-Warm starts (``SearchOptions.warm_start``, beyond the paper): a child's robot
-is replanned from its controls in the parent at a lower noise level
-(:class:`mdoc.diffusion.WarmStart`) instead of from noise.
-
-Bypass (``SearchOptions.bypass``, beyond the paper): when a child's new plan
-resolves the parent's conflict without adding conflicting pairs or, beyond
-a tolerance, cost, the parent adopts that plan and goes back to the open
-list with its own constraints instead of being split (:func:`_bypasses`).
-
 PRNG: the root's robot r plans with ``fold_in(fold_in(key, 0), r)`` and the
 child with node id n replans with ``fold_in(key, n)``; node ids are given in
 generation order, which the search fixes, so a result depends only on the
@@ -42,7 +29,7 @@ instance, the options and the key.
 
 from __future__ import annotations
 
-import dataclasses
+import heapq
 import logging
 import time
 from collections.abc import Callable, Sequence
@@ -52,7 +39,7 @@ import jax
 import numpy as np
 
 from dynamics import Model
-from mdoc.cbs._lowlevel import LowLevel
+from mdoc.cbs._lowlevel import SPHERE_CAPACITY, Joint, LowLevel
 from mdoc.cbs._types import (
     EXPANSION_LIMIT,
     NO_SOLUTION,
@@ -64,7 +51,7 @@ from mdoc.cbs._types import (
 )
 from mdoc.compiling import compile_seconds
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import busiest_conflict, find_conflicts, first_conflict
+from mdoc.conflicts import find_conflicts, first_conflict
 from mdoc.constraints import Paths, Spheres
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
@@ -82,78 +69,20 @@ class _Node:
 
     id: int
     spheres: tuple[Spheres, ...]
-    states: np.ndarray  # (N, H, nx)
-    controls: np.ndarray  # (N, H-1, nu)
-    positions: np.ndarray  # (N, H, 2)
-    costs: np.ndarray  # (N,)
-    status: np.ndarray  # (N,) int32
+    joint: Joint
     conflicts: int  # conflicting pairs
     conflict: tuple[int, int, int] | None  # the earliest one (i, j, h)
-    pairs: frozenset[tuple[int, int]]  # the conflicting pairs (i, j), i < j
 
 
 def _rank(node: _Node) -> tuple[int, float, int]:
     """The open list's order: (conflicting pairs, sum of costs, node id)."""
-    return node.conflicts, float(np.sum(node.costs)), node.id
+    return node.conflicts, float(np.sum(node.joint.costs)), node.id
 
 
 def _entry(node: _Node) -> tuple[int, float, int, _Node]:
-    """An open-list record: ``_rank(node)`` and the node."""
+    """An open-list record: ``_rank(node)`` and the node (node ids are unique, so a heap
+    never compares two nodes)."""
     return (*_rank(node), node)
-
-
-def _pop(open_nodes: list, weight: float | None) -> _Node:
-    """Remove and return the node to expand next (``SearchOptions.focal_weight``).
-
-    Without a weight the fewest conflicts, ties by sum of costs, then by node id;
-    with one the same order within the focal list, the records whose sum of
-    costs is at most ``weight`` times the open list's lowest (MDOC's costs are
-    positive).
-    """
-    focal = range(len(open_nodes))
-    if weight is not None:
-        bound = weight * min(e[1] for e in open_nodes)
-        focal = [k for k in focal if open_nodes[k][1] <= bound]
-    best = min(focal, key=lambda k: open_nodes[k][:3])
-    return open_nodes.pop(best)[3]
-
-
-def _bypasses(parent: _Node, child: _Node, robot: int, tolerance: float) -> bool:
-    """Whether ``child`` (``robot`` replanned) may lend its plan to ``parent``
-    (``SearchOptions.bypass``).
-
-    It must resolve the parent's conflict (that pair no longer conflicts), have
-    no more conflicting pairs, and the robot's cost may exceed its cost in the
-    parent by at most ``tolerance`` times that cost (MDOC's costs are positive).
-    The child's plan satisfies the parent's constraints, which are a subset of
-    its own, so the parent stays a valid node.
-    """
-    i, j, _ = parent.conflict
-    return (
-        (min(i, j), max(i, j)) not in child.pairs
-        and child.conflicts <= parent.conflicts
-        and child.costs[robot] <= (1.0 + tolerance) * parent.costs[robot]
-    )
-
-
-def _bypass(
-    parent: _Node, children: list[_Node | None], robots: list[int], tolerance: float | None
-) -> _Node | None:
-    """``parent`` with the plan of its best bypassing child (by open-list order), or None.
-
-    The node keeps the child's id and plans but the parent's constraints.
-    """
-    if tolerance is None:
-        return None
-    able = [
-        c
-        for c, z in zip(children, robots, strict=True)
-        if c is not None and _bypasses(parent, c, z, tolerance)
-    ]
-    if not able:
-        return None
-    best = min(able, key=_rank)
-    return dataclasses.replace(best, spheres=parent.spheres)
 
 
 def make_problems(
@@ -205,34 +134,61 @@ class _Clock:
         return max(0.0, self.elapsed() - self.limit)
 
 
-def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> tuple[np.ndarray, ...] | None:
+def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> Joint | None:
     """Plan every robot alone in one batched call, retrying failed robots with fresh keys.
 
-    Returns ``(states, controls, positions, costs, status)`` or None if the time ran out.
+    Returns every robot's plan, or None if the time ran out.
     """
     n = len(low.problems)
     root_key = jax.random.fold_in(key, 0)
-    empty = Spheres.empty(low.options.sphere_capacity)
+    empty = Spheres.empty(SPHERE_CAPACITY)
     unplanned = np.full((n,) + (low.config.horizon, 2), np.nan)
     robots = list(range(n))
     keys = [jax.random.fold_in(root_key, r) for r in robots]
-    plans = low.replan(robots, [empty] * n, keys, unplanned)
-    states, controls = plans.states.copy(), plans.controls.copy()
-    positions, costs, status = plans.positions.copy(), plans.costs.copy(), plans.status.copy()
+    joint = Joint.of(low.replan(robots, [empty] * n, keys, unplanned))
     for attempt in range(1, low.options.root_retries + 1):
-        failed = [int(r) for r in np.flatnonzero(~np.asarray(status == 0))]
+        failed = [int(r) for r in np.flatnonzero(~np.asarray(joint.status == 0))]
         if not failed:
             break
         if clock.out():
             return None
         retry_key = jax.random.fold_in(root_key, n + attempt)
         keys = [jax.random.fold_in(retry_key, r) for r in failed]
-        current = np.where((status == 0)[:, None, None], positions, np.nan)
+        current = np.where((joint.status == 0)[:, None, None], joint.positions, np.nan)
         again = low.replan(failed, [empty] * len(failed), keys, current)
         for b, r in enumerate(failed):
-            states[r], controls[r] = again.states[b], again.controls[b]
-            positions[r], costs[r], status[r] = again.positions[b], again.costs[b], again.status[b]
-    return states, controls, positions, costs, status
+            joint.take(r, again, b)
+    return joint
+
+
+def finish(
+    planner: str,
+    status: str,
+    joint: Joint,
+    low: LowLevel,
+    clock: _Clock,
+    *,
+    conflicts: int,
+    expansions: int,
+    nodes: int,
+) -> SearchResult:
+    """A high level's last step: its :class:`SearchResult` for the plans ``joint``."""
+    logger.info("%s: %s after %d expansions, %.1f s", planner, status, expansions, clock.elapsed())
+    return SearchResult(
+        status=status,
+        states=joint.states,
+        controls=joint.controls,
+        costs=joint.costs,
+        robot_status=joint.status,
+        conflicts=conflicts,
+        expansions=expansions,
+        low_level_calls=low.calls,
+        nodes=nodes,
+        wall_time=clock.elapsed(),
+        compile_time=clock.compile_time(),
+        overrun=clock.overrun(),
+        planner=planner,
+    )
 
 
 def start_search(
@@ -284,112 +240,75 @@ def solve(
     config, options = low.config, low.options
     n, horizon = len(low.problems), config.horizon
     radii = low.radii  # (N,) R_i [m]
-    expansions = bypasses = 0
+    expansions = 0
     next_id = 1
 
     def result(status: str, node: _Node | None) -> SearchResult:
-        if node is None:
-            nx, nu = model.nx, model.nu
-            arrays = (np.zeros((n, horizon, nx)), np.zeros((n, horizon - 1, nu)), np.zeros(n))
-            node_status, conflicts = np.full(n, -1, np.int32), -1
-        else:
-            arrays = (node.states, node.controls, node.costs)
-            node_status, conflicts = node.status, node.conflicts
-        logger.info("cbs: %s after %d expansions, %.1f s", status, expansions, clock.elapsed())
-        return SearchResult(
-            status=status,
-            states=arrays[0],
-            controls=arrays[1],
-            costs=arrays[2],
-            robot_status=node_status,
+        joint = Joint.empty(model.nx, model.nu, n, horizon) if node is None else node.joint
+        conflicts = -1 if node is None else node.conflicts
+        return finish(
+            "cbs",
+            status,
+            joint,
+            low,
+            clock,
             conflicts=conflicts,
             expansions=expansions,
-            low_level_calls=low.calls,
             nodes=next_id,
-            wall_time=clock.elapsed(),
-            compile_time=clock.compile_time(),
-            overrun=clock.overrun(),
-            planner="cbs",
-            bypasses=bypasses,
         )
 
-    choose = busiest_conflict if options.busiest_conflict else first_conflict
+    def make_node(node_id: int, spheres, joint: Joint) -> _Node:
+        found = find_conflicts(joint.positions, radii, options.margin)
+        return _Node(node_id, tuple(spheres), joint, int(found.num_pairs), first_conflict(found))
 
-    def make_node(node_id, spheres, states, controls, positions, costs, status) -> _Node:
-        found = find_conflicts(positions, radii, options.margin)
-        pairs = np.asarray(found.pairs)[np.asarray(found.first_step) >= 0]
-        return _Node(
-            node_id,
-            tuple(spheres),
-            states,
-            controls,
-            positions,
-            costs,
-            status,
-            int(found.num_pairs),
-            choose(found),
-            frozenset((int(i), int(j)) for i, j in pairs),
-        )
-
-    def child(node, requests, node_id, robots, spheres, plans) -> _Node:
-        """``node`` with robot ``robots[b]`` replanned under ``spheres[b]`` (``plans`` row b)
-        for every b of ``requests``."""
-        child_spheres = list(node.spheres)
-        arrays = [a.copy() for a in (node.states, node.controls, node.positions)]
-        arrays += [node.costs.copy(), node.status.copy()]
-        new = (plans.states, plans.controls, plans.positions, plans.costs, plans.status)
-        for b in requests:
-            z = robots[b]
-            child_spheres[z] = spheres[b]
-            for full, rows in zip(arrays, new, strict=True):
-                full[z] = rows[b]
-        return make_node(node_id, child_spheres, *arrays)
+    def child(node: _Node, z: int, sphere: Spheres, node_id: int, plans, b: int) -> _Node:
+        """``node`` with robot ``z`` replanned under ``sphere`` (``plans`` row b)."""
+        spheres = list(node.spheres)
+        spheres[z] = sphere
+        joint = node.joint.copy()
+        joint.take(z, plans, b)
+        return make_node(node_id, spheres, joint)
 
     root_plans = plan_root(low, key, clock)
     if root_plans is None:
         return result(TIME_LIMIT, None)
-    empty = Spheres.empty(options.sphere_capacity)
-    root = make_node(0, [empty] * n, *root_plans)
-    if np.any(root.status != 0):
+    empty = Spheres.empty(SPHERE_CAPACITY)
+    root = make_node(0, [empty] * n, root_plans)
+    if np.any(root.joint.status != 0):
         return result(NO_SOLUTION, root)
     best = root
     open_nodes = [_entry(root)]
     while open_nodes:
-        # Pop up to expand_nodes nodes; the search ends at the first conflict-free one.
-        batch: list[_Node] = []
-        while open_nodes and len(batch) < options.expand_nodes:
-            if clock.out():
-                return result(TIME_LIMIT, best)
-            limit = options.max_expansions
-            if limit is not None and expansions + len(batch) >= limit:
-                if not batch:
-                    return result(EXPANSION_LIMIT, best)
-                break
-            node = _pop(open_nodes, options.focal_weight)
-            if node.conflicts < best.conflicts:
-                best = node
-            if node.conflict is None:
-                return result(SOLVED, node)
-            batch.append(node)
-        robots, spheres, ids, parents, paths, warm = [], [], [], [], [], []
-        for node in batch:
-            i, j, h = node.conflict
-            window = (max(0, h - options.window), min(horizon - 1, h + options.window))
-            sphere_radius = radii[i] + radii[j] + options.margin
-            for z, o in ((i, j), (j, i)):
-                robots.append(z)
-                spheres.append(node.spheres[z].add(node.positions[o, h], sphere_radius, *window))
-                ids.append(next_id)
-                parents.append(node)
-                warm.append(node.controls[z])
-                next_id += 1
-                if options.avoid_paths:
-                    clear = radii[z] + radii + options.margin  # (N,) R_z + R_o + margin
-                    paths.append(Paths.create(node.positions, clear, np.arange(n) != z))
+        if clock.out():
+            return result(TIME_LIMIT, best)
+        if options.max_expansions is not None and expansions >= options.max_expansions:
+            return result(EXPANSION_LIMIT, best)
+        node = heapq.heappop(open_nodes)[3]
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:
+            return result(SOLVED, node)
+        i, j, h = node.conflict
+        window = (max(0, h - options.window), min(horizon - 1, h + options.window))
+        sphere_radius = radii[i] + radii[j] + options.margin
+        robots, ids = [i, j], [next_id, next_id + 1]  # child b replans robots[b]
+        next_id += 2
+        spheres = [
+            node.spheres[z].add(node.joint.positions[o, h], sphere_radius, *window)
+            for z, o in ((i, j), (j, i))
+        ]
+        paths = None
+        if options.avoid_paths:
+            paths = [
+                Paths.create(
+                    node.joint.positions, radii[z] + radii + options.margin, np.arange(n) != z
+                )
+                for z in robots
+            ]  # (N,) clearance R_z + R_o + margin to every other robot o
         keys = [jax.random.fold_in(key, c) for c in ids]
-        others = np.stack([node.positions for node in parents])
-        plans = low.replan(robots, spheres, keys, others, paths or None, warm)
-        failed = [b for b in range(len(robots)) if paths and not plans.feasible[b]]
+        others = np.stack([node.joint.positions] * 2)
+        plans = low.replan(robots, spheres, keys, others, paths)
+        failed = [b for b in range(2) if paths and not plans.feasible[b]]
         if failed and not clock.out():  # guided by the paths F found no plan: try without
             plans = plans.merged(
                 failed,
@@ -398,30 +317,14 @@ def solve(
                     [spheres[b] for b in failed],
                     [keys[b] for b in failed],
                     others[failed],
-                    warm=[warm[b] for b in failed],
                 ),
             )
-        children = [
-            child(parents[b], [b], ids[b], robots, spheres, plans) if plans.feasible[b] else None
-            for b in range(len(robots))
-        ]
-        for t, node in enumerate(batch):  # requests 2t and 2t + 1: robots i and j of node
-            pair = [2 * t, 2 * t + 1]
-            adopted = _bypass(
-                node, [children[b] for b in pair], robots[2 * t : 2 * t + 2], options.bypass
-            )
-            if adopted is not None:
-                open_nodes.append(_entry(adopted))
-                bypasses += 1
-                continue
-            open_nodes.extend(_entry(children[b]) for b in pair if children[b] is not None)
-            if options.merge_children and all(children[b] is not None for b in pair):
-                both = child(node, pair, next_id, robots, spheres, plans)
-                open_nodes.append(_entry(both))
-                next_id += 1
-        for node in batch:
-            expansions += 1
-            if callback is not None:
-                callback(Progress(expansions, node.conflicts, clock.elapsed()))
-            logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
+        for b in range(2):
+            if plans.feasible[b]:
+                new = child(node, robots[b], spheres[b], ids[b], plans, b)
+                heapq.heappush(open_nodes, _entry(new))
+        expansions += 1
+        if callback is not None:
+            callback(Progress(expansions, node.conflicts, clock.elapsed()))
+        logger.debug("cbs: expansion %d, %d conflicts", expansions, node.conflicts)
     return result(NO_SOLUTION, best)

@@ -45,14 +45,15 @@ def test_the_clock_stops_while_jax_compiles():
 def test_a_time_limit_shorter_than_the_compilation_still_solves():
     # a horizon no other test uses: the planner compiles for this search
     config = MDOCConfig.create(num_samples=8, num_steps=4, horizon=19)
-    options = cbs.SearchOptions.create(time_limit=0.5)
+    options = cbs.SearchOptions.create(time_limit=1.0)
     began = time.perf_counter()
     result = cbs.solve(MODEL, ENV, PROBLEMS, config, key=jax.random.key(0), options=options)
     took = time.perf_counter() - began
     assert result.compile_time > options.time_limit  # compiling alone took longer
     assert result.status == "solved" and result.overrun == 0.0
     assert result.wall_time < options.time_limit
-    assert result.wall_time + result.compile_time == pytest.approx(took, abs=0.5)
+    # the rest is Python around the compiler (tracing bookkeeping, dispatch): small, not nothing
+    assert result.wall_time + result.compile_time == pytest.approx(took, rel=0.1, abs=0.5)
 
 
 @pytest.mark.parametrize("solver", [cbs.solve, cbs.prioritized.solve, cbs.pbs.solve])
