@@ -144,6 +144,10 @@ def _run_maps(args: argparse.Namespace) -> int:
             }
         )
     sys.stdout.write(_table(rows) + "\n")
+    if not args.name:
+        sys.stdout.write(
+            "mdoc plan MAP --robots 1 plans a map's default start -> goal (as --setup default)\n"
+        )
     if args.png:
         from mdoc.pictures import map_figure, save_figure
 
@@ -169,7 +173,13 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         help="start/goal setup: circle, weave or random (default circle), or 'default': the"
         " map's own start -> goal for one robot (mdoc maps lists them)",
     )
-    what.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
+    what.add_argument(
+        "--robots",
+        type=int,
+        metavar="N",
+        help="number of robots (default 8); --robots 1 on a map with a default start -> goal"
+        " plans that one (name a --setup for a generated one)",
+    )
     what.add_argument(
         "--radius", type=float, metavar="R", help=f"robot radius [m] (default {ROBOT_RADIUS})"
     )

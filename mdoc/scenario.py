@@ -84,7 +84,9 @@ MAP_SETUP = {"type": "circle", "robots": 8}
 """The robots a bare map gets (``mdoc plan empty``): the circle setup of 8."""
 DEFAULT_SETUP = "default"
 """``mdoc plan MAP --setup default``: the map's own task, one robot from its default start
-to its default goal (``mdoc maps`` lists them), instead of a generated setup."""
+to its default goal (``mdoc maps`` lists them), instead of a generated setup. It is also what
+``mdoc plan MAP --robots 1`` plans on a map that has such a task (a one-robot circle is no
+task a user asks for; the map's own one is what ``mdoc maps`` shows)."""
 
 _SCENARIO_DIR = "data/scenarios"
 
@@ -208,8 +210,9 @@ def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
     """The scenario of what ``mdoc plan TARGET`` is given, with ``overrides`` applied.
 
     ``target`` is a built-in map or scenario name, a map file, a scenario file
-    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`, or with
-    ``overrides.setup`` :data:`DEFAULT_SETUP` its own task.
+    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`, or its own
+    task with ``overrides.setup`` :data:`DEFAULT_SETUP`, or with one robot and no setup
+    named where the map has a default start and goal.
     """
     from mdoc import dynobench
 
@@ -233,7 +236,11 @@ def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
             base=path.parent,
             overrides=overrides,
         )
-    if overrides.setup == DEFAULT_SETUP:
+    if overrides.setup == DEFAULT_SETUP or (
+        overrides.setup is None
+        and overrides.robots == 1
+        and load_map(target).default_start is not None
+    ):
         return _map_default(target, path.stem, overrides)
     bare = {"map": target, "setup": dict(MAP_SETUP)}
     return scenario_from_dict(bare, source="input", name=path.stem, overrides=overrides)

@@ -82,6 +82,18 @@ def test_setup_default_plans_the_maps_own_task(run_cli):
         assert code == 2 and said in err and len(err.strip().splitlines()) == 1
 
 
+def test_one_robot_on_a_map_with_a_default_plans_that_default(run_cli):
+    """What mdoc maps lists and says: --robots 1 alone plans the map's start -> goal."""
+    code, out, _ = run_cli(["maps"])
+    assert code == 0 and "MAP --robots 1 plans a map's default start -> goal" in out
+    one = _resolve(["cup", "--robots", "1"])
+    np.testing.assert_allclose(one.goals, _resolve(["cup", "--setup", "default"]).goals)
+    circle = _resolve(["cup", "--robots", "1", "--setup", "circle"])  # a named setup wins
+    assert circle.num_robots == 1 and not np.allclose(circle.goals, one.goals)
+    assert _resolve(["empty", "--robots", "1"]).num_robots == 1  # no default: the circle
+    assert _resolve(["cup", "--robots", "2"]).num_robots == 2
+
+
 def test_plan_writes_plan_pictures_and_result(tiny_plan):
     folder = tiny_plan["folder"]
     plan = read_plan(folder / "plan.json")

@@ -19,6 +19,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 from mdoc.cli import COMMANDS, build_parser
 from mdoc.scenario import load_scenario
 from verify.cli import build_parser as build_verify_parser
@@ -139,3 +141,159 @@ def test_custom_model_walkthrough(tmp_path, tiny):
     for check in ("model.residual", "model.control_bounds", "model.state_bounds", "model.start"):
         line = next(x for x in verified["stdout"].splitlines() if x.startswith(check + " "))
         assert line.split()[1] == "PASS", line
+
+
+# ------------------------------------------------------------- every block, run in order
+
+_FAST = ["--samples", "8", "--steps", "4", "--horizon", "16", "--time-limit", "30"]
+"""What every ``mdoc plan`` line of the README gets appended (later flags win)."""
+_FAST_CONFIG = "MDOCConfig.create(num_samples=8, num_steps=4, horizon=16)"
+_SUBSTITUTIONS = {
+    # README text -> what runs instead: the same call in a fast configuration
+    "mdoc plan --robots 20": "mdoc plan --robots 4",
+    "MDOCConfig.create(), key=": "FAST, key=",
+    "cbs.solve(model, env, problems, key=": "cbs.solve(model, env, problems, FAST, key=",
+    "planner: {num_samples: 64, num_steps: 100, horizon: 64}": (
+        "planner: {num_samples: 8, num_steps: 4, horizon: 16}"
+    ),
+}
+_TEST_COMMAND = "python -m pytest"
+"""Blocks with this run the test suite (it would recurse); the CI one is checked above."""
+
+_RUNNER = textwrap.dedent(
+    f"""
+    import contextlib, io, json, sys, tomllib, traceback
+    from pathlib import Path
+    from mdoc.cli import main
+    from mdoc.config import MDOCConfig
+
+    FAST = {_FAST_CONFIG}
+    outcomes = []
+    for step in json.loads(Path(sys.argv[1]).read_text()):
+        kind, payload = step["kind"], step["payload"]
+        outcome = {{"block": step["block"], "kind": kind, "code": 0, "error": ""}}
+        try:
+            if kind == "file":
+                Path(step["name"]).write_text(payload)
+            elif kind == "toml":
+                tomllib.loads(payload)
+            elif kind == "python":
+                code = compile(payload, step["block"], "exec")
+                exec(code, {{"__name__": "__main__", "FAST": FAST}})
+            else:
+                out = io.StringIO()
+                with contextlib.redirect_stdout(out):
+                    outcome["code"] = main(payload)
+                if step["stdout"]:
+                    Path(step["stdout"]).write_text(out.getvalue())
+        except BaseException as err:
+            outcome["code"] = -1
+            outcome["error"] = "".join(traceback.format_exception_only(err)).strip()
+        outcomes.append(outcome)
+    print(json.dumps(outcomes))
+    """
+)
+
+
+def _fast(block: str) -> str:
+    for old, new in _SUBSTITUTIONS.items():
+        block = block.replace(old, new)
+    return block
+
+
+def _shell_steps(block: str, name: str) -> list[dict]:
+    """The ``mdoc`` commands of a bash block (other commands, ``pip install``, are the
+    install step this test runs under), with ``> FILE`` kept and plans made fast."""
+    steps = []
+    for line in _fast(block).splitlines():
+        for part in line.split("&&"):
+            words = shlex.split(part, comments=True)
+            stdout = None
+            if ">" in words:
+                stdout = words[words.index(">") + 1]
+                words = words[: words.index(">")]
+            if words[:1] != ["mdoc"]:
+                assert words[:2] in ([], ["pip", "install"]), f"{name}: cannot run {part!r}"
+                continue
+            argv = words[1:] + (_FAST if words[1:2] in (["plan"], []) else [])
+            steps.append({"kind": "mdoc", "payload": argv, "stdout": stdout, "block": name})
+    return steps
+
+
+def _readme_steps() -> list[dict]:
+    """Every fenced block of the README, in order, as what the runner does with it."""
+    for old in _SUBSTITUTIONS:
+        assert old in README, f"the README no longer has {old!r}: update _SUBSTITUTIONS"
+    steps = []
+    for i, (language, block) in enumerate(
+        re.findall(r"^ *```(\w*)\n(.*?)^ *```", README, flags=re.S | re.M)
+    ):
+        name = f"README block {i} ({language})"
+        block = textwrap.dedent(block)
+        if language == "bash" and _TEST_COMMAND in block:
+            continue
+        if language == "bash":
+            steps += _shell_steps(block, name)
+        elif language == "python" and "@dynamics.register" in block:
+            step = {"kind": "file", "name": "my_models.py", "payload": block, "block": name}
+            steps.append(step)
+        elif language == "python":
+            steps.append({"kind": "python", "payload": _fast(block), "block": name})
+        elif language == "yaml" and block.startswith("name: two_swap"):
+            step = {"kind": "file", "name": "two_swap.yaml", "payload": _fast(block)}
+            steps.append(step | {"block": name})
+        elif language == "toml":
+            steps.append({"kind": "toml", "payload": block, "block": name})
+        else:
+            raise AssertionError(f"{name} is neither run nor mapped to a command here")
+    return steps
+
+
+def test_readme_steps_cover_every_block():
+    """Each ``mdoc`` command and Python snippet of the README is a step of the run below."""
+    steps = _readme_steps()
+    runs = [s["payload"] for s in steps if s["kind"] == "mdoc"]
+    every = [argv for block in _blocks(_fast(README), "bash") for argv in _mdoc_commands(block)]
+    assert len(runs) == len(every) >= 10
+    assert all(run[: len(argv)] == argv for run, argv in zip(runs, every, strict=True))
+    assert sum(s["kind"] == "python" for s in steps) == len(_blocks(README, "python")) - 1
+
+
+@pytest.mark.slow
+def test_every_readme_block_runs(tmp_path):
+    """Every command and snippet of the README, in order, in one fresh process in an empty
+    folder (fast planner settings; the install and test commands are the ones running)."""
+    steps = _readme_steps()
+    (tmp_path / "steps.json").write_text(json.dumps(steps), encoding="utf-8")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MDOC_CACHE_DIR=str(tmp_path / "cache"))
+    proc = subprocess.run(
+        [sys.executable, "-c", _RUNNER, str(tmp_path / "steps.json")],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    outcomes = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert len(outcomes) == len(steps)
+    for step, outcome in zip(steps, outcomes, strict=True):
+        allowed = {0, 1} if step["payload"][:1] in (["plan"], ["verify"]) else {0}
+        what = f"{outcome['block']}: {step['payload']}"
+        assert outcome["code"] in allowed, f"{what} -> {outcome['code']} {outcome['error']}"
+    json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))  # --json > report.json
+    assert (tmp_path / "plan.gif").is_file() and (tmp_path / "bike" / "plan.json").is_file()
+
+
+def test_quick_start_picture_script(tmp_path, tiny):
+    """The README names the script that redraws its picture, and the script draws it."""
+    import runpy
+
+    assert "python docs/make_pictures.py" in README
+    assert "](docs/img/default_plan.png)" in README
+    script = runpy.run_path(str(ROOT / "docs" / "make_pictures.py"))
+    assert script["DEFAULT_PLAN_PNG"] == ROOT / "docs" / "img" / "default_plan.png"
+    png = tmp_path / "picture.png"
+    code = script["main"](["--png", str(png), *tiny, "--no-verify"])
+    assert code in (0, 1) and png.stat().st_size > 10_000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["picture.png"]  # the rest is temporary
