@@ -516,7 +516,8 @@ def _add_show(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--video",
         metavar="PATH",
-        help="MuJoCo-rendered animation (GIF; needs OpenGL offscreen, e.g. MUJOCO_GL=egl)",
+        help="MuJoCo-rendered animation (GIF) with starts, goals and trails; needs offscreen"
+        " OpenGL: EGL by default, MUJOCO_GL=osmesa for OSMesa",
     )
     add_plugin(parser)
 

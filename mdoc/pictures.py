@@ -428,7 +428,8 @@ def save_mujoco_video(
     EGL, MuJoCo's choice here when ``MUJOCO_GL`` is unset, or ``MUJOCO_GL=osmesa``.
 
     Raises:
-      MdocError: one line, when MuJoCo cannot render here (naming the other backend).
+      MdocError: one line, when MuJoCo cannot render here, saying whether the other
+        backend does (tried in a fresh process).
     """
     check_suffix(path, animation=True)
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -445,10 +446,15 @@ def save_mujoco_video(
     except Exception as err:  # GL errors come as several types, all meaning "no OpenGL here"
         chosen = os.environ["MUJOCO_GL"]
         other = "osmesa" if chosen == "egl" else "egl"
+        works = _renders_with(other)
         raise MdocError(
             f"MuJoCo offscreen rendering with MUJOCO_GL={chosen} is not available"
-            f" ({type(err).__name__}: {err}); try MUJOCO_GL={other}"
-            + (" (the default, unset)" if other == "egl" else "")
+            f" ({type(err).__name__}: {err}); "
+            + (
+                f"MUJOCO_GL={other}{' (the default, unset)' if other == 'egl' else ''} works here"
+                if works
+                else f"MUJOCO_GL={other} does not work here either"
+            )
         ) from None
     goals = _goal_positions(plan)
     radii = np.asarray(plan.radii, np.float64)
@@ -466,6 +472,27 @@ def save_mujoco_video(
 _TRAIL_SEGMENTS = 60
 """Segments per robot trail in a MuJoCo video frame (a scene holds a bounded number of
 geoms)."""
+
+
+def _renders_with(backend: str) -> bool:
+    """Whether MuJoCo renders offscreen with ``MUJOCO_GL=backend`` here: a fresh process
+    tries it (MuJoCo picks its OpenGL backend once, at import)."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>');"
+        " mujoco.Renderer(m, 8, 8).close()"
+    )
+    env = dict(os.environ, MUJOCO_GL=backend)
+    env.pop("PYOPENGL_PLATFORM", None)  # MuJoCo's import set it for its own backend
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", probe], env=env, capture_output=True, timeout=60
+        )
+    except subprocess.TimeoutExpired:
+        return False
+    return done.returncode == 0
 
 
 def _add_marks(scene: Any, trails: np.ndarray, goals: np.ndarray, radii, colours) -> None:
@@ -493,8 +520,8 @@ def _add_marks(scene: Any, trails: np.ndarray, goals: np.ndarray, radii, colours
         faint = np.array([c[0], c[1], c[2], 0.45], np.float32)
         add(mujoco.mjtGeom.mjGEOM_CYLINDER, faint, (r, r, 0.002), (*path[0], 0.002))  # start
         for sign in (1.0, -1.0):  # goal: a cross of two flat bars
-            offset = 0.7 * r * np.array([1.0, sign])
-            bar(goal - offset, goal + offset, 0.15 * r, rgba, 0.003)
+            offset = 1.2 * r * np.array([1.0, sign])
+            bar(goal - offset, goal + offset, 0.2 * r, rgba, 0.003)
         at = np.unique(np.linspace(0, len(path) - 1, _TRAIL_SEGMENTS + 1).round().astype(int))
         for a, b in zip(path[at[:-1]], path[at[1:]], strict=True):
             if np.any(a != b):  # a robot standing still leaves no segment

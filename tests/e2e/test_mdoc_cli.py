@@ -181,6 +181,15 @@ def test_show_defaults_to_png_next_to_plan(tiny_plan, tmp_path, run_cli):
     assert (tmp_path / "copy.png").is_file()
 
 
+def _egl_renders() -> bool:
+    """Whether MuJoCo renders with EGL on this machine (the oracle of the test below)."""
+    probe = "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 4, 4)"
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    command = [sys.executable, "-c", probe]
+    done = subprocess.run(command, env=env | {"MUJOCO_GL": "egl"}, capture_output=True, timeout=120)
+    return done.returncode == 0
+
+
 @pytest.mark.parametrize("backend", [None, "osmesa"])
 def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, backend):
     """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line
@@ -206,7 +215,9 @@ def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, backend):
     else:
         assert proc.returncode == 2 and "MuJoCo offscreen rendering" in proc.stderr
         other = "MUJOCO_GL=egl (the default, unset)" if backend else "MUJOCO_GL=osmesa"
-        assert f"try {other}" in proc.stderr
+        assert f"{other} works here" in proc.stderr or f"{other} does not work" in proc.stderr
+        if backend is not None and _egl_renders():
+            assert f"{other} works here" in proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1
         assert not video.exists()
 
