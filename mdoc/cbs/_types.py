@@ -31,7 +31,8 @@ class SearchOptions:
         (``SearchResult.compile_time``), so a first run with empty caches gets
         as long to search as a later one. Checked between expansions and before
         every low-level call (a running batched call is not interrupted;
-        ``SearchResult.overrun`` reports by how much it ran over).
+        ``SearchResult.overrun`` reports by how much it ran over); a conflict-free
+        node that call produced is still taken as the solution.
       max_expansions: stop after this many expansions (CBS, PBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it

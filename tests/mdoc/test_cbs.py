@@ -145,8 +145,11 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
 
 def test_time_limit_and_expansion_limit_stop_the_search():
-    timed = _solve(0, time_limit=1e-6)
+    timed = _solve(0, config=UNREFINED, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0
+    assert timed.conflicts >= 1  # the root's plan, reported as the best node
+    late = _solve(0, time_limit=1e-6)  # this root has no conflict: found late, still taken
+    assert late.conflicts == 0 and late.status == "solved" and late.overrun > 0
     capped = _solve(0, config=UNREFINED, max_expansions=0)
     assert capped.status == "expansion_limit" and capped.expansions == 0
     assert capped.conflicts >= 1  # the root's plan, reported as the best node
@@ -433,7 +436,7 @@ def test_batch_sizes(count, size):
 
 
 def test_overrun_reports_the_time_past_the_limit():
-    late = _solve(0, time_limit=1e-6)  # the root call runs to its end regardless
+    late = _solve(0, config=UNREFINED, time_limit=1e-6)  # the root call runs to its end
     assert late.status == "time_limit" and late.overrun > 0
     assert late.overrun == pytest.approx(late.wall_time - 1e-6, abs=1e-3)
     on_time = _solve(0)
