@@ -1,11 +1,13 @@
 """Verify many plan files in one go and print one line per plan.
 
-Run: ``python examples/batch_verify.py PLAN.json ...`` to check existing plans
-(e.g. those of ``examples/plan_each_map.py``), or with no files to first make
-``--count`` plans of random instances on the random map (different seeds) and
-check those. Every plan is read back from disk, so this also exercises the plan
-file format; the checker never imports the planner's geometry. The exit status is
-0 only if every plan passes (and, for plans made here, every search solved).
+Run: ``python examples/batch_verify.py PLAN.json ...`` to check existing plans (e.g.
+those of ``examples/plan_each_map.py``), or with no files to first make ``--count``
+plans of random instances on the random map (different seeds) and check those (about 4
+min for the default 6 on 2 busy CPU cores with an empty compile cache;
+docs/benchmarks.md, "Examples"). Every plan is read back from disk, so this also
+exercises the plan file format; the checker never imports the planner's geometry. The
+exit status is 0 only if every plan passes (and, for plans made here, every search
+solved).
 """
 
 from __future__ import annotations

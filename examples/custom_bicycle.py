@@ -1,8 +1,9 @@
 """Declare a kinematic bicycle in CasADi, register it, plan with MDOC and check the plan.
 
-Run: ``python examples/custom_bicycle.py`` (under a minute on 2 CPU cores, most of it
-compiling). The file is also a plugin: ``mdoc dynamics --plugin examples/custom_bicycle.py``
-lists the model, and other scripts may ``import`` it and call :func:`plan_bicycle`.
+Run: ``python examples/custom_bicycle.py`` (1.5 min on 2 busy CPU cores with an empty
+compile cache, most of it compiling; docs/benchmarks.md, "Examples"). The file is also a
+plugin: ``mdoc dynamics --plugin examples/custom_bicycle.py`` lists the model, and other
+scripts may ``import`` it and call :func:`plan_bicycle`.
 """
 
 from __future__ import annotations

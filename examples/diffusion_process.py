@@ -1,6 +1,7 @@
 """Draw the diffusion process on the Narrow maps (the paper's Fig. 4, right panels).
 
-Run: ``python examples/diffusion_process.py`` (under a minute on 2 CPU cores).
+Run: ``python examples/diffusion_process.py`` (2.5 min on 2 busy CPU cores with an empty
+compile cache, most of it compiling; docs/benchmarks.md, "Examples").
 One robot plans from the map's default start to its goal with
 ``plan(..., record=True)``; :func:`mdoc.pictures.diffusion_figure` shows the
 candidate rollouts at 90 %, 50 % and 10 % of the reverse process, early and

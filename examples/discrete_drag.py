@@ -1,7 +1,8 @@
 """Declare a discrete-time model with ``ModelSpec.discrete``, plan with it and check the plan.
 
 Run: ``python examples/discrete_drag.py --drag 0.5 2`` (one plan per drag value, about
-half a minute each on 2 CPU cores, most of it compiling). The file is also a plugin:
+70 s each on 2 busy CPU cores, most of it compiling: each value compiles its own model;
+docs/benchmarks.md, "Examples"). The file is also a plugin:
 ``mdoc dynamics --plugin examples/discrete_drag.py`` lists the model with its ``drag``
 parameter, and
 ``mdoc plan empty --plugin examples/discrete_drag.py --dynamics drag_point`` plans with it.

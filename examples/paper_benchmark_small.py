@@ -1,13 +1,13 @@
 """Reproduce a small corner of the paper's benchmark: MDOC-CBS on EmptyCircle with 3 and 4 robots.
 
-Run: ``python examples/paper_benchmark_small.py`` (under two minutes on 2 CPU
-cores, much of it compiling). It runs the trials of ``mdoc bench`` itself
-(:mod:`mdoc.bench.sweep`: same instances, success as docs/design.md defines it,
-a warm-up run per compiled shape so times exclude compilation) for a few team
-sizes and seeds, and prints the summary next to the authors' MDOC-CBS numbers
-from ``reference_results.csv`` (their hardware: compare success, P and G, not
-times). The full sweep is ``mdoc bench --preset paper``. The exit status is 0 only if
-every trial succeeds.
+Run: ``python examples/paper_benchmark_small.py`` (about 5 min on 2 busy CPU cores with
+an empty compile cache, much of it compiling; docs/benchmarks.md, "Examples"). It runs
+the trials of ``mdoc bench`` itself (:mod:`mdoc.bench.sweep`: same instances, success as
+docs/design.md defines it, a warm-up run per compiled shape so times exclude
+compilation) for a few team sizes and seeds, and prints the summary next to the authors'
+MDOC-CBS numbers from ``reference_results.csv`` (their hardware: compare success, P and
+G, not times). The full sweep is ``mdoc bench --preset paper``. The exit status is 0
+only if every trial succeeds.
 """
 
 from __future__ import annotations
