@@ -1,6 +1,8 @@
 """Plan the same small circle instance with every built-in dynamics model, and verify it.
 
-Run: ``python examples/plan_each_dynamics.py`` (MEASURED_DYNAMICS).
+Run: ``python examples/plan_each_dynamics.py`` (8 min on 2 busy CPU cores with an empty
+compile cache, almost all of it compiling one planner per model; docs/benchmarks.md,
+"Examples").
 The built-in models are the single integrator (velocity control), the
 double integrator (acceleration control) and the unicycle (speed and turn
 rate); ``--plugin FILE`` adds models registered by a plugin file, e.g.
