@@ -3,10 +3,10 @@
 Run: ``python examples/plan_each_map.py`` (11 min for the 11 maps on 2 busy CPU cores
 with an empty compile cache, almost all of it compiling: each map compiles its own
 planner for its obstacle shapes; ``--maps`` picks a subset; docs/benchmarks.md,
-"Examples"). Each map gets the setup the paper uses on it; the single-robot maps
-(narrow, narrow_tight) plan their own start and goal. Every plan is written to ``--out``
-and checked by ``verify.verify_plan``, independently of the planner. The exit status is
-0 only if every plan is solved and passes.
+"Examples"). Each map gets the setup the paper uses on it; the maps with a task of their
+own (cup, narrow, narrow_tight, wall, zigzag) plan that one robot. Every plan is written
+to ``--out`` and checked by ``verify.verify_plan``, independently of the planner. The
+exit status is 0 only if every plan is solved and passes.
 
 Options shrink the run, e.g. ``--robots 2 --samples 8 --steps 4 --horizon 16``.
 """
