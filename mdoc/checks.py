@@ -10,6 +10,8 @@
   each sphere constrains.
 * :func:`path_clearance_to` -- distance outside the disks moving along other
   robots' paths, exact for both moving linearly between states.
+* :func:`goal_reached` -- whether a trajectory ends at its goal (position and
+  given goal-state components), the one definition of a missed goal.
 * :func:`checked_plan` -- a trajectory with all of the above and its status:
   how every planner (MDOC and the baselines) reports its final plan.
 """
@@ -81,19 +83,15 @@ def discrete_clearance(positions: jax.Array, env: Map, radius, spheres: Spheres)
     return jnp.minimum(static, sphere_clearance(positions, spheres))
 
 
-def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult:
-    """One robot's final trajectory ``states (H, nx)``, checked exactly, as a ``PlanResult``.
+def goal_reached(model, problem, states) -> tuple[jax.Array, jax.Array | None, jax.Array]:
+    """``(goal_error, goal_state_error, missed)`` of one trajectory ``states (H, nx)``.
 
-    The status is the first failure among collision (exact continuous check),
-    CBS sphere violation and goal missed (beyond ``problem.goal_tolerance``, or a
-    given goal-state component beyond its ``problem.goal_state_tolerance``).
+    The one definition of a missed goal: the final position beyond
+    ``problem.goal_tolerance`` [m] of the goal, or a given goal-state component
+    beyond its ``problem.goal_state_tolerance``. ``goal_state_error`` is
+    ``(nx,)`` (NaN where free) or None when the problem has no goal state.
     """
-    positions = jax.vmap(model.position)(states)
-    clearance, _ = path_clearance(positions, env, problem.radius)
-    sphere_clear = jnp.minimum(
-        sphere_clearance(positions, problem.spheres), path_clearance_to(positions, problem.paths)
-    )
-    err = goal_error(positions, problem.goal)
+    err = goal_error(jax.vmap(model.position)(states), problem.goal)
     missed = err > problem.goal_tolerance
     state_err = None
     if problem.goal_state is not None:
@@ -102,6 +100,21 @@ def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult
             free, jnp.nan, jnp.abs(state_error(model, states[-1], problem.goal_state))
         )
         missed = missed | jnp.any(~free & (state_err > problem.goal_state_tolerance))
+    return err, state_err, missed
+
+
+def checked_plan(model, env: Map, problem, states, controls, cost) -> PlanResult:
+    """One robot's final trajectory ``states (H, nx)``, checked exactly, as a ``PlanResult``.
+
+    The status is the first failure among collision (exact continuous check),
+    CBS sphere violation and goal missed (:func:`goal_reached`).
+    """
+    positions = jax.vmap(model.position)(states)
+    clearance, _ = path_clearance(positions, env, problem.radius)
+    sphere_clear = jnp.minimum(
+        sphere_clearance(positions, problem.spheres), path_clearance_to(positions, problem.paths)
+    )
+    err, state_err, missed = goal_reached(model, problem, states)
     status = jnp.select(
         [clearance < 0, sphere_clear < 0, missed],
         [COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED],

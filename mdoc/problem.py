@@ -22,6 +22,7 @@ from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.guide import Guide, make_guide
 from mdoc.maps import Map, check_positions
+from verify.planfile import goal_state_band
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,9 @@ class Problem:
             terminal cost on the given components and a plan misses its goal
             unless each is within its tolerance.
           goal_state_tolerance: a number or ``(nx,)`` per component; defaults to
-            ``goal_tolerance`` in each component's own unit.
+            the band ``verify`` checks (``verify.planfile.goal_state_band``: the
+            goal tolerance for positions, 0.1 of its unit for a heading or a
+            velocity), so planner and checker agree on what reaching it means.
           check: verify that start and goal lie in the free workspace.
         """
         start = _vector(start, "start")
@@ -113,7 +116,11 @@ class Problem:
             raise InvalidInputError(f"goal tolerance must be positive, got {tol}")
         if goal_state is not None:
             target = _goal_state(goal_state, model.nx)
-        band = _tolerances(tol if goal_state_tolerance is None else goal_state_tolerance, model.nx)
+        band = (
+            goal_state_band(model.state_units, tol)
+            if goal_state_tolerance is None
+            else _tolerances(goal_state_tolerance, model.nx)
+        )
         return cls(
             start=np.asarray(start, np.float32),
             goal=np.asarray(goal, np.float32),

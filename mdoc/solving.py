@@ -61,8 +61,8 @@ def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str 
 def check_result(scenario: Scenario, result: Any) -> Any:
     """Success of a search result on its scenario (:func:`mdoc.cbs.check_solution`).
 
-    Each robot with its own radius and the scenario's goal tolerance (default:
-    each robot's radius); returns a ``SolutionCheck``.
+    Each robot with its own radius, the scenario's goal tolerance (default:
+    each robot's radius) and its goal states; returns a ``SolutionCheck``.
     """
     from mdoc import cbs
 
@@ -73,6 +73,7 @@ def check_result(scenario: Scenario, result: Any) -> Any:
         scenario.goals,
         radius=scenario.radii,
         goal_tolerance=scenario.goal_tolerance,
+        goal_states=scenario.goal_states,
     )
 
 
@@ -132,13 +133,17 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
 def _goal_state_keys(scenario: Scenario) -> dict[str, np.ndarray]:
     """The plan file's goal states, with the band the planner held each component to.
 
-    ``mdoc.problem.Problem`` holds each given component to the goal tolerance
-    (default: the robot's radius) in that component's own unit; writing the
-    band down makes ``verify`` check exactly what the planner promised.
+    ``mdoc.problem.Problem`` holds each given component to
+    ``verify.planfile.goal_state_band`` (the goal tolerance, default the robot's
+    radius, for positions; 0.1 of its unit otherwise); writing the band down
+    makes ``verify`` check exactly what the planner promised.
     """
     if scenario.goal_states is None:
         return {}
+    from verify.planfile import goal_state_band
+
     states = np.asarray(scenario.goal_states, np.float64)
     tol = scenario.radii if scenario.goal_tolerance is None else scenario.goal_tolerance
-    band = np.broadcast_to(np.asarray(tol, np.float64).reshape(-1, 1), states.shape)
+    tol = np.broadcast_to(np.asarray(tol, np.float64), (len(states),))
+    band = np.stack([goal_state_band(scenario.model.state_units, float(t)) for t in tol])
     return {"goal_states": states, "goal_state_tolerance": np.where(np.isnan(states), np.nan, band)}

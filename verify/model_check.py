@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from verify import _model
-from verify.planfile import Plan
+from verify.planfile import DEFAULT_GOAL_STATE_TOL, Plan, goal_state_band
 from verify.verdict import Check, fmt_time
 
 __all__ = [
@@ -44,9 +44,6 @@ RESIDUAL_TOL = 8 * FLOAT32_EPS
 # Default ``resolution`` of residual_check [m]: a PASS of model.residual means every stored
 # step is re-integrated to this; a planted teleport larger than it is always caught.
 RESOLUTION = 1e-3
-# Goal-state tolerance by state unit where the plan gives none (positions in m take the
-# goal tolerance instead; "" is every other unit). Why these: docs/plan-format.md.
-DEFAULT_GOAL_STATE_TOL = {"rad": 0.1, "m/s": 0.1, "rad/s": 0.1, "": 0.1}
 
 
 def _names(model: Any, attr: str, n: int, letter: str) -> tuple[str, ...]:
@@ -263,13 +260,11 @@ def goal_state_tolerances(plan: Plan, model: Any) -> np.ndarray:
     sets ``goal_tolerance``), so a goal state is never stricter about position
     than the goal; every other component (``rad``: a heading, compared modulo
     full turns; ``m/s``, ``rad/s``: velocities; any other unit) takes
-    ``DEFAULT_GOAL_STATE_TOL`` of its unit (docs/plan-format.md gives the why).
+    ``DEFAULT_GOAL_STATE_TOL`` of its unit (``verify.planfile.goal_state_band``, the
+    band the planner holds itself to; docs/plan-format.md gives the why).
     """
     units = [_unit(model, k) for k in range(plan.nx)]
-    default = np.array([DEFAULT_GOAL_STATE_TOL.get(u, DEFAULT_GOAL_STATE_TOL[""]) for u in units])
-    tol = np.broadcast_to(default, (plan.num_robots, plan.nx)).copy()
-    metres = np.array([u == "m" for u in units])
-    tol[:, metres] = plan.goal_tolerances[:, None]
+    tol = np.stack([goal_state_band(units, float(t)) for t in plan.goal_tolerances])
     given = ~np.isnan(plan.goal_state_tolerance)
     tol[given] = plan.goal_state_tolerance[given]
     return tol

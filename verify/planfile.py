@@ -53,8 +53,28 @@ MAX_COORD = 1e6
 # Smallest robot radius, box side or circle radius [m]: a micrometre is below any robot or
 # obstacle, and keeps the engines' sizes positive (half of 5e-324 is 0, which MuJoCo refuses).
 MIN_SIZE = 1e-6
+# Goal-state tolerance by state unit where a plan gives none (positions in m take the goal
+# distance tolerance instead; "" is every other unit). Why these: docs/plan-format.md. The
+# planner holds its goal states to the same band (mdoc.problem), so both agree on success.
+DEFAULT_GOAL_STATE_TOL = {"rad": 0.1, "m/s": 0.1, "rad/s": 0.1, "": 0.1}
+
+
+def goal_state_band(units: Sequence[str], goal_tolerance: float) -> np.ndarray:
+    """``(nx,)`` default tolerance of each goal-state component, in its unit.
+
+    ``units``: the model's ``state_units``; a component in ``m`` (a position)
+    takes ``goal_tolerance`` [m], the goal distance tolerance, so a goal state
+    is never stricter about position than the position goal; every other one
+    takes :data:`DEFAULT_GOAL_STATE_TOL` of its unit.
+    """
+    table = DEFAULT_GOAL_STATE_TOL
+    return np.array(
+        [goal_tolerance if u == "m" else table.get(u, table[""]) for u in units], np.float64
+    )
+
 
 __all__ = [
+    "DEFAULT_GOAL_STATE_TOL",
     "FORMAT",
     "MAX_COORD",
     "MIN_SIZE",
@@ -65,6 +85,7 @@ __all__ = [
     "read_plan",
     "write_plan",
     "dynobench_result",
+    "goal_state_band",
     "write_dynobench_result",
 ]
 

@@ -9,7 +9,8 @@ the capacity doubles).
 Candidate selection (``SearchOptions.select_candidates``): the planner's plan
 and its M final candidate rollouts are scored in one jitted, vmapped function
 -- exact continuous clearance to obstacles and walls, clearance outside the
-robot's own spheres, goal error, and the number of other robots whose current
+robot's own spheres, the goal (``mdoc.checks.goal_reached``: position and goal
+state), and the number of other robots whose current
 paths each candidate conflicts with -- and the feasible candidate with the
 fewest conflicts (ties: lowest cost) replaces the plan.
 
@@ -97,14 +98,14 @@ def _score(model, env, problems, states, others, other_mask, limits):
     def one(problem, cand, other, mask, limit):
         pos = jax.vmap(jax.vmap(model.position))(cand)  # (C, H, 2)
 
-        def feasible(p):
+        def feasible(s, p):
             clearance, _ = path_clearance(p, env, problem.radius)
             sphere = checks.sphere_clearance(p, problem.spheres)
-            goal = jnp.sqrt(jnp.sum((p[-1] - problem.goal) ** 2))
-            return (clearance >= 0) & (sphere >= 0) & (goal <= problem.goal_tolerance)
+            missed = checks.goal_reached(model, problem, s)[2]
+            return (clearance >= 0) & (sphere >= 0) & ~missed
 
         hits = (cross_conflicts(pos, other, limit[None]) >= 0) & mask[None]
-        return jax.vmap(feasible)(pos), jnp.sum(hits, axis=1, dtype=jnp.int32)
+        return jax.vmap(feasible)(cand, pos), jnp.sum(hits, axis=1, dtype=jnp.int32)
 
     return jax.vmap(one)(problems, states, others, other_mask, limits)
 

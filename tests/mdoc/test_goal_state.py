@@ -27,7 +27,8 @@ def test_a_full_goal_is_the_goal_state_and_a_position_leaves_it_free():
     p = Problem.create(UNICYCLE, ENV, [-0.5, 0.0], [0.5, 0.2, 1.0])
     np.testing.assert_array_equal(p.goal, np.float32([0.5, 0.2]))
     np.testing.assert_array_equal(p.goal_state, np.float32([0.5, 0.2, 1.0]))
-    np.testing.assert_array_equal(p.goal_state_tolerance, np.float32([0.05] * 3))
+    # the band verify checks: the goal tolerance (the radius) for positions, 0.1 rad for a heading
+    np.testing.assert_array_equal(p.goal_state_tolerance, np.float32([0.05, 0.05, 0.1]))
     q = Problem.create(UNICYCLE, ENV, [-0.5, 0.0], [0.5, 0.2], goal_state_tolerance=[1, 2, 3])
     assert np.all(np.isnan(q.goal_state))
     np.testing.assert_array_equal(q.goal_state_tolerance, np.float32([1, 2, 3]))
@@ -147,8 +148,80 @@ def test_dynobench_goal_states_reach_the_task_and_the_plan_file(tmp_path):
     verify.write_plan(to_plan(scenario, result), tmp_path / "plan.json")
     plan = verify.read_plan(tmp_path / "plan.json")
     np.testing.assert_allclose(plan.goal_states, scenario.goal_states)
-    np.testing.assert_allclose(plan.goal_state_tolerance, np.full((2, 3), 0.05))
+    np.testing.assert_allclose(plan.goal_state_tolerance, [[0.05, 0.05, 0.1]] * 2)
     with pytest.raises(InvalidInputError, match=r"robots\[0\].goal must be a position"):
         instance_to_scenario(
             instance | {"robots": [dict(instance["robots"][0], goal=[1.5, 1.5, 1.2, 0.0])]}
         )
+
+
+def test_planner_and_verify_hold_a_goal_state_to_one_band():
+    from verify.model_check import goal_state_tolerances
+    from verify.planfile import Plan
+
+    model = dynamics.get("double_integrator")
+    goal = [0.5, 0.0, 0.0, 0.0]
+    problem = Problem.create(model, ENV, [-0.5, 0.0], goal, radius=0.08)
+    states = np.zeros((1, 2, 4))
+    plan_ = Plan.create(
+        states=states,
+        controls=np.zeros((1, 1, 2)),
+        starts=states[:, 0],
+        goals=np.float64([goal]),
+        dt=model.dt,
+        dynamics=model,
+        bounds=np.float64([-1, 1, -1, 1]),
+        robot_radius=0.08,
+    )
+    np.testing.assert_allclose(
+        np.asarray(problem.goal_state_tolerance), goal_state_tolerances(plan_, model)[0], rtol=1e-6
+    )
+    np.testing.assert_allclose(np.asarray(problem.goal_state_tolerance), [0.08, 0.08, 0.1, 0.1])
+
+
+def test_candidate_selection_counts_a_missed_heading_as_a_missed_goal():
+    from mdoc.cbs._lowlevel import _score
+
+    problem = Problem.create(UNICYCLE, ENV, [0.0, 0.0], [0.3, 0.0, 1.0])
+    stacked = stack_problems([problem])
+    line = np.stack([np.linspace(0.0, 0.3, 6), np.zeros(6), np.zeros(6)], axis=1)  # (H, 3)
+    turned = line.copy()
+    turned[-1, 2] = 1.0
+    states = jnp.asarray(np.stack([line, turned])[None], jnp.float32)  # (B=1, C=2, H, 3)
+    ok, _ = _score(
+        UNICYCLE,
+        ENV,
+        stacked,
+        states,
+        jnp.zeros((1, 1, 6, 2)),
+        jnp.zeros((1, 1), bool),
+        jnp.full((1, 1), 0.1, jnp.float32),
+    )
+    assert np.asarray(ok).tolist() == [[False, True]]
+
+
+def test_check_solution_fails_a_solved_search_that_misses_a_goal_state():
+    from mdoc.cbs import SearchResult, check_solution
+
+    states = np.zeros((1, 4, 3))
+    states[0, :, 0] = np.linspace(-0.3, 0.3, 4)
+    result = SearchResult(
+        status="solved",
+        states=states,
+        controls=np.zeros((1, 3, 2)),
+        costs=np.zeros(1),
+        robot_status=np.zeros(1, np.int32),
+        conflicts=0,
+        expansions=0,
+        low_level_calls=1,
+        nodes=1,
+        wall_time=0.0,
+        planner="cbs",
+    )
+    goals = [[0.3, 0.0]]
+    assert check_solution(UNICYCLE, ENV, result, goals).success
+    missed = check_solution(UNICYCLE, ENV, result, goals, goal_states=[[0.3, 0.0, 0.5]])
+    assert not missed.success and missed.goal_state_misses == 1
+    # a heading a full turn away (within the 0.1 rad band) is the goal heading
+    wound = check_solution(UNICYCLE, ENV, result, goals, goal_states=[[0.3, 0.0, 2 * np.pi + 0.05]])
+    assert wound.success and wound.goal_state_misses == 0
