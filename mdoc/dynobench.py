@@ -24,6 +24,13 @@ never plans through walls; it drops the extra coordinates of 3-D obstacles
 planner and search options come from the caller (dynobench describes robots by
 type, not by a disk radius).
 
+``environment.min`` / ``max`` bound the robot's *position* (dynobench and db-CBS
+put them into the state bounds; only obstacles collide with the body), while an
+mdoc map's bounds are walls the whole disk stays inside. So the map of an
+instance is its environment grown by the robot radius on every side
+(:func:`workspace_bounds`): a centre anywhere in ``[min, max]`` is a valid
+state in both tools, a start on the environment's edge included.
+
 Results go the other way with :func:`write_result`: ``result: [{states,
 actions}]`` per robot, ``len(states) == len(actions) + 1``.
 """
@@ -35,7 +42,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mdoc._output import atomic_output
+from mdoc.defaults import ROBOT_RADIUS
 from mdoc.errors import InvalidInputError
 from mdoc.maps import map_from_dict
 from mdoc.scenario import Overrides, Scenario, read_yaml, scenario_from_dict
@@ -46,6 +56,7 @@ __all__ = [
     "instance_to_scenario",
     "is_instance",
     "load_instance",
+    "workspace_bounds",
     "write_result",
 ]
 
@@ -76,8 +87,31 @@ def _model_for(robot_type: Any, where: str) -> str:
     )
 
 
+def workspace_bounds(bounds: Any, radius: float) -> list[float]:
+    """``[xmin, xmax, ymin, ymax]`` of position bounds grown by ``radius`` [m] on every side.
+
+    Rounded outward to the next float32 (the map's precision) where rounding
+    would put ``grown bound +/- radius`` a hair inside the bound, so a position
+    exactly on the environment's edge passes the placement check
+    (``mdoc.maps.check_positions``).
+    """
+    out = []
+    for k, b in enumerate(np.asarray(bounds, np.float64)):
+        side = -1.0 if k % 2 == 0 else 1.0
+        grown = np.float32(b + side * radius)
+        while side * (float(grown) - side * radius) < side * b:
+            grown = np.nextafter(grown, np.float32(side * np.inf))
+        out.append(float(grown))
+    return out
+
+
 def instance_to_dict(
-    data: Any, *, source: str = "instance", name: str = "instance", dynamics: str | None = None
+    data: Any,
+    *,
+    source: str = "instance",
+    name: str = "instance",
+    dynamics: str | None = None,
+    radius: float | None = None,
 ) -> dict[str, Any]:
     """A parsed dynobench instance as scenario data (the layout of :mod:`mdoc.scenario`).
 
@@ -86,6 +120,9 @@ def instance_to_dict(
       source: prefix of error messages.
       name: scenario name when the instance has none.
       dynamics: model name; default: from the robot types.
+      radius: robot radius [m] the map's bounds are grown by (the environment
+        bounds the position, see the module docstring); default
+        ``mdoc.defaults.ROBOT_RADIUS``.
 
     Raises:
       InvalidInputError: ``"<source>: <field> <problem>"``.
@@ -111,9 +148,11 @@ def instance_to_dict(
             " mdoc plans a team of one model"
         )
     title = str(data.get("name", name))
+    grown = env.to_dict()
+    grown["bounds"] = workspace_bounds(grown["bounds"], ROBOT_RADIUS if radius is None else radius)
     return {
         "name": title,
-        "map": env.to_dict(),
+        "map": grown,
         "robots": entries,
         "dynamics": dynamics if dynamics is not None else models.pop(),
     }
@@ -147,7 +186,9 @@ def instance_to_scenario(
         overrides = Overrides(**options)
     elif options:
         raise InvalidInputError("give either overrides or keyword options, not both")
-    scenario = instance_to_dict(data, source=source, name=name, dynamics=overrides.dynamics)
+    scenario = instance_to_dict(
+        data, source=source, name=name, dynamics=overrides.dynamics, radius=overrides.radius
+    )
     return scenario_from_dict(scenario, source=source, name=name, overrides=overrides)
 
 

@@ -145,7 +145,8 @@ INSTANCE = {
 def test_dynobench_instance_becomes_scenario():
     s = dynobench.instance_to_scenario(INSTANCE, planner={"horizon": 32})
     assert s.model.name == "unicycle" and s.config.horizon == 32
-    np.testing.assert_allclose(np.asarray(s.map.bounds), [0, 3, 0, 1.5])
+    # the environment bounds the position: the map is it grown by the radius (0.05 m)
+    np.testing.assert_allclose(np.asarray(s.map.bounds), [-0.05, 3.05, -0.05, 1.55], atol=1e-6)
     np.testing.assert_allclose(np.asarray(s.map.boxes), [[1.5, 0.75, 0.3, 0.3]])
     np.testing.assert_allclose(s.starts, [[0.5, 0.5, 0.0], [2.5, 0.5, 3.1]])
     np.testing.assert_allclose(s.goals, [[2.5, 1.0], [0.5, 1.0]])

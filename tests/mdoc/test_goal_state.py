@@ -225,3 +225,20 @@ def test_check_solution_fails_a_solved_search_that_misses_a_goal_state():
     # a heading a full turn away (within the 0.1 rad band) is the goal heading
     wound = check_solution(UNICYCLE, ENV, result, goals, goal_states=[[0.3, 0.0, 2 * np.pi + 0.05]])
     assert wound.success and wound.goal_state_misses == 0
+
+
+FIXTURES = __import__("pathlib").Path(__file__).parent / "fixtures" / "dbcbs"
+
+
+@pytest.mark.parametrize("radius", [None, 0.15])
+def test_dynobench_bounds_bound_the_position_so_a_start_on_the_edge_is_valid(radius):
+    from mdoc.dynobench import load_instance
+    from mdoc.maps import check_positions
+
+    # swap4_demo (db-CBS example/): robot 2 starts at x = -1.0, on the environment's edge
+    s = load_instance(FIXTURES / "swap4_demo.yaml", radius=radius, planner={"horizon": 16})
+    r = 0.05 if radius is None else radius
+    np.testing.assert_allclose(np.asarray(s.map.bounds), [-1 - r, 1.5 + r, -1.5 - r, 1 + r])
+    assert s.starts[2, 0] == -1.0
+    with pytest.raises(InvalidInputError, match=r"robots\[0\].start .* outside the map"):
+        check_positions(s.map, [[-1.0 - 1e-4, 0.0]], r, 0.0)
