@@ -180,7 +180,7 @@ def evaluate(
         centre + half * y,
         passes=config.projection_passes,
         unroll=config.resolved_unroll(),
-        hold=(problem.goal, problem.goal_tolerance) if hold else None,
+        hold=(problem.goal, problem.goal_tolerance, problem.goal_state) if hold else None,
     )
     y_proj = (controls - centre) / half
     positions = _positions(model, states)

@@ -245,7 +245,7 @@ def rollout(
     *,
     passes: int,
     unroll: int = 1,
-    hold: tuple[jax.Array, jax.Array] | None = None,
+    hold: tuple[jax.Array, jax.Array, jax.Array | None] | None = None,
 ):
     """Apply F to M nominal control sequences from one start state (time-major layout).
 
@@ -254,8 +254,9 @@ def rollout(
       radius: [m] robot radius, for the reported clearance.
       start: ``(nx,)`` initial state.
       controls: ``(H-1, nu, M)`` nominal controls in physical units.
-      hold: ``(goal (2,), tolerance)``: once a robot has arrived at its goal, its
-        nominal control is the one that keeps it there (``mdoc.hold``); None:
+      hold: ``(goal (2,), tolerance, goal_state (nx,) or None)``: once a robot
+        has arrived at its goal, its nominal control is the one that keeps it
+        there, turned toward the goal state's heading (``mdoc.hold``); None:
         the controls as given.
 
     Returns:

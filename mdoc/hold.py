@@ -16,7 +16,8 @@ constraints or the goal.
 "Where it is" is judged at the first position the control moves (see
 :func:`hold_control`): for a single integrator the hold is ``u = 0``; for a
 unicycle ``v = 0`` (it may turn on the spot, the minimum-norm correction
-leaves the turn rate alone); for a double integrator it is the braking
+leaves the turn rate alone, and a goal heading turns it there: the terminal
+phase, :func:`steer_heading`); for a double integrator it is the braking
 acceleration ``-v / dt``, clipped to the control box, so it stops as fast as
 it can.
 """
@@ -88,8 +89,53 @@ def hold_control(model: Model, s: jax.Array, u_bar: jax.Array, lo, hi):
     return jnp.clip(u, lo[:, None], hi[:, None]), reached
 
 
+def steer_heading(model: Model, s, u, heading, lo, hi):
+    """``u (nu, M)`` changed to turn states ``s (nx, M)`` to ``heading`` [rad] (NaN: unchanged).
+
+    The terminal phase of a robot held at its goal whose goal state gives a
+    heading: one Gauss-Newton step on the wrapped heading error of the next
+    state, along the sensitivity of the heading to the controls with the part
+    that moves the position (to first order) removed, so the hold still holds
+    (a unicycle at rest turns on the spot, at its top turn rate until the error
+    fits one step); clipped to the box ``lo, hi (nu,)``. A model without a
+    heading, or a NaN ``heading``, gets ``u`` back unchanged.
+    """
+    k = model.heading_index
+    if k is None:
+        return u
+    s1, _, b1 = model.step_with_jacobians(s, u)
+    _, dp1 = model.position_with_jacobian(s1)
+    jac = _matmul(dp1, b1)  # (2, nu) rows of (M,): d position / d u
+    sens = [b1[k][c] for c in range(u.shape[0])]  # d heading / d u
+    # the part of sens that moves the position: J^T (J J^T + eps)^-1 J sens
+    g00, g01, g11 = (
+        sum(jac[i][c] * jac[j][c] for c in range(len(sens))) for i, j in ((0, 0), (0, 1), (1, 1))
+    )
+    eps = 1e-9 + 1e-6 * (g00 + g11)
+    g00, g11 = g00 + eps, g11 + eps
+    det = g00 * g11 - g01 * g01
+    js = [sum(jac[i][c] * sens[c] for c in range(len(sens))) for i in range(2)]
+    z0, z1 = (g11 * js[0] - g01 * js[1]) / det, (g00 * js[1] - g01 * js[0]) / det
+    d = [sens[c] - jac[0][c] * z0 - jac[1][c] * z1 for c in range(len(sens))]
+    gain = sum(sc * dc for sc, dc in zip(sens, d, strict=True))
+    err = jnp.mod(s1[k] - heading + jnp.pi, 2 * jnp.pi) - jnp.pi
+    scale = jnp.where(gain > 1e-12, err / jnp.maximum(gain, 1e-12), 0.0)
+    steered = jnp.clip(
+        jnp.stack([u[c] - d[c] * scale for c in range(len(d))]), lo[:, None], hi[:, None]
+    )
+    return jnp.where(jnp.isnan(heading), u, steered)
+
+
 def held_nominal(
-    model: Model, s, u_bar, latched: jax.Array, goal: jax.Array, tolerance, lo, hi
+    model: Model,
+    s,
+    u_bar,
+    latched: jax.Array,
+    goal: jax.Array,
+    tolerance,
+    goal_state: jax.Array | None,
+    lo,
+    hi,
 ) -> tuple[jax.Array, jax.Array]:
     """``u_bar (nu, M)`` with :func:`hold_control` for the candidates that have arrived.
 
@@ -97,10 +143,13 @@ def held_nominal(
     tolerance`` [m] of ``goal (2,)`` whose ``u_bar`` would keep it within that
     radius (a double integrator still fast enough to leave is not yet
     arrived); from then on (``latched (M,)``, carried through the rollout)
-    its nominal control is the hold. Returns the controls and the new
-    ``latched``.
+    its nominal control is the hold, turned toward the heading of
+    ``goal_state (nx,)`` where it gives one (:func:`steer_heading`; None or NaN:
+    no heading). Returns the controls and the new ``latched``.
     """
     held, reached = hold_control(model, s, u_bar, lo, hi)
+    if goal_state is not None and model.heading_index is not None:
+        held = steer_heading(model, s, held, goal_state[model.heading_index], lo, hi)
     radius2 = (TRIGGER * tolerance) ** 2
     near = jnp.sum((model.position(s) - goal[:, None]) ** 2, axis=0) <= radius2
     stays = jnp.sum((reached - goal[:, None]) ** 2, axis=0) <= radius2

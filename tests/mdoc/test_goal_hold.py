@@ -10,7 +10,7 @@ import pytest
 import dynamics
 from mdoc import planner
 from mdoc.config import MDOCConfig
-from mdoc.hold import held_nominal, hold_control
+from mdoc.hold import held_nominal, hold_control, steer_heading
 from mdoc.maps import load_map
 from mdoc.problem import Problem
 from mdoc.result import FEASIBLE, status_name
@@ -50,7 +50,7 @@ def test_candidates_are_held_from_their_arrival_on():
     s = jnp.array([[0.5, 0.51, 0.5, 0.6, 0.7], [0.0, 0.01, 0.0, 0.0, 0.0]])
     u = jnp.array([[0.05, -0.05, 0.7, 0.7, 0.3], [0.05, 0.0, 0.0, 0.0, 0.1]])
     before = jnp.array([False, False, False, False, True])
-    out, latched = held_nominal(si, s, u, before, goal, 0.05, *_box(si))
+    out, latched = held_nominal(si, s, u, before, goal, 0.05, None, *_box(si))
     np.testing.assert_array_equal(np.asarray(latched), [True, True, False, False, True])
     out = np.asarray(out)
     np.testing.assert_allclose(out[:, [0, 1, 4]], 0.0, atol=1e-5)
@@ -81,3 +81,19 @@ def test_a_robot_that_arrived_holds_still_at_its_goal(name, latest):
         assert arrival < latest, arrival
         after = np.sum(np.linalg.norm(np.diff(p[arrival:], axis=0), axis=1))
         assert after < 0.2, (arrival, after)  # the diffusion alone: 0.54 m (single integrator)
+
+
+def test_steer_heading_turns_a_held_unicycle_on_the_spot():
+    uni = dynamics.get("unicycle", dt=0.1)
+    s = jnp.array([[1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [0.0, 1.0, -3.0]])
+    u = jnp.zeros((2, 3))
+    lo, hi = _box(uni)
+    goal_heading = jnp.float32(0.5)
+    for _ in range(60):
+        u = steer_heading(uni, s, hold_control(uni, s, u, lo, hi)[0], goal_heading, lo, hi)
+        s = uni.step(s, u)
+    heading_error = np.mod(np.asarray(s[2]) - 0.5 + np.pi, 2 * np.pi) - np.pi
+    np.testing.assert_allclose(heading_error, 0.0, atol=1e-3)
+    np.testing.assert_allclose(np.asarray(s[:2]), [[1.0] * 3, [2.0] * 3], atol=1e-4)
+    # NaN: no goal heading, the control comes back unchanged
+    np.testing.assert_array_equal(np.asarray(steer_heading(uni, s, u, jnp.nan, lo, hi)), u)
