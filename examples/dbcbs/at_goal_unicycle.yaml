@@ -1,0 +1,18 @@
+environment:
+  min: [0, 0]
+  max: [3, 1.5]
+  obstacles:
+    - type: box
+      center: [0.75, 0.25]
+      size: [1.5, 0.5]
+    - type: box
+      center: [0.75, 1.25]
+      size: [1.5, 0.5]
+   
+robots:
+  - type: unicycle_first_order_0
+    start: [0.5,0.75,0] # x,y,theta
+    goal: [2.5,0.75,0] # x,y,theta
+  - type: unicycle_first_order_0
+    start: [1.5,0.75,0] # x,y,theta
+    goal: [1.5,0.75,0] # x,y,theta

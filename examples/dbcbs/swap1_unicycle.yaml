@@ -1,0 +1,9 @@
+environment:
+  min: [0, 0]
+  max: [5, 5]
+  obstacles: []
+robots:
+  - type: unicycle_first_order_0
+    start: [1,2.5,0] 
+    goal: [4,2.5,0]
+ 

@@ -1,0 +1,17 @@
+environment:
+  min: [0.0, 0.0]
+  max: [5, 5]
+  obstacles:
+    - type: box
+      center: [2.5, 3.9]
+      size: [0.2, 2.2]
+    - type: box
+      center: [2.5, 1.1]
+      size: [0.2, 2.2]
+robots:
+  - type: unicycle_first_order_0
+    start: [1,1,0] 
+    goal: [4,3,0] 
+  - type: unicycle_first_order_0
+    start: [4,3,0] 
+    goal: [1,1,0] 

@@ -1,0 +1,212 @@
+"""A folder of dynobench instances (the db-CBS suite), planned one by one and checked.
+
+``python -m mdoc.bench.dbcbs FOLDER [--time-limit S] [--out DIR]``
+
+Every ``*.yaml`` in ``FOLDER`` (sorted by name) is planned as a user would:
+``python -m mdoc.cli plan INSTANCE --time-limit S`` at the defaults, in a
+process of its own (a running planner call is not interrupted at the time
+limit, so each child also gets a hard wall limit of ``S + --grace`` seconds),
+and the plan is checked by ``verify`` inside that command. One row per instance:
+
+* ``status``: the planner's (``solved``, ``time_limit``, ``no_solution``, ...),
+  ``refused`` for an instance the command rejects (its one-line reason in
+  ``note``), ``killed`` past the wall limit;
+* ``verified``: ``PASS`` / ``FAIL`` from ``verify`` (the failed checks in
+  ``note``), ``-`` where there is no plan;
+* ``time_s``: the planner's wall time, compilation included [s];
+* ``expansions``: CBS expansions;
+* ``P_m``: path length P summed over the robots [m] (``mdoc.metrics``);
+* ``duration_s``: the sum over the robots of the time each arrives at its goal
+  for good (its last entry into the goal tolerance) [s], the trajectory
+  duration db-CBS reports as its cost; ``makespan_s``: the latest of them.
+
+A *false success* is a row whose planner said ``solved`` and whose ``verify``
+said ``FAIL``; the summary counts them. Writes ``dbcbs.csv`` and ``dbcbs.md``
+to ``--out`` and the plan files under ``--out/plans/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from mdoc._signals import run_command
+from mdoc.errors import InvalidInputError
+
+FIELDS = (
+    "instance",
+    "robots",
+    "status",
+    "verified",
+    "time_s",
+    "expansions",
+    "P_m",
+    "duration_s",
+    "makespan_s",
+    "note",
+)
+
+#: Extra wall time [s] a child gets past its time limit before it is killed.
+GRACE_S = 120.0
+
+
+def arrival_times(plan) -> np.ndarray:
+    """``(N,)`` [s]: when each robot of a plan enters its goal tolerance for the last time.
+
+    The tolerance is the plan's goal tolerance, else each robot's radius; a
+    robot that ends outside it gets the plan's whole duration.
+    """
+    from mdoc.pictures import plan_positions
+
+    positions = plan_positions(plan)  # (N, H, 2)
+    goals = np.asarray(plan.goals, np.float64)[:, :2]
+    tol = plan.radii if plan.goal_tolerance is None else np.full(len(goals), plan.goal_tolerance)
+    inside = np.linalg.norm(positions - goals[:, None], axis=-1) <= np.asarray(tol)[:, None]
+    steps = positions.shape[1]
+    # index of the first step of the final run of steps inside the tolerance
+    last_out = np.where(~inside, np.arange(steps)[None], -1).max(axis=1)
+    return np.minimum(last_out + 1, steps - 1) * plan.dt
+
+
+def plan_row(path: Path, time_limit: float, grace: float, plans: Path) -> dict:
+    """One row of the table (module docstring) for the instance at ``path``."""
+    from verify.planfile import read_plan
+
+    out_dir = plans / path.stem
+    command = [
+        sys.executable,
+        "-m",
+        "mdoc.cli",
+        "plan",
+        str(path),
+        "--time-limit",
+        str(time_limit),
+        "--no-pictures",
+        "--json",
+        "--out",
+        f"{out_dir}{os.sep}",
+    ]
+    row = dict.fromkeys(FIELDS, "")
+    row.update(instance=path.stem, verified="-")
+    began = time.perf_counter()
+    try:
+        child = subprocess.run(command, capture_output=True, text=True, timeout=time_limit + grace)
+    except subprocess.TimeoutExpired:
+        row.update(status="killed", time_s=round(time.perf_counter() - began, 1))
+        row["note"] = f"no answer in {time_limit + grace:g} s"
+        return row
+    if child.returncode == 2:
+        lines = child.stderr.strip().splitlines()
+        row.update(status="refused", note=lines[-1] if lines else "")
+        return row
+    try:
+        out = json.loads(child.stdout)
+    except json.JSONDecodeError:
+        lines = (child.stderr or child.stdout).strip().splitlines()
+        row.update(status=f"exit {child.returncode}", note=lines[-1] if lines else "")
+        return row
+    row.update(
+        robots=len(out["robots"]),
+        status=out["status"],
+        time_s=round(out["wall_time_s"], 1),
+        expansions=out["expansions"],
+    )
+    if out["verified"] is not None:
+        row["verified"] = "PASS" if out["verified"] else "FAIL"
+        failed = [c["name"] for c in out["verdict"]["checks"] if not c["passed"]]
+        row["note"] = " ".join(failed)
+    plan_file = out["files"].get("plan")
+    if plan_file:
+        plan = read_plan(plan_file)
+        arrive = arrival_times(plan)
+        row.update(
+            P_m=round(sum(r["path length [m]"] for r in out["robots"]), 2),
+            duration_s=round(float(np.sum(arrive)), 2),
+            makespan_s=round(float(np.max(arrive)), 2),
+        )
+    return row
+
+
+def false_successes(rows: list[dict]) -> list[dict]:
+    """The rows whose planner said ``solved`` and whose ``verify`` said ``FAIL``."""
+    return [r for r in rows if r["status"] == "solved" and r["verified"] == "FAIL"]
+
+
+def markdown(rows: list[dict], command: str, machine: str) -> str:
+    """The summary line, the table and how it was made."""
+    good = [r for r in rows if r["status"] == "solved" and r["verified"] == "PASS"]
+    false = false_successes(rows)
+    times = [r["time_s"] for r in good]
+    median = f"{statistics.median(times):.1f} s" if times else "-"
+    lines = [
+        f"{len(good)} of {len(rows)} instances solved and verified (median time {median});"
+        f" false successes (solved, verify FAIL): {len(false)}"
+        + (f" ({', '.join(r['instance'] for r in false)})" if false else "")
+        + ".",
+        "",
+        "| " + " | ".join(FIELDS) + " |",
+        "|" + "---|" * len(FIELDS),
+    ]
+    lines += ["| " + " | ".join(str(r[c]).replace("|", "/") for c in FIELDS) + " |" for r in rows]
+    lines += ["", f"Command: `{command}`", f"Machine: {machine}."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m mdoc.bench.dbcbs", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument("folder", type=Path, help="folder of dynobench instance YAML files")
+    parser.add_argument(
+        "--time-limit", type=float, default=60.0, help="search budget per instance [s] (60)"
+    )
+    parser.add_argument(
+        "--grace",
+        type=float,
+        default=GRACE_S,
+        help=f"wall time past the limit before a child is killed [s] ({GRACE_S:g})",
+    )
+    parser.add_argument("--out", type=Path, help="folder for dbcbs.csv, dbcbs.md and the plans")
+    args = parser.parse_args(argv)
+    if not args.folder.is_dir():
+        raise InvalidInputError(f"{args.folder} is not a folder")
+    if args.time_limit <= 0 or args.grace < 0:
+        raise InvalidInputError("--time-limit must be positive and --grace not negative")
+    paths = sorted(args.folder.glob("*.yaml"))
+    if not paths:
+        raise InvalidInputError(f"no *.yaml instances in {args.folder}")
+    with tempfile.TemporaryDirectory() as scratch:
+        plans = args.out / "plans" if args.out else Path(scratch)
+        rows = []
+        for path in paths:
+            row = plan_row(path, args.time_limit, args.grace, plans)
+            print(", ".join(f"{k}={row[k]}" for k in FIELDS), flush=True)
+            rows.append(row)
+    from mdoc.bench.planning_time import machine
+
+    given = list(sys.argv[1:] if argv is None else argv)
+    text = markdown(rows, " ".join(["python -m mdoc.bench.dbcbs", *given]), machine())
+    print(text)
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        with open(args.out / "dbcbs.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=FIELDS)
+            writer.writeheader()
+            writer.writerows(rows)
+        (args.out / "dbcbs.md").write_text(text)
+    return 1 if false_successes(rows) else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(run_command("python -m mdoc.bench.dbcbs", main))
