@@ -218,11 +218,19 @@ def free_distance(env: Map, start, goal, radius: float) -> float:
 
 
 def planning_horizon(
-    model, env: Map, starts, goals, *, slack: float = SLACK, radius: float = 0.05
+    model,
+    env: Map,
+    starts,
+    goals,
+    *,
+    slack: float = SLACK,
+    radius: float = 0.05,
+    map_floor: bool = True,
 ) -> int:
     """H for robots planned together on ``env``: the largest :func:`horizon_for` over them.
 
-    ``starts``, ``goals``: ``(N, 2)`` positions [m]. Never below :func:`map_horizon`.
+    ``starts``, ``goals``: ``(N, 2)`` positions [m]. Never below :func:`map_horizon`
+    unless ``map_floor`` is False (then never below :data:`ROUND_TO`).
     """
     starts = np.asarray(starts, np.float64).reshape(-1, 2)
     goals = np.asarray(goals, np.float64).reshape(-1, 2)
@@ -233,7 +241,7 @@ def planning_horizon(
             model,
             free_distance(env, s, g, radius),
             slack=slack,
-            minimum=map_horizon(env),
+            minimum=map_horizon(env) if map_floor else ROUND_TO,
             along=g - s,
         )
         for s, g in zip(starts, goals, strict=True)

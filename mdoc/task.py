@@ -131,7 +131,14 @@ class Scenario:
 
 
 def default_horizon(
-    model: dynamics.Model, map: Map, starts: Any, goals: Any, *, slack: float, radius: float
+    model: dynamics.Model,
+    map: Map,
+    starts: Any,
+    goals: Any,
+    *,
+    slack: float,
+    radius: float,
+    goal_states: bool = False,
 ) -> int:
     """The horizon H (states per trajectory) when a task gives none: the one place that decides.
 
@@ -140,9 +147,20 @@ def default_horizon(
     its reachable speed, times ``slack`` (the planner option ``horizon_slack``), never
     below the paper's horizon for the map's size (64 / 128 / 196). Starts
     ``(N, 2 or nx)`` and goals ``(N, 2)`` [m]; ``radius`` [m] the largest robot's.
+
+    A task with ``goal_states`` gets the rule alone, without the map's floor: a
+    robot that arrives long before the end must hold its whole goal state over
+    the rest, and a double integrator kept circling its goal (docs/design.md,
+    "Goal states").
     """
     return planning_horizon(
-        model, map, _start_positions(model, starts), goals, slack=slack, radius=radius
+        model,
+        map,
+        _start_positions(model, starts),
+        goals,
+        slack=slack,
+        radius=radius,
+        map_floor=not goal_states,
     )
 
 
@@ -199,7 +217,13 @@ def build_task(
         if "horizon" not in options:
             radius = float(np.max(radii))
             options["horizon"] = default_horizon(
-                model, map, starts, goals, slack=slack, radius=radius
+                model,
+                map,
+                starts,
+                goals,
+                slack=slack,
+                radius=radius,
+                goal_states=goal_states is not None,
             )
         config = MDOCConfig.create(**options)
     except MdocError as err:

@@ -303,3 +303,16 @@ def test_flags_on_a_listed_scenario_keep_each_robots_radius(tmp_path):
     np.testing.assert_array_equal(s.radii, [0.03, 0.08])
     with pytest.raises(InvalidInputError, match="lists its robots"):
         _from_flags([str(path), "--robots", "3"])
+
+
+def test_a_task_with_goal_states_gets_the_rule_without_the_map_floor():
+    swap = "tests/mdoc/fixtures/dbcbs/swap1_double_integrator.yaml"
+    with_states = mdoc.scenario.load_target(swap)
+    assert with_states.goal_states is not None
+    s = with_states
+    floored = task.default_horizon(s.model, s.map, s.starts, s.goals, slack=2.5, radius=0.05)
+    assert floored == 196  # the paper's horizon of a 5 x 5 m map
+    rule = task.default_horizon(
+        s.model, s.map, s.starts, s.goals, slack=2.5, radius=0.05, goal_states=True
+    )
+    assert s.config.horizon == rule < floored
