@@ -31,9 +31,8 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 import numpy as np
-import yaml
 
-from mdoc._input import read_yaml
+from mdoc._input import parse, read_yaml
 from mdoc.defaults import check_margin, robot_radii
 from mdoc.errors import (
     InfeasibleInstanceError,
@@ -249,7 +248,7 @@ def _builtin_names() -> tuple[str, ...]:
 @functools.cache
 def _builtin_dict(name: str) -> dict[str, Any]:
     text = resources.files("mdoc").joinpath(_MAP_DIR, f"{name}.yaml").read_text()
-    return yaml.safe_load(text)
+    return parse(text, source=f"built-in map {name}")
 
 
 def load_map(name_or_path: str | os.PathLike, *, dtype: Any = jnp.float32) -> Map:

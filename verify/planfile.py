@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from verify._json import JSONInputError, check_size, loads
 from verify.errors import PlanFormatError
 
 FORMAT = "mdoc-plan"
@@ -697,17 +698,18 @@ def read_plan(path: str | Path) -> Plan:
     """Read and validate a plan file. Raises :class:`PlanFormatError` with a one-line message."""
     path = Path(path)
     try:
+        check_size(path)
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise PlanFormatError(f"{path}: no such file") from None
     except (OSError, UnicodeDecodeError) as e:
         raise PlanFormatError(f"{path}: cannot read ({e})") from None
+    except JSONInputError as e:
+        raise PlanFormatError(f"{path}: {e}") from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise PlanFormatError(
-            f"{path}: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})"
-        ) from None
+        data = loads(text)
+    except JSONInputError as e:
+        raise PlanFormatError(f"{path}: not valid JSON ({e})") from None
     try:
         return plan_from_dict(data)
     except PlanFormatError as e:

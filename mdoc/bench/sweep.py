@@ -581,6 +581,9 @@ def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
             raise InvalidInputError(
                 f"--reference {path} is not a reference CSV (no column {missing[0]!r})"
             )
+        twice = [c for i, c in enumerate(header) if c in header[:i]]
+        if twice:
+            raise InvalidInputError(f"--reference {path} has the column {twice[0]!r} twice")
         for row in reader:
             if row["method"] == "MDOC-CBS" and row["instance"] in ours:
                 try:

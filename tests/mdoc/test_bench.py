@@ -458,3 +458,10 @@ def test_expansions_plot_covers_the_2x2_instances(tmp_path):
     path = plots.plot_expansions(rows, reference, sweep._PAPER_2X2, tmp_path)
     assert path == tmp_path / "expansions_2x2.png" and path.stat().st_size > 10_000
     assert plots.plot_expansions(rows, {}, ("empty-weave",), tmp_path / "none") is None
+
+
+def test_reference_csv_with_a_column_twice_is_refused(tmp_path):
+    path = tmp_path / "ref.csv"
+    path.write_text("method,instance,robots,robots\nMDOC-CBS,empty_circle,3,8\n")
+    with pytest.raises(InvalidInputError, match="has the column 'robots' twice"):
+        sweep.read_reference(path)

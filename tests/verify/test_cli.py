@@ -30,6 +30,16 @@ def files(tmp_path_factory, base_plan):
     data["dynamics"]["name"] = "unicycle"  # 2-D states, but the unicycle has nx = 3
     paths["mismatch"] = d / "mismatch.json"
     paths["mismatch"].write_text(json.dumps(data), encoding="utf-8")
+    good = paths["good"].read_text(encoding="utf-8")
+    paths["robots twice"] = d / "twice.json"  # the second list is the bad plan's
+    bad_robots = json.dumps(json.loads(paths["bad"].read_text(encoding="utf-8"))["robots"])
+    paths["robots twice"].write_text(good.rstrip()[:-1] + f', "robots": {bad_robots}}}')
+    data = json.loads(good)
+    data["planner"]["deep"] = json.loads("[" * 900 + "]" * 900)
+    paths["deep planner"] = d / "deep.json"
+    paths["deep planner"].write_text(json.dumps(data), encoding="utf-8")
+    paths["5000 deep"] = d / "deep5000.json"
+    paths["5000 deep"].write_text(good.rstrip()[:-1] + ', "x": ' + "[" * 5000 + "]" * 5000 + "}")
     return paths
 
 
@@ -59,6 +69,9 @@ def test_fail_json(files, capsys):
         ("unknown", "hovercraft"),
         ("mismatch", "nx=2, nu=2 but model 'unicycle' has nx=3"),
         ("missing", "no such file"),
+        ("robots twice", "duplicate key 'robots'"),
+        ("deep planner", "nested more than 64 levels deep"),
+        ("5000 deep", "nested more than 64 levels deep"),
     ],
 )
 def test_bad_input_one_line_exit_2(files, tmp_path, capsys, name, message):

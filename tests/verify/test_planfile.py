@@ -193,7 +193,7 @@ def test_malformed_file_one_line_error(tmp_path, edit, message):
 
 
 def test_bad_json_and_missing_file(tmp_path):
-    with pytest.raises(PlanFormatError, match=r"not valid JSON \(.* line 1 column"):
+    with pytest.raises(PlanFormatError, match=r"not valid JSON \(line 1, column"):
         read_plan(_write(tmp_path, '{"format": '))
     with pytest.raises(PlanFormatError, match="no such file"):
         read_plan(tmp_path / "nope.json")

@@ -1,0 +1,128 @@
+"""Files read from disk and output paths that are not regular files, through the ``mdoc`` command.
+
+Refused input is exit 2 with one line on stderr, before any planning, leaving no file;
+outputs never replace a link, a named pipe or a device with a regular file.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import pytest
+
+from mdoc.scenario import load_scenario
+
+
+@pytest.fixture
+def no_planning(monkeypatch):
+    """Fail the test if anything starts planning."""
+    from mdoc import cbs
+
+    monkeypatch.setattr(cbs, "solve", lambda *a, **k: pytest.fail("planned"))
+    monkeypatch.setattr(cbs.prioritized, "solve", lambda *a, **k: pytest.fail("planned"))
+
+
+BOMB = "".join(f"b{i}: &b{i} [{', '.join([f'*b{i - 1}'] * 9)}]\n" for i in range(1, 10))
+
+FILES = {
+    "robots twice": (
+        "s.yaml",
+        "map: empty\nrobots:\n  - {start: [-0.8, 0], goal: [0.8, 0]}\n"
+        "robots:\n  - {start: [0.8, 0], goal: [-0.8, 0]}\n",
+        "line 4, column 1: duplicate key 'robots'",
+    ),
+    "map twice": ("s.yaml", "map: empty\nmap: wall\nsetup: {}\n", "duplicate key 'map'"),
+    "json robots twice": (
+        "s.json",
+        '{"map": "empty", "setup": {}, "setup": {"type": "weave"}}',
+        "duplicate key 'setup'",
+    ),
+    "alias bomb": (
+        "s.yaml",
+        "map: empty\nsetup: {}\nb0: &b0 [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\n" + BOMB,
+        "aliases expand the document by",
+    ),
+    "dynobench alias bomb": (
+        "db.yaml",
+        "environment: {min: [0, 0], max: [3, 1.5], obstacles: []}\n"
+        "robots:\n  - {type: single_integrator_0, start: [0.5, 0.5], goal: [2.5, 1.0]}\n"
+        "b0: &b0 [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\n" + BOMB,
+        "aliases expand the document by",
+    ),
+    "recursive planner": (
+        "s.yaml",
+        "map: empty\nsetup: {}\nplanner: &p {x: *p}\n",
+        "an alias refers to a node that contains it",
+    ),
+    "5000 deep yaml": ("s.yaml", "map: " + "[" * 5000 + "]" * 5000, "nested more than 64"),
+    "5000 deep json": ("s.json", '{"map": ' + "[" * 5000 + "]" * 5000 + "}", "nested more than"),
+    "map file key twice": ("m.yaml", "bounds: [-1, 1, -1, 1]\nbounds: [0, 1, 0, 1]\n", "twice"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FILES))
+def test_malformed_file_is_one_line_exit_2(case, tmp_path, run_cli, no_planning):
+    name, text, expected = FILES[case]
+    expected = expected.replace("twice", "duplicate key 'bounds'")
+    (tmp_path / name).write_text(text)
+    code, out, err = run_cli(["plan", str(tmp_path / name), "--out", str(tmp_path / "p.json")])
+    assert code == 2, err
+    assert err.startswith("mdoc: error: ") and len(err.strip().splitlines()) == 1, err
+    assert expected in err and "Traceback" not in err and out == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]
+
+
+def test_exponent_notation_in_a_scenario_is_a_number(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("map: empty\nradius: 4e-2\nsetup: {type: circle, robots: 2}\n")
+    assert list(load_scenario(path).radii) == pytest.approx([0.04, 0.04])
+
+
+# ------------------------------------------------------------------ outputs that are not files
+
+
+def test_plan_writes_through_a_link_and_a_device(tmp_path, run_cli, tiny):
+    target = tmp_path / "kept" / "plan.json"
+    target.parent.mkdir()
+    target.write_text("old")
+    link = tmp_path / "plan.json"
+    link.symlink_to(target)
+    argv = ["plan", *tiny, "--no-verify", "--no-pictures", "--quiet", "--out", str(link)]
+    device = tmp_path / "null.yaml"
+    if os.geteuid() == 0:  # a character device of our own: the same device as /dev/null
+        os.mknod(device, 0o666 | 0o020000, os.makedev(1, 3))
+        argv += ["--result-yaml", str(device)]
+    code, _, err = run_cli(argv)
+    assert code in (0, 1), err
+    assert link.is_symlink() and os.readlink(link) == str(target)
+    assert target.read_text().startswith("{")
+    if os.geteuid() == 0:
+        assert device.is_char_device()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["kept", "plan.json"] + (["null.yaml"] if os.geteuid() == 0 else [])
+    )
+
+
+def test_picture_is_written_into_a_named_pipe(tmp_path, run_cli):
+    pipe = tmp_path / "map.png"
+    os.mkfifo(pipe)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(pipe.read_bytes()), daemon=True)
+    reader.start()
+    code, _, err = run_cli(["maps", "empty", "--png", str(pipe)])
+    reader.join(timeout=30)
+    assert code == 0, err
+    assert got and got[0].startswith(b"\x89PNG")
+    assert pipe.is_fifo() and os.listdir(tmp_path) == ["map.png"]
+
+
+def test_a_socket_at_an_output_path_is_refused(tmp_path, run_cli):
+    import socket
+
+    where = tmp_path / "s.png"
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind(str(where))
+        code, _, err = run_cli(["maps", "empty", "--png", str(where)])
+    assert code == 2 and "is not a file" in err and len(err.splitlines()) == 1, err
+    assert where.is_socket()
