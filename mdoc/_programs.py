@@ -38,6 +38,8 @@ from typing import Any
 
 import jax
 
+from mdoc._xla import repair_unreadable_entries
+
 logger = logging.getLogger(__name__)
 
 FOLDER = "mdoc-programs"
@@ -46,6 +48,7 @@ _TRACED_PACKAGES = ("mdoc", "dynamics")
 
 _loaded: dict[str, tuple[Callable, Any]] = {}  # key -> (jitted export call, output tree)
 _unexportable: set[str] = set()  # keys whose executable could not be kept, in this process
+_rewriting: list[Path] = []  # the first unreadable kept program (one warning per process)
 
 
 def folder() -> Path | None:
@@ -69,6 +72,7 @@ def call(fun: Callable, static: dict[str, Any], **dynamic: Any) -> Any:
     where = folder()
     if where is None:
         return fun(**static, **dynamic)
+    repair_unreadable_entries()
     leaves, tree = jax.tree.flatten(dynamic)
     key = _key(fun, static, tree, leaves)
     if key in _unexportable:
@@ -94,6 +98,9 @@ def _load(path: Path) -> tuple[Callable, Any] | None:
     except Exception as exc:  # noqa: BLE001  (missing, truncated, from another version)
         if path.exists():
             logger.debug("cannot load %s: %s", path, exc)
+            if not _rewriting:
+                _rewriting.append(path)
+                logger.warning("kept program %s cannot be read; rewriting it", path)
         return None
 
 

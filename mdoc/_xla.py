@@ -38,7 +38,10 @@ same speed set ``XLA_FLAGS`` before importing JAX.
 
 from __future__ import annotations
 
+import importlib.abc
 import importlib.metadata
+import importlib.util
+import logging
 import os
 import sys
 from pathlib import Path
@@ -57,11 +60,7 @@ def apply_cpu_flags() -> bool:
     """
     if os.environ.get("MDOC_XLA_DEFAULTS", "1") == "0" or "XLA_FLAGS" in os.environ:
         return False
-    try:
-        version = importlib.metadata.version("jaxlib")
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    if not version.startswith(_CHECKED_JAXLIB):
+    if not _jaxlib_checked():
         return False
     os.environ["XLA_FLAGS"] = " ".join(CPU_FLAGS)
     return True
@@ -77,6 +76,10 @@ def pin_cores(cores) -> None:
     cores = set(cores)
     if not hasattr(os, "sched_setaffinity"):
         raise InvalidInputError("pinning to CPU cores is not supported on this system")
+    missing = sorted(cores - os.sched_getaffinity(0))  # Linux pins to the rest silently
+    if missing:
+        allowed = sorted(os.sched_getaffinity(0))
+        raise InvalidInputError(f"no CPU core {missing[0]} here (available: {allowed})")
     try:
         os.sched_setaffinity(0, cores)
     except (OSError, ValueError) as exc:
@@ -120,13 +123,17 @@ def apply_compile_cache(path: str | os.PathLike | None = None) -> Path | None:
     else:
         chosen = None if str(path) == "none" else Path(path).expanduser().resolve()
     if chosen is not None and chosen.exists() and not chosen.is_dir():
-        raise InvalidInputError(f"compilation cache {chosen} is a file; it must be a folder")
+        if path is not None:
+            raise InvalidInputError(f"compilation cache {chosen} is a file; it must be a folder")
+        _warn_once(f"compilation cache {chosen} is a file, not a folder; compiling without it")
+        chosen = None
     if chosen is None:
         os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
     else:
         os.environ["JAX_COMPILATION_CACHE_DIR"] = str(chosen)
         os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
         os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+        repair_unreadable_entries()
     if "jax" in sys.modules:  # JAX read the variables when it was imported
         jax = sys.modules["jax"]
         jax.config.update("jax_compilation_cache_dir", None if chosen is None else str(chosen))
@@ -135,6 +142,85 @@ def apply_compile_cache(path: str | os.PathLike | None = None) -> Path | None:
                 value = kind(os.environ[f"JAX_PERSISTENT_CACHE_{name.upper()}"])
                 jax.config.update(f"jax_persistent_cache_{name}", value)
     return chosen
+
+
+def _warn_once(message: str) -> None:
+    if message not in _warned:
+        _warned.add(message)
+        logging.getLogger("mdoc").warning(message)
+
+
+_warned: set[str] = set()
+
+
+def repair_unreadable_entries() -> None:
+    """Make JAX rewrite the compilation cache entries it cannot read, warning once.
+
+    JAX warns about an unreadable entry (truncated, garbled) on every
+    compilation that looks it up, then compiles but never writes the key again
+    (its cache keeps an existing file), so the entry stays broken and every
+    later start compiles. Wrapped here: an entry that fails to load is deleted,
+    one warning names the cache, and JAX's own write after compiling replaces
+    it. Applied only on the jaxlib versions checked (:data:`_CHECKED_JAXLIB`),
+    since it wraps a function of JAX's internals; idempotent. If JAX is not
+    imported yet, it is applied when JAX loads its cache module (importing JAX
+    here would slow every command down, ``--help`` included).
+    """
+    if "jax._src.compilation_cache" in sys.modules:
+        _wrap_cache_reads(sys.modules["jax._src.compilation_cache"])
+    elif not any(isinstance(f, _AfterCacheImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterCacheImport())
+
+
+class _AfterCacheImport(importlib.abc.MetaPathFinder):
+    """Wraps JAX's cache reads (:func:`_wrap_cache_reads`) right after JAX imports its module."""
+
+    def find_spec(self, name, path, target=None):
+        if name != "jax._src.compilation_cache":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:
+            return spec
+        run = spec.loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            _wrap_cache_reads(module)
+
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+def _wrap_cache_reads(cache) -> None:
+    read = cache.get_executable_and_time
+    if getattr(read, "_mdoc_repairs", False) or not _jaxlib_checked():
+        return
+
+    def get_executable_and_time(cache_key, *args, **kwargs):
+        try:
+            return read(cache_key, *args, **kwargs)
+        except Exception as exc:  # noqa: BLE001  (any unreadable entry: compile afresh)
+            folder = getattr(cache._cache, "path", None)
+            if folder is None:
+                raise
+            entry = Path(str(folder)) / f"{cache_key}-cache"
+            entry.unlink(missing_ok=True)
+            _warn_once(
+                f"compilation cache {folder} had unreadable entries ({type(exc).__name__});"
+                " compiling and rewriting them"
+            )
+            return None, None
+
+    get_executable_and_time._mdoc_repairs = True
+    cache.get_executable_and_time = get_executable_and_time
+
+
+def _jaxlib_checked() -> bool:
+    try:
+        return importlib.metadata.version("jaxlib").startswith(_CHECKED_JAXLIB)
+    except importlib.metadata.PackageNotFoundError:
+        return False
 
 
 def apply_gpu_memory(processes: int = 1) -> dict[str, str]:

@@ -15,11 +15,15 @@ from typing import Any
 import numpy as np
 
 from mdoc.errors import InvalidInputError
+from verify.planfile import MAX_COORD, MIN_SIZE
 
-__all__ = ["ROBOT_MARGIN", "ROBOT_RADIUS", "check_margin", "robot_radii"]
+__all__ = ["MAX_SEED", "ROBOT_MARGIN", "ROBOT_RADIUS", "check_margin", "check_seed", "robot_radii"]
 
 ROBOT_RADIUS = 0.05
 """[m] default robot radius R (the paper's robots)."""
+
+MAX_SEED = 2**32 - 1
+"""Largest planner seed: JAX keys hold 32 bits, so a larger seed would repeat a smaller one's."""
 
 ROBOT_MARGIN = 0.005
 """[m] default extra robot-robot separation: conflicts are closer than R_i + R_j + margin."""
@@ -38,7 +42,8 @@ def robot_radii(
         (default ``where[{i}]``), e.g. ``"robots[{i}].radius"``.
 
     Raises:
-      InvalidInputError: a wrong count, a non-number, a non-finite or non-positive radius.
+      InvalidInputError: a wrong count, a non-number, a non-finite or non-positive radius,
+        or one outside what a plan file holds ([MIN_SIZE, MAX_COORD] of verify.planfile).
     """
     values = np.asarray(radius, dtype=object).reshape(-1) if np.ndim(radius) else [radius]
     if np.ndim(radius) and len(values) != count:
@@ -52,6 +57,11 @@ def robot_radii(
             raise InvalidInputError(f"{name} must be finite, got {float(value)}")
         if float(value) <= 0:
             raise InvalidInputError(f"{name} must be positive, got {float(value):g}")
+        if not MIN_SIZE <= float(value) <= MAX_COORD:
+            raise InvalidInputError(
+                f"{name} must be in [{MIN_SIZE:g}, {MAX_COORD:g}] m (what plan files hold),"
+                f" got {float(value):g}"
+            )
         out[i] = float(value)
     return np.broadcast_to(out, (count,)).copy()
 
@@ -63,3 +73,12 @@ def check_margin(margin: Any, where: str = "margin") -> float:
     if not (math.isfinite(float(margin)) and float(margin) >= 0):
         raise InvalidInputError(f"{where} must be a finite number >= 0, got {margin}")
     return float(margin)
+
+
+def check_seed(seed: Any, where: str = "seed") -> int:
+    """``seed`` as an int in ``[0, MAX_SEED]``; raises :class:`InvalidInputError` otherwise."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise InvalidInputError(f"{where} must be an integer, got {seed!r}")
+    if not 0 <= seed <= MAX_SEED:
+        raise InvalidInputError(f"{where} must be in [0, {MAX_SEED}] (32 bits), got {seed}")
+    return int(seed)

@@ -40,6 +40,7 @@ from mdoc.errors import (
     UnknownNameError,
     did_you_mean,
 )
+from verify.planfile import MAX_COORD, MIN_SIZE
 
 __all__ = [
     "Map",
@@ -113,15 +114,25 @@ class Map:
             )
         bx = _as_float_array(boxes, (None, 4), "boxes [cx, cy, sx, sy]")
         cc = _as_float_array(circles, (None, 3), "circles [cx, cy, r]")
+        for what, values in (("map bounds", b), ("boxes", bx), ("circles", cc)):
+            if values.size and float(np.max(np.abs(values))) > MAX_COORD:
+                raise InvalidInputError(
+                    f"{what}: {float(np.max(np.abs(values))):g} m is beyond the {MAX_COORD:g} m"
+                    " that plan files hold"
+                )
         for i, (cx, cy, sx, sy) in enumerate(bx):
             if sx <= 0 or sy <= 0:
                 raise InvalidInputError(f"box {i} has a non-positive size ({sx}, {sy})")
+            if min(sx, sy) < MIN_SIZE:
+                raise InvalidInputError(f"box {i} has a side below {MIN_SIZE:g} m ({sx}, {sy})")
             misses_x = cx + sx / 2 <= b[0] or cx - sx / 2 >= b[1]
             if misses_x or cy + sy / 2 <= b[2] or cy - sy / 2 >= b[3]:
                 raise InvalidInputError(f"box {i} at ({cx}, {cy}) lies outside the workspace")
         for i, (cx, cy, r) in enumerate(cc):
             if r <= 0:
                 raise InvalidInputError(f"circle {i} has a non-positive radius {r}")
+            if r < MIN_SIZE:
+                raise InvalidInputError(f"circle {i} has a radius {r:g} below {MIN_SIZE:g} m")
             gap = math.hypot(max(b[0] - cx, 0, cx - b[1]), max(b[2] - cy, 0, cy - b[3]))
             if gap >= r:
                 raise InvalidInputError(f"circle {i} at ({cx}, {cy}) lies outside the workspace")

@@ -255,9 +255,18 @@ def _frame_times(horizon: int, max_frames: int) -> tuple[list[int], int]:
     return frames_at, stride
 
 
+_LONGEST_GIF_DELAY_MS = 655_350
+
+
 def _write_gif(images: list, frame_time: float, path: str | os.PathLike) -> Path:
-    """Write PIL images as a looping GIF, ``frame_time`` [s] per frame, atomically."""
-    duration = max(20, round(1000 * frame_time))  # [ms]; GIF players floor tiny delays
+    """Write PIL images as a looping GIF, ``frame_time`` [s] per frame, atomically.
+
+    GIF delays are whole centiseconds of 16 bits: a frame time past 655.35 s
+    plays at that (a plan of huge steps), one below 20 ms at 20 ms (players
+    floor tiny delays).
+    """
+    duration = min(max(20.0, 1000 * frame_time), _LONGEST_GIF_DELAY_MS)  # [ms]
+    duration = round(duration)
     out = Path(path)
     with atomic_output(out) as tmp:
         images[0].save(

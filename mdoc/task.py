@@ -30,7 +30,7 @@ import numpy as np
 import dynamics
 from mdoc.cbs import SearchOptions
 from mdoc.config import MDOCConfig
-from mdoc.defaults import ROBOT_RADIUS, robot_radii
+from mdoc.defaults import ROBOT_RADIUS, check_seed, robot_radii
 from mdoc.errors import InvalidInputError, MdocError
 from mdoc.maps import Map, check_positions
 from mdoc.problem import Problem
@@ -208,7 +208,7 @@ def build_task(
     for array in (starts, goals, radii) + (() if goal_states is None else (goal_states,)):
         array.flags.writeable = False
     fields = (str(name), map, starts, goals, radii, goal_tolerance, model, config, search)
-    return Scenario(*fields, seed=int(seed), setup=setup, goal_states=goal_states)
+    return Scenario(*fields, seed=check_seed(seed), setup=setup, goal_states=goal_states)
 
 
 def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):

@@ -705,6 +705,7 @@ def run(args: argparse.Namespace) -> int:
     apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
     import dynamics
     from mdoc.bench import executors, plots
+    from mdoc.cbs import SearchOptions
     from mdoc.config import MDOCConfig
 
     if args.preset not in PRESETS:
@@ -721,8 +722,10 @@ def run(args: argparse.Namespace) -> int:
     time_limit = preset.time_limit if args.time_limit is None else args.time_limit
     if seeds < 1:
         raise InvalidInputError(f"--seeds must be at least 1, got {seeds}")
-    if not time_limit > 0:
-        raise InvalidInputError(f"--time-limit must be positive, got {time_limit}")
+    try:
+        SearchOptions.create(time_limit=time_limit)  # what mdoc plan accepts
+    except InvalidInputError as err:
+        raise InvalidInputError(f"--{err}".replace("time_limit", "time-limit", 1)) from None
     if args.workers < 0:
         raise InvalidInputError(f"--workers must be >= 0, got {args.workers}")
     instances = preset.instances

@@ -115,8 +115,9 @@ class SearchOptions:
                 f"unknown search option {unknown[0]!r}; known options: {', '.join(sorted(names))}"
             )
         out = cls(**options)
-        if not (_is_number(out.time_limit) and out.time_limit > 0):
-            raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
+        limit = out.time_limit
+        if not (_is_number(limit) and math.isfinite(limit) and limit > 0):
+            raise InvalidInputError(f"time_limit must be a positive finite number, got {limit!r}")
         if not (_is_number(out.margin) and math.isfinite(out.margin) and out.margin >= 0):
             raise InvalidInputError(f"margin must be a number >= 0, got {out.margin!r}")
         for name, low in (

@@ -126,3 +126,72 @@ def test_a_socket_at_an_output_path_is_refused(tmp_path, run_cli):
         code, _, err = run_cli(["maps", "empty", "--png", str(where)])
     assert code == 2 and "is not a file" in err and len(err.splitlines()) == 1, err
     assert where.is_socket()
+
+
+# ------------------------------------------------------- values checked before planning
+
+VALUES = {
+    "seed past 64 bits": (["--seed", "9223372036854775808"], "seed must be in [0, 4294967295]"),
+    "seed past 32 bits": (["--seed", "4294967296"], "seed must be in [0, 4294967295] (32 bits)"),
+    "samples past int32": (["--samples", "2147483648"], "num_samples must be at most 1048576"),
+    "steps that outrun the clock": (
+        ["--steps", "100000000000", "--time-limit", "60"],
+        "num_steps must be at most 10000",
+    ),
+    "candidate states": (
+        ["--samples", "1048576", "--horizon", "1000"],
+        "num_samples x horizon must be at most",
+    ),
+    "radius below a micrometre": (["--radius", "1e-7"], "radius must be in [1e-06, 1e+06] m"),
+    "radius past 1000 km": (["--radius", "1e7"], "radius must be in [1e-06, 1e+06] m"),
+    "cores not present": (["--cpus", "0", "99999"], "no CPU core 99999 here"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(VALUES))
+def test_values_the_planner_or_writer_cannot_take_are_refused_first(
+    case, tmp_path, run_cli, no_planning
+):
+    extra, expected = VALUES[case]
+    before = os.sched_getaffinity(0)
+    code, out, err = run_cli(["plan", "--out", str(tmp_path / "p.json"), *extra])
+    os.sched_setaffinity(0, before)
+    assert code == 2, err
+    assert err.startswith("mdoc: error: ") and len(err.strip().splitlines()) == 1, err
+    assert expected in err and "Traceback" not in err and out == ""
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_huge_map_is_refused_before_planning(tmp_path, run_cli, no_planning):
+    (tmp_path / "big.yaml").write_text("bounds: [-1.0e300, 1.0e300, -1, 1]\n")
+    code, _, err = run_cli(["plan", str(tmp_path / "big.yaml"), "--out", str(tmp_path / "p.json")])
+    assert code == 2 and "1e+300 m is beyond the 1e+06 m that plan files hold" in err, err
+    assert os.listdir(tmp_path) == ["big.yaml"]
+
+
+def test_bench_refuses_an_infinite_time_limit_as_plan_does(tmp_path, run_cli, no_planning):
+    for argv in (["plan"], ["bench", "--preset", "smoke", "--workers", "1"]):
+        code, _, err = run_cli([*argv, "--time-limit", "inf", "--out", str(tmp_path / "x")])
+        assert code == 2 and "finite" in err and len(err.splitlines()) == 1, err
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_gif_of_huge_steps_is_written(tmp_path):
+    import numpy as np
+
+    from mdoc import pictures
+    from verify.planfile import Plan
+
+    x = np.stack([np.linspace([-0.5, 0.0], [0.5, 0.0], 3)])
+    plan = Plan.create(
+        states=x,
+        controls=np.zeros((1, 2, 2)),
+        starts=x[:, 0],
+        goals=x[:, -1],
+        dt=1e300,
+        dynamics="single_integrator",
+        bounds=[-1.0, 1.0, -1.0, 1.0],
+        map_name="test",
+    )
+    out = pictures.save_gif(plan, tmp_path / "huge.gif")
+    assert out.read_bytes().startswith(b"GIF8")

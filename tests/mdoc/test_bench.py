@@ -170,6 +170,7 @@ def test_paper_presets_cover_the_issue_instances():
         ({"instances": "empty-weave"}, UnknownNameError, "empty-weave"),
         ({"seeds": 0}, InvalidInputError, "seeds"),
         ({"time_limit": -1.0}, InvalidInputError, "time-limit"),
+        ({"time_limit": float("inf")}, InvalidInputError, "--time-limit must be .* finite.* inf"),
         ({"robots": "two"}, InvalidInputError, "robots"),
         ({"option": [("bogus", 1)]}, UnknownNameError, "bogus"),
         ({"option": [("temperature", -1.0)]}, InvalidInputError, "temperature"),

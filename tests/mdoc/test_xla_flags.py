@@ -46,8 +46,10 @@ def test_pin_cores_pins_and_names_bad_cores():
         assert os.sched_getaffinity(0) == {min(before)}
     finally:
         os.sched_setaffinity(0, before)
-    with pytest.raises(InvalidInputError, match=r"cannot pin to CPU cores \[4096\]"):
+    with pytest.raises(InvalidInputError, match=r"no CPU core 4096 here"):
         _xla.pin_cores([4096])
+    with pytest.raises(InvalidInputError, match=r"no CPU core 4096 here \(available: \["):
+        _xla.pin_cores([min(before), 4096])  # Linux would pin to the first alone
     assert os.sched_getaffinity(0) == before
 
 
@@ -103,6 +105,71 @@ def test_a_second_process_loads_the_compiled_program_from_the_cache(tmp_path):
     second = subprocess.run([sys.executable, "-c", program], env=env, capture_output=True)
     assert second.stdout == first.stdout
     assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == entries  # nothing new
+
+
+_CACHED_SUM = (
+    "from mdoc._xla import apply_compile_cache; apply_compile_cache();"
+    "import jax, jax.numpy as jnp;"
+    "print(float(jax.jit(lambda x: jnp.cos(x) @ x)(jnp.ones((5, 5))).sum()))"
+)
+
+
+def test_an_unreadable_cache_entry_is_rewritten_with_one_warning(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MDOC_COMPILE_CACHE": str(tmp_path / "cache")}
+    env.pop("JAX_COMPILATION_CACHE_DIR", None)
+
+    def run():
+        done = subprocess.run([sys.executable, "-c", _CACHED_SUM], env=env, capture_output=True)
+        assert done.returncode == 0, done.stderr
+        return done
+
+    first = run()
+    entries = sorted((tmp_path / "cache").glob("jit__lambda*-cache"))
+    assert entries
+    for entry in entries:
+        entry.write_bytes(entry.read_bytes()[:40])  # truncated
+    second = run()
+    assert second.stdout == first.stdout
+    warnings = second.stderr.decode().splitlines()
+    assert sum("unreadable entries" in line for line in warnings) == 1, warnings
+    assert not any("Error reading persistent compilation cache" in line for line in warnings)
+    assert all(len(entry.read_bytes()) > 40 for entry in entries)  # rewritten
+    third = run()
+    assert third.stdout == first.stdout and b"unreadable" not in third.stderr
+
+
+def test_a_cache_path_that_is_a_file_warns_and_compiles_without_it(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    path = tmp_path / "a-file"
+    path.write_text("mine")
+    for name in ("MDOC_COMPILE_CACHE", "JAX_COMPILATION_CACHE_DIR"):
+        env = {**os.environ, name: str(path)}
+        env.pop("JAX_COMPILATION_CACHE_DIR" if name == "MDOC_COMPILE_CACHE" else "", None)
+        done = subprocess.run([sys.executable, "-c", _CACHED_SUM], env=env, capture_output=True)
+        assert done.returncode == 0 and b"Traceback" not in done.stderr, done.stderr
+        assert b"is a file, not a folder; compiling without it" in done.stderr
+        assert path.read_text() == "mine"
+        helped = subprocess.run(
+            [sys.executable, "-m", "mdoc.cli", "--help"], env=env, capture_output=True
+        )
+        assert helped.returncode == 0 and b"Traceback" not in helped.stderr, helped.stderr
+
+
+def test_an_explicit_cache_path_that_is_a_file_is_refused(tmp_path):
+    import pytest
+
+    from mdoc.errors import InvalidInputError
+
+    (tmp_path / "f").write_text("")
+    with pytest.raises(InvalidInputError, match="is a file; it must be a folder"):
+        _xla.apply_compile_cache(tmp_path / "f")
 
 
 def test_gpu_memory_is_shared_between_workers_without_overriding_the_user(monkeypatch):
