@@ -13,11 +13,6 @@ robot's own spheres, goal error, and the number of other robots whose current
 paths each candidate conflicts with -- and the feasible candidate with the
 fewest conflicts (ties: lowest cost) replaces the plan.
 
-Warm starts (``SearchOptions.warm_start``): with the option on, every call
-passes initial controls (:func:`mdoc.planner.warm_start`), given only for the
-requests that bring some, so warm and cold requests (the root, its retries)
-share one program per batch size.
-
 Other robots' paths (``Paths``) only guide F: a plan is feasible when it
 clears the map and its own spheres and reaches its goal, whether or not it
 keeps away from those paths (the high levels count the conflicts it has left).
@@ -28,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from functools import partial
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -41,7 +37,7 @@ from mdoc.conflicts import cross_conflicts
 from mdoc.constraints import Paths, Spheres
 from mdoc.geometry import path_clearance
 from mdoc.maps import Map
-from mdoc.planner import plan, warm_start
+from mdoc.planner import plan
 from mdoc.problem import Problem, stack_problems
 from mdoc.result import FEASIBLE
 
@@ -64,6 +60,41 @@ class Plans:
         for f in fields:
             out[f.name][rows] = getattr(other, f.name)
         return Plans(**out)
+
+
+class Joint(NamedTuple):
+    """Every robot's current plan in a high level (host arrays, N robots, H states)."""
+
+    states: np.ndarray  # (N, H, nx)
+    controls: np.ndarray  # (N, H-1, nu)
+    positions: np.ndarray  # (N, H, 2) [m]
+    costs: np.ndarray  # (N,)
+    status: np.ndarray  # (N,) int32 low-level status
+
+    @classmethod
+    def empty(cls, nx: int, nu: int, n: int, horizon: int) -> Joint:
+        """What a search reports when the time ran out before the root plans: zeros, status -1."""
+        zeros = (np.zeros((n, horizon, nx)), np.zeros((n, horizon - 1, nu)))
+        return cls(*zeros, np.zeros((n, horizon, 2)), np.zeros(n), np.full(n, -1, np.int32))
+
+    @classmethod
+    def of(cls, plans: Plans) -> Joint:
+        """The plans of a batch of every robot, robot r in row r (copies)."""
+        return cls(*(getattr(plans, name).copy() for name in cls._fields))
+
+    def copy(self) -> Joint:
+        return Joint(*(a.copy() for a in self))
+
+    def take(self, robot: int, plans: Plans, row: int) -> None:
+        """Replace ``robot``'s plan, in place, by request ``row`` of ``plans``."""
+        for name, full in zip(self._fields, self, strict=True):
+            full[robot] = getattr(plans, name)[row]
+
+
+SPHERE_CAPACITY = 4
+"""Sphere slots per robot a search starts with; the buffer doubles only when a robot holds
+more (one recompile each time). Small: every slot costs F one barrier row per step, active
+or not (docs/benchmarks.md, "XLA and kernel choices")."""
 
 
 def batch_size(count: int) -> int:
@@ -130,7 +161,7 @@ class LowLevel:
         self.model, self.env, self.config, self.options = model, env, config, options
         self.problems = problems
         self.radii = np.array([float(p.radius) for p in problems])  # (N,) R_i [m]
-        self.capacity = options.sphere_capacity
+        self.capacity = SPHERE_CAPACITY
         self.calls = 0
 
     def replan(
@@ -140,7 +171,6 @@ class LowLevel:
         keys: list[jax.Array],
         others: np.ndarray,
         paths: list[Paths] | None = None,
-        warm: list[np.ndarray | None] | None = None,
     ) -> Plans:
         """Replan ``robots[b]`` under ``spheres[b]`` with ``keys[b]``, all in one call.
 
@@ -154,8 +184,6 @@ class LowLevel:
             selection; a request's own robot is masked out, and so is any
             row containing NaN (a robot without a path yet).
           paths: each request's other-robot paths to keep away from (default none).
-          warm: each request's initial controls ``(H-1, nu)`` or None (from
-            noise); used only with ``SearchOptions.warm_start``.
         """
         count = len(robots)
         size = batch_size(count)
@@ -179,7 +207,6 @@ class LowLevel:
             self.config,
             key=key_batch,
             return_candidates=select,
-            warm=self._warm([None] * count if warm is None else warm, pad),
         )
         self.calls += 1
         states = np.asarray(result.states)[:count]
@@ -195,17 +222,6 @@ class LowLevel:
         padded = np.concatenate([states, np.repeat(states[-1:], pad, axis=0)])
         positions = np.asarray(_positions(self.model, jnp.asarray(padded)))[:count]
         return Plans(states, controls, positions, costs, status, feasible)
-
-    def _warm(self, controls: list[np.ndarray | None], pad: int):
-        """The padded batch's warm start, or None with ``SearchOptions.warm_start`` off."""
-        fraction = self.options.warm_start
-        if fraction is None:
-            return None
-        shape = (self.config.horizon - 1, self.model.nu)
-        given = [c is not None for c in controls] + [False] * pad
-        rows = [np.zeros(shape) if c is None else c for c in controls] + [np.zeros(shape)] * pad
-        steps = round(fraction * self.config.num_steps)
-        return warm_start(np.stack(rows), np.full(len(rows), steps), np.array(given))
 
     def _select(self, stacked, result, robots, others, size, plain):
         states, controls, costs, status, feasible = (np.array(a) for a in plain)
