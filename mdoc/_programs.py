@@ -38,7 +38,7 @@ from typing import Any
 
 import jax
 
-from mdoc._xla import repair_unreadable_entries
+from mdoc._xla import repair_unreadable_entries, warn_once
 
 logger = logging.getLogger(__name__)
 
@@ -48,7 +48,6 @@ _TRACED_PACKAGES = ("mdoc", "dynamics")
 
 _loaded: dict[str, tuple[Callable, Any]] = {}  # key -> (jitted export call, output tree)
 _unexportable: set[str] = set()  # keys whose executable could not be kept, in this process
-_rewriting: list[Path] = []  # the first unreadable kept program (one warning per process)
 
 
 def folder() -> Path | None:
@@ -98,9 +97,7 @@ def _load(path: Path) -> tuple[Callable, Any] | None:
     except Exception as exc:  # noqa: BLE001  (missing, truncated, from another version)
         if path.exists():
             logger.debug("cannot load %s: %s", path, exc)
-            if not _rewriting:
-                _rewriting.append(path)
-                logger.warning("kept program %s cannot be read; rewriting it", path)
+            warn_once(f"kept programs in {path.parent} cannot be read; rewriting them")
         return None
 
 

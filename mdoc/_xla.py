@@ -125,7 +125,7 @@ def apply_compile_cache(path: str | os.PathLike | None = None) -> Path | None:
     if chosen is not None and chosen.exists() and not chosen.is_dir():
         if path is not None:
             raise InvalidInputError(f"compilation cache {chosen} is a file; it must be a folder")
-        _warn_once(f"compilation cache {chosen} is a file, not a folder; compiling without it")
+        warn_once(f"compilation cache {chosen} is a file, not a folder; compiling without it")
         chosen = None
     if chosen is None:
         os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
@@ -144,13 +144,14 @@ def apply_compile_cache(path: str | os.PathLike | None = None) -> Path | None:
     return chosen
 
 
-def _warn_once(message: str) -> None:
+_warned: set[str] = set()  # the warnings said in this process
+
+
+def warn_once(message: str) -> None:
+    """Log ``message`` as a warning of ``mdoc`` the first time this process says it."""
     if message not in _warned:
         _warned.add(message)
         logging.getLogger("mdoc").warning(message)
-
-
-_warned: set[str] = set()
 
 
 def repair_unreadable_entries() -> None:
@@ -206,7 +207,7 @@ def _wrap_cache_reads(cache) -> None:
                 raise
             entry = Path(str(folder)) / f"{cache_key}-cache"
             entry.unlink(missing_ok=True)
-            _warn_once(
+            warn_once(
                 f"compilation cache {folder} had unreadable entries ({type(exc).__name__});"
                 " compiling and rewriting them"
             )

@@ -40,6 +40,7 @@ from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
 from mdoc.config import MDOCConfig
+from mdoc.defaults import check_seed
 from mdoc.errors import InvalidInputError
 from mdoc.horizon import map_horizon, planning_horizon, take_slack
 from mdoc.maps import Map, available_maps, load_map
@@ -196,6 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     apply_cpu_flags()
     if args.seeds < 1:
         raise InvalidInputError(f"--seeds must be at least 1, got {args.seeds}")
+    check_seed(args.seed, "--seed")
     for path in args.plugin:
         dynamics.load_plugin(path)
     maps = args.maps or list(available_maps())

@@ -99,3 +99,10 @@ def test_new_defaults():
     assert config.replace(num_samples=5).coloured_samples(unicycle) == 3
     quarter = config.replace(proposal_coloured=0.25)
     assert quarter.coloured_samples(unicycle) == quarter.coloured_samples(point) == 16
+
+
+@pytest.mark.parametrize("seed", [-1, 2**32, 2**63])
+def test_a_planner_seed_jax_keys_cannot_hold_is_refused_before_planning(seed, monkeypatch):
+    monkeypatch.setattr(coverage, "coverage_row", lambda *a, **k: pytest.fail("planned"))
+    with pytest.raises(InvalidInputError, match=r"--seed must be in \[0, 4294967295\]"):
+        coverage.main(["--seeds", "1", "--seed", str(seed)])

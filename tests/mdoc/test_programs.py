@@ -66,15 +66,21 @@ def test_a_new_static_value_or_shape_is_a_new_program(kept):
     assert TRACES == [2.0, 3.0, 3.0] and len(list(where.iterdir())) == 3
 
 
-def test_an_unreadable_file_is_rewritten(kept):
+def test_unreadable_files_are_rewritten_with_one_warning(kept, caplog):
     where, new_process = kept
     _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
-    (path,) = where.iterdir()
-    path.write_bytes(b"not a program")
+    _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(3), shift=0.0)
+    paths = sorted(where.iterdir())
+    for path in paths:
+        path.write_bytes(b"not a program")
     new_process()
-    out = _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
+    with caplog.at_level("WARNING", logger="mdoc"):
+        out = _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
+        _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(3), shift=0.0)
     np.testing.assert_array_equal(out["y"], [2.0, 2.0])
-    assert len(TRACES) == 2 and path.read_bytes() != b"not a program"
+    assert len(TRACES) == 4 and all(p.read_bytes() != b"not a program" for p in paths)
+    said = [r.getMessage() for r in caplog.records if "cannot be read" in r.getMessage()]
+    assert said == [f"kept programs in {where} cannot be read; rewriting them"]
 
 
 def test_without_a_folder_or_an_export_it_is_a_plain_call(kept, monkeypatch):
