@@ -224,3 +224,145 @@ def test_mutation_helpers_do_what_they_say():
     np.testing.assert_allclose(after - before, shift)
     _mutate(data, [("drop", True, 0, None), ("replace", False, 5, 1e200)])
     assert len(_slots(data, True)) < len(_slots(BASE_DATA["single_integrator-conveyor"], True))
+
+
+# ------------------------------------------- text mutants: duplicate keys, deep nesting
+#
+# A parsed dict cannot hold two equal keys or come from text nested thousands of levels
+# deep, so these mutants edit the file text and go through ``read_plan``. A sentinel
+# string stands where the planted text goes; it is swapped in after ``json.dumps``.
+
+TEXT_EXAMPLES = 300
+_SLOT = "\x00planted\x00"  # json.dumps writes it as "\u0000planted\u0000"
+_SLOT_TEXT = json.dumps(_SLOT)
+
+
+def _levels(node, level: int = 0) -> list[tuple[dict | list, object, int]]:
+    """Every (container, key, container's nesting level, 1 for the file's top object)."""
+    out = []
+    items = node.items() if isinstance(node, dict) else enumerate(node)
+    for k, v in items:
+        out.append((node, k, level + 1))
+        if isinstance(v, (dict, list)):
+            out += _levels(v, level + 1)
+    return out
+
+
+def _depth_of(value) -> int:
+    """Nesting depth of a (shallow) parsed value; a scalar is 0."""
+    if isinstance(value, dict):
+        return 1 + max(map(_depth_of, value.values()), default=0)
+    if isinstance(value, list):
+        return 1 + max(map(_depth_of, value), default=0)
+    return 0
+
+
+def _duplicated(data: dict, pick: int, value) -> tuple[str, str]:
+    """File text with one mapping holding a key twice (the copy's value: ``value`` or
+    the original's, when ``value`` is None); returns (text, the key)."""
+    slots = [(c, k) for c, k, _ in _levels(data) if isinstance(c, dict)]
+    container, key = slots[pick % len(slots)]
+    copy = container[key] if value is None else value
+    container[_SLOT] = copy  # after the original: the copy would win in json.loads
+    return json.dumps(data).replace(_SLOT_TEXT, json.dumps(key)), key
+
+
+def _nested(data: dict, pick: int, depth: int, as_dicts: bool) -> tuple[str, int]:
+    """File text with one value wrapped ``depth`` times in lists (or ``{"x": ...}``);
+    returns (text, the file's nesting depth)."""
+    slots = _levels(data)
+    container, key, level = slots[pick % len(slots)]
+    inner = json.dumps(container[key])
+    open_, close = ('{"x": ', "}") if as_dicts else ("[", "]")
+    deepest = max(_depth_of(data), level + depth + _depth_of(container[key]))
+    container[key] = _SLOT
+    return json.dumps(data).replace(_SLOT_TEXT, open_ * depth + inner + close * depth), deepest
+
+
+def test_fuzz_duplicate_keys_and_deep_nesting(tmp_path):
+    stats: Counter = Counter()
+    path = tmp_path / "plan.json"
+
+    @settings(
+        max_examples=TEXT_EXAMPLES,
+        derandomize=True,
+        database=None,
+        deadline=None,
+        suppress_health_check=list(HealthCheck),
+    )
+    @given(
+        base=st.sampled_from(BASES),
+        kind=st.sampled_from(["duplicate", "nest"]),
+        pick=st.integers(0, 10**6),
+        value=st.none() | hostile,
+        depth=st.integers(1, 80) | st.sampled_from([5000, 100_000]),
+        as_dicts=st.booleans(),
+    )
+    def one(base, kind, pick, value, depth, as_dicts):
+        data = json.loads(json.dumps(BASE_DATA[base]))
+        if kind == "duplicate":
+            text, key = _duplicated(data, pick, value)
+            expected = f"duplicate key {key!r}"
+        else:
+            text, deepest = _nested(data, pick, depth, as_dicts)
+            expected = "nested more than 64 levels deep" if deepest > 64 else None
+        path.write_text(text, encoding="utf-8")
+        try:
+            verdict = verify.verify_plan(verify.read_plan(path), fcl=False, mujoco=False)
+        except VerifyError as e:
+            assert str(e) and "\n" not in str(e), repr(e)
+            if expected is not None:
+                assert expected in str(e), (expected, str(e))
+                stats[f"{kind} refused"] += 1
+            else:
+                stats[f"{kind} within the limit, format error"] += 1
+            return
+        assert expected is None, f"read despite {expected}: {verdict.table()}"
+        stats[f"{kind} within the limit, {'pass' if verdict.passed else 'fail'}"] += 1
+
+    one()
+    print(f"\ntext fuzz: {dict(stats)}")
+    assert stats["duplicate refused"] >= TEXT_EXAMPLES // 4
+    assert stats["nest refused"] >= TEXT_EXAMPLES // 10
+    assert sum(v for k, v in stats.items() if k.startswith("nest within")) >= TEXT_EXAMPLES // 10
+
+
+@pytest.mark.parametrize(
+    "plant",
+    [
+        lambda d: _duplicated(d, 0, None)[0],  # the first key of the top mapping, twice
+        lambda d: _duplicated(d, 7, 1e200)[0],
+        lambda d: _nested(d, 3, 5000, False)[0],
+        lambda d: _nested(d, 11, 65, True)[0],
+    ],
+)
+def test_command_line_exits_2_on_duplicate_keys_and_deep_nesting(tmp_path, capsys, plant):
+    path = tmp_path / "plan.json"
+    path.write_text(plant(json.loads(json.dumps(BASE_DATA["unicycle-conveyor"]))))
+    assert verify.main([str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "duplicate key" in err or "nested more than 64 levels deep" in err, err
+
+
+def test_text_mutant_helpers_do_what_they_say():
+    data = {"a": {"b": [1.0, [2.0]]}, "c": 3.0}
+    text, key = _duplicated(json.loads(json.dumps(data)), 0, None)
+    assert key == "a" and text.count('"a"') == 2 and json.loads(text) == data  # last wins
+    text, deepest = _nested(json.loads(json.dumps(data)), 0, 3, False)
+    assert deepest == 7 and json.loads(text)["a"] == [[[{"b": [1.0, [2.0]]}]]]
+    assert _depth_of(json.loads(text)) == deepest
+
+
+@pytest.mark.parametrize(("depth", "passes"), [(62, True), (63, False)])
+def test_a_planner_value_is_read_up_to_64_levels_and_refused_past(tmp_path, depth, passes):
+    data = json.loads(json.dumps(BASE_DATA["single_integrator-conveyor"]))
+    data["planner"]["note"] = _SLOT  # levels: the file 1, planner 2, note 3 .. depth + 2
+    inner = "[" * depth + "1.0" + "]" * depth
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(data).replace(_SLOT_TEXT, inner), encoding="utf-8")
+    if passes:
+        assert verify.verify_plan(verify.read_plan(path), fcl=False, mujoco=False).passed
+    else:
+        with pytest.raises(VerifyError, match="nested more than 64 levels deep"):
+            verify.read_plan(path)
