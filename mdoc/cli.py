@@ -180,7 +180,9 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="dynamics parameter, e.g. dt=0.05 (repeatable)",
     )
-    what.add_argument("--seed", type=int, help="seed of the random setup and the planner (0)")
+    what.add_argument(
+        "--seed", type=int, help="seed of the random setup and the planner, 0 .. 2**32 - 1 (0)"
+    )
     add_plugin(what)
     opts = parser.add_argument_group("planner and search")
     opts.add_argument("--samples", type=int, metavar="M", help="candidates per step (64)")

@@ -162,6 +162,16 @@ def test_values_the_planner_or_writer_cannot_take_are_refused_first(
     assert os.listdir(tmp_path) == []
 
 
+def test_a_scenario_seed_past_32_bits_is_refused_before_planning(tmp_path, run_cli, no_planning):
+    (tmp_path / "s.yaml").write_text(
+        "map: empty\nsetup: {type: circle, robots: 2}\nseed: 4294967296\n"
+    )
+    code, _, err = run_cli(["plan", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "p.json")])
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert "seed must be in [0, 4294967295] (32 bits), got 4294967296" in err
+    assert os.listdir(tmp_path) == ["s.yaml"]
+
+
 def test_a_huge_map_is_refused_before_planning(tmp_path, run_cli, no_planning):
     (tmp_path / "big.yaml").write_text("bounds: [-1.0e300, 1.0e300, -1, 1]\n")
     code, _, err = run_cli(["plan", str(tmp_path / "big.yaml"), "--out", str(tmp_path / "p.json")])
