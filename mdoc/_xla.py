@@ -201,15 +201,14 @@ def _wrap_cache_reads(cache) -> None:
     def get_executable_and_time(cache_key, *args, **kwargs):
         try:
             return read(cache_key, *args, **kwargs)
-        except Exception as exc:  # noqa: BLE001  (any unreadable entry: compile afresh)
+        except Exception:  # noqa: BLE001  (any unreadable entry: compile afresh)
             folder = getattr(cache._cache, "path", None)
             if folder is None:
                 raise
             entry = Path(str(folder)) / f"{cache_key}-cache"
             entry.unlink(missing_ok=True)
             warn_once(
-                f"compilation cache {folder} had unreadable entries ({type(exc).__name__});"
-                " compiling and rewriting them"
+                f"compilation cache {folder} had unreadable entries; compiling and rewriting them"
             )
             return None, None
 
