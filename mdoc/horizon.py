@@ -153,7 +153,8 @@ def steps_to_cover(model, distance: float, along=None) -> int:
 
     Raises:
       InvalidInputError: the model does not cover it within :data:`MAX_STEPS`
-        steps (e.g. a control box that cannot move the robot).
+        steps (e.g. a control box that cannot move the robot), or its positions
+        become NaN or infinite on the way (a model that divides by zero or blows up).
     """
     if distance <= 0:
         return 0
@@ -163,6 +164,12 @@ def steps_to_cover(model, distance: float, along=None) -> int:
         curve = (1.0 - share) * reach(model, steps)
         if share > 0:
             curve = curve + share * reach(model, steps, along)
+        if not np.all(np.isfinite(curve)):
+            raise InvalidInputError(
+                f"{model.name} reaches non-finite positions within {steps} steps from rest"
+                " with a constant control: its dynamics overflow or are undefined there"
+                " (check its equations and parameters)"
+            )
         if curve[-1] >= distance:
             return int(np.argmax(curve >= distance))
         if steps >= MAX_STEPS:

@@ -142,3 +142,30 @@ def test_the_slack_is_a_planner_option_of_the_task_not_of_the_compiled_planner()
         with pytest.raises(InvalidInputError, match=expected) as info:
             scenario_from_dict(task | {"planner": {"horizon_slack": bad}})
         assert "\n" not in str(info.value)
+
+
+def _stiff_point() -> dynamics.ModelSpec:
+    """A planar point whose speed grows as 1 + 1000 x^2: finite where the declaration
+    probes it, infinite after a few steps of any push along x."""
+    import casadi as ca
+
+    x, y, vx, vy = (ca.SX.sym(n) for n in ("x", "y", "vx", "vy"))
+    return dynamics.ModelSpec.continuous(
+        "stiff_point",
+        state=ca.vertcat(x, y),
+        control=ca.vertcat(vx, vy),
+        xdot=ca.vertcat(vx * (1.0 + 1000.0 * x * x), vy),
+        position=ca.vertcat(x, y),
+        control_lower=(-1.0, -1.0),
+        control_upper=(1.0, 1.0),
+        integrator="euler",
+        state_units=("m", "m"),
+        control_units=("m/s", "m/s"),
+    )
+
+
+def test_a_model_that_blows_up_is_refused_saying_so():
+    if "stiff_point" not in dynamics.available():
+        dynamics.register(_stiff_point)
+    with pytest.raises(InvalidInputError, match="reaches non-finite positions within 64 steps"):
+        steps_to_cover(dynamics.get("stiff_point"), 1.0)
