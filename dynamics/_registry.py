@@ -152,6 +152,8 @@ class Registry:
                     raise type(exc)(f"plugin {path}: {exc}") from None
                 except Exception as exc:
                     raise PluginError(f"plugin {path} failed: {_one_line(exc)}") from exc
+                except SystemExit as exc:  # would end the command with the plugin's status
+                    raise PluginError(f"plugin {path} called sys.exit({exc.code!r})") from None
             self._plugins[file] = tuple(added)
             return tuple(added)
 

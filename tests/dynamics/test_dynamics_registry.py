@@ -171,6 +171,8 @@ def test_plugin_file_registers_its_models(tmp_path, cache):
             r"failed: RuntimeError: no licence$",
         ),
         ("import no_such_module_for_mdoc\n", r"failed: ModuleNotFoundError: No module named"),
+        ("import sys\nsys.exit(3)\n", r"plugin .*bad_plugin\.py called sys\.exit\(3\)$"),
+        ("raise SystemExit\n", r"called sys\.exit\(None\)$"),
     ],
 )
 def test_bad_plugin_file_is_a_one_line_error(tmp_path, source, message):

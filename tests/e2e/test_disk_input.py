@@ -205,3 +205,10 @@ def test_a_gif_of_huge_steps_is_written(tmp_path):
     )
     out = pictures.save_gif(plan, tmp_path / "huge.gif")
     assert out.read_bytes().startswith(b"GIF8")
+
+
+def test_a_plugin_calling_sys_exit_is_a_one_line_error(tmp_path, run_cli, no_planning):
+    (tmp_path / "exits.py").write_text("import sys\nsys.exit(3)\n")
+    code, out, err = run_cli(["plan", "--plugin", str(tmp_path / "exits.py")])
+    assert code == 2 and out == "" and len(err.splitlines()) == 1, err
+    assert err.startswith("mdoc: error: plugin ") and err.rstrip().endswith("sys.exit(3)"), err
