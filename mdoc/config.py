@@ -24,10 +24,20 @@ MAX_NOISE_BETA = 4.0
 #: Fastest replay of a plan that refinement proposes (``refine_warp``).
 MAX_WARP = 4.0
 
-#: Largest value of each size option: one planner call (num_samples x num_steps x horizon
-#: work, ``num_samples x horizon`` candidate states in memory) must stay within what the
-#: search clock can wait for, since the clock is read only between calls.
-MOST = {"num_samples": 2**20, "num_steps": 10_000, "horizon": 100_000, "attempts": 100}
+#: Largest value of each count option: one planner call (num_samples x num_steps x horizon
+#: work, ``num_samples x horizon`` candidate states in memory, attempts, projection passes
+#: and refinement steps in turn) must stay within what the search clock can wait for,
+#: since the clock is read only between calls; ``unroll`` copies the rollout's body into
+#: the compiled program that many times.
+MOST = {
+    "num_samples": 2**20,
+    "num_steps": 10_000,
+    "horizon": 100_000,
+    "attempts": 100,
+    "projection_passes": 100,
+    "refine_steps": 10_000,
+    "unroll": 64,
+}
 #: Largest candidate states of one reverse step (``num_samples x horizon``): ~1 GB per
 #: state coordinate in float64.
 MOST_CANDIDATE_STATES = 2**27
@@ -140,20 +150,21 @@ class MDOCConfig:
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise InvalidInputError(f"{name} must be a positive integer, got {v!r}")
             values[name] = int(v)
-            if name in MOST and v > MOST[name]:
-                raise InvalidInputError(f"{name} must be at most {MOST[name]}, got {v}")
         if values["horizon"] < 2:
             raise InvalidInputError(f"horizon must be at least 2 states, got {values['horizon']}")
-        if values["num_samples"] * values["horizon"] > MOST_CANDIDATE_STATES:
-            raise InvalidInputError(
-                f"num_samples x horizon must be at most {MOST_CANDIDATE_STATES} candidate states,"
-                f" got {values['num_samples']} x {values['horizon']}"
-            )
         for name in ("unroll", "refine_steps"):
             v = values[name]
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise InvalidInputError(f"{name} must be a non-negative integer, got {v!r}")
             values[name] = int(v)
+        for name, most in MOST.items():
+            if values[name] > most:
+                raise InvalidInputError(f"{name} must be at most {most}, got {values[name]}")
+        if values["num_samples"] * values["horizon"] > MOST_CANDIDATE_STATES:
+            raise InvalidInputError(
+                f"num_samples x horizon must be at most {MOST_CANDIDATE_STATES} candidate states,"
+                f" got {values['num_samples']} x {values['horizon']}"
+            )
         share = values["proposal_coloured"]
         if share is not None:
             if isinstance(share, bool) or not isinstance(share, (int, float, np.number)):

@@ -142,6 +142,15 @@ VALUES = {
         ["--samples", "1048576", "--horizon", "1000"],
         "num_samples x horizon must be at most",
     ),
+    "unroll past 64 copies": (["--option", "unroll=1000000"], "unroll must be at most 64"),
+    "refinement that outruns the clock": (
+        ["--option", "refine_steps=1000000000"],
+        "refine_steps must be at most 10000",
+    ),
+    "projection passes": (
+        ["--option", "projection_passes=1000000000"],
+        "projection_passes must be at most 100",
+    ),
     "radius below a micrometre": (["--radius", "1e-7"], "radius must be in [1e-06, 1e+06] m"),
     "radius past 1000 km": (["--radius", "1e7"], "radius must be in [1e-06, 1e+06] m"),
     "cores not present": (["--cpus", "0", "99999"], "no CPU core 99999 here"),

@@ -9,7 +9,7 @@ import pytest
 
 import dynamics
 from mdoc import diffusion, planner
-from mdoc.config import MDOCConfig
+from mdoc.config import MOST, MOST_CANDIDATE_STATES, MDOCConfig
 from mdoc.constraints import Spheres
 from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.geometry import path_clearance
@@ -207,3 +207,19 @@ def test_attempts_take_the_first_feasible_attempt_else_the_cheapest():
     np.testing.assert_array_equal(np.asarray(both.states), want)
     np.testing.assert_array_equal(np.asarray(both.feasible), ok1 | ok2)
     assert np.any(ok1) and np.any(~ok1 & ok2)  # both cases occur: the rule was exercised
+
+
+@pytest.mark.parametrize("name", sorted(MOST))
+def test_each_count_option_is_bounded_at_its_most(name):
+    small = {"num_samples": 1, "horizon": 2} if name in ("num_samples", "horizon") else {}
+    at_most = MDOCConfig.create(**{**small, name: MOST[name]})
+    assert getattr(at_most, name) == MOST[name]
+    with pytest.raises(InvalidInputError, match=f"^{name} must be at most {MOST[name]}, got"):
+        MDOCConfig.create(**{**small, name: MOST[name] + 1})
+
+
+def test_candidate_states_of_one_step_are_bounded():
+    horizon = MOST_CANDIDATE_STATES // MOST["num_samples"]
+    MDOCConfig.create(num_samples=MOST["num_samples"], horizon=horizon)
+    with pytest.raises(InvalidInputError, match=r"num_samples x horizon must be at most \d+"):
+        MDOCConfig.create(num_samples=MOST["num_samples"], horizon=horizon + 1)
