@@ -76,17 +76,17 @@ def pin_cores(cores) -> None:
     cores = set(cores)
     if not hasattr(os, "sched_setaffinity"):
         raise InvalidInputError("pinning to CPU cores is not supported on this system")
-    missing = sorted(cores - os.sched_getaffinity(0))  # Linux pins to the rest silently
-    if missing:
-        allowed = sorted(os.sched_getaffinity(0))
-        raise InvalidInputError(f"no CPU core {missing[0]} here (available: {allowed})")
+    before = os.sched_getaffinity(0)
     try:
         os.sched_setaffinity(0, cores)
     except (OSError, ValueError) as exc:
-        allowed = sorted(os.sched_getaffinity(0))
         raise InvalidInputError(
-            f"cannot pin to CPU cores {sorted(cores)} (available: {allowed}): {exc}"
+            f"cannot pin to CPU cores {sorted(cores)} (available: {sorted(before)}): {exc}"
         ) from None
+    missing = sorted(cores - os.sched_getaffinity(0))  # Linux pins to the rest silently
+    if missing:
+        os.sched_setaffinity(0, before)
+        raise InvalidInputError(f"no CPU core {missing[0]} here (available: {sorted(before)})")
 
 
 #: Share of the GPU's memory that the processes of one machine use together.

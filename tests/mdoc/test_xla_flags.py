@@ -44,9 +44,11 @@ def test_pin_cores_pins_and_names_bad_cores():
     try:
         _xla.pin_cores([min(before)])
         assert os.sched_getaffinity(0) == {min(before)}
+        _xla.pin_cores(before)  # back to every core of the machine, from one
+        assert os.sched_getaffinity(0) == before
     finally:
         os.sched_setaffinity(0, before)
-    with pytest.raises(InvalidInputError, match=r"no CPU core 4096 here"):
+    with pytest.raises(InvalidInputError, match=r"cannot pin to CPU cores \[4096\]"):
         _xla.pin_cores([4096])
     with pytest.raises(InvalidInputError, match=r"no CPU core 4096 here \(available: \["):
         _xla.pin_cores([min(before), 4096])  # Linux would pin to the first alone
