@@ -1,15 +1,24 @@
-"""On-disk cache of generated model code, keyed by the model hash.
+"""Generated model code of user models: rendered in memory, run from that text, kept on disk.
 
-The directory is ``$MDOC_CACHE_DIR`` if set, else ``~/.cache/mdoc/dynamics``.
-A file is ``<name>-<hash prefix>.py``; the hash covers the translator version,
-the metadata and the serialised CasADi graphs, so a changed model or
-translator never reuses stale code. An unwritable directory only disables
-the cache.
+The code a process runs is always the text :func:`dynamics._translate.module_source`
+renders from the model's declaration, which every process holds (registering a
+model declares it), so nothing read from disk is ever executed: not by the
+planner, not by ``verify``. Rendering costs a fraction of declaring the model
+(docs/design.md, "Dynamics models", gives the figures).
+
+The text is also kept in a file, ``<name>-<hash prefix>.py`` in ``$MDOC_CACHE_DIR``
+(else ``~/.cache/mdoc/dynamics``), so that tracebacks and JAX's source
+locations show real lines and a user can read the translation. The hash covers the
+translator version, the metadata and the serialised CasADi graphs. A file whose
+bytes differ from the rendered text in any way (an edited operator, appended
+code, garbage, a truncation, another encoding) is rewritten atomically; an
+unwritable directory only leaves the file out.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -21,7 +30,7 @@ _HASH_CHARS = 20
 
 
 def cache_dir() -> Path:
-    """Where generated code of user models is kept."""
+    """Where the generated code of user models is kept."""
     env = os.environ.get("MDOC_CACHE_DIR")
     return Path(env) if env else Path.home() / ".cache" / "mdoc" / "dynamics"
 
@@ -38,24 +47,41 @@ def module_from_source(source: str, module_name: str, filename: str) -> ModuleTy
     return module
 
 
-def load_or_generate(meta: ModelMeta, render: Callable[[], str]) -> ModuleType:
-    """The generated module of ``meta``: from the cache, else ``render()`` and store it."""
-    path = cache_path(meta)
-    module_name = f"dynamics._cached.{meta.name}_{meta.hash[:_HASH_CHARS]}"
+def _holds(path: Path, data: bytes) -> bool:
+    """True if ``path`` is a regular file of exactly the bytes ``data`` (never blocks on a FIFO)."""
     try:
-        source = path.read_text(encoding="utf-8")
-        module = module_from_source(source, module_name, str(path))
-        if getattr(module, "HASH", None) == meta.hash:
-            return module
-    except (OSError, SyntaxError):
-        pass  # missing or damaged: regenerate below
-    source = render()
+        info = path.lstat()
+        if not stat.S_ISREG(info.st_mode) or info.st_size != len(data):
+            return False
+        return path.read_bytes() == data
+    except OSError:
+        return False
+
+
+def _store(path: Path, data: bytes) -> bool:
+    """Write ``data`` to ``path`` atomically (concurrent readers never see half a file)."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(source)
-        os.replace(tmp, path)  # atomic: concurrent processes never see half a file
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
     except OSError:
-        path = Path(f"<generated {meta.name}>")
-    return module_from_source(source, module_name, str(path))
+        return False
+    return True
+
+
+def generated_module(meta: ModelMeta, render: Callable[[], str]) -> ModuleType:
+    """The generated module of ``meta``, run from ``render()``; the file on disk is kept equal."""
+    source = render()
+    path = cache_path(meta)
+    data = source.encode("utf-8")
+    kept = _holds(path, data) or _store(path, data)
+    filename = str(path) if kept else f"<generated {meta.name}>"
+    return module_from_source(
+        source, f"dynamics._cached.{meta.name}_{meta.hash[:_HASH_CHARS]}", filename
+    )

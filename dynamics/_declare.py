@@ -247,7 +247,9 @@ def declare(spec: ModelSpec) -> Declaration:
         name, "state", spec.state_lower, spec.state_upper, nx, finite=False
     )
     heading = spec.heading_index
-    if heading is not None and not (isinstance(heading, int) and 0 <= heading < nx):
+    if heading is not None and not (
+        isinstance(heading, int) and not isinstance(heading, bool) and 0 <= heading < nx
+    ):
         raise _fail(name, f"heading_index must be None or an int in [0, {nx}), got {heading!r}")
 
     # The discrete map x_next = f(x, u; p).
@@ -273,6 +275,14 @@ def declare(spec: ModelSpec) -> Declaration:
     _check_free_symbols(
         name, "position", pos, [x, p], {"control": u}, of="the state and parameters"
     )
+    if heading is not None and ca.depends_on(pos, x[heading]):
+        # A heading is compared modulo full turns: on a position coordinate that would let
+        # the robot jump by 2 pi metres unseen.
+        raise _fail(
+            name,
+            f"heading_index {heading} is the state {state_names[heading]!r}, which position"
+            " uses; a heading is a yaw angle [rad] apart from the position coordinates",
+        )
 
     q = ca.SX.sym("q", 2)
     if spec.state_from_position is not None:

@@ -56,7 +56,7 @@ class _Entry:
                 from dynamics._translate import module_source
 
                 decl = self.declaration
-                self.code = _cache.load_or_generate(decl.meta, lambda: module_source(decl))
+                self.code = _cache.generated_module(decl.meta, lambda: module_source(decl))
         return self.code
 
     def load_meta(self) -> ModelMeta:
@@ -150,7 +150,9 @@ class Registry:
                     spec.loader.exec_module(module)
                 except DynamicsError as exc:  # same type, naming the file that caused it
                     raise type(exc)(f"plugin {path}: {exc}") from None
-                except Exception as exc:
+                except KeyboardInterrupt:
+                    raise
+                except BaseException as exc:  # sys.exit() in a plugin is its failure, not ours
                     raise PluginError(f"plugin {path} failed: {_one_line(exc)}") from exc
             self._plugins[file] = tuple(added)
             return tuple(added)
@@ -165,9 +167,9 @@ class Registry:
                     try:
                         obj = ep.load()
                         self.register(obj)
-                    except DynamicsError:
+                    except (DynamicsError, KeyboardInterrupt):
                         raise
-                    except Exception as exc:
+                    except BaseException as exc:
                         raise PluginError(
                             f"entry point {ep.name!r} ({ep.value}) of group "
                             f"{ENTRY_POINT_GROUP!r} failed: {_one_line(exc)}"

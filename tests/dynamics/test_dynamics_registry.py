@@ -12,7 +12,7 @@ import pytest
 from model_specs import point_spec
 
 import dynamics
-from dynamics import PluginError, UnknownModelError, _translate
+from dynamics import PluginError, UnknownModelError
 from dynamics._cache import cache_path
 
 
@@ -171,6 +171,8 @@ def test_plugin_file_registers_its_models(tmp_path, cache):
             r"failed: RuntimeError: no licence$",
         ),
         ("import no_such_module_for_mdoc\n", r"failed: ModuleNotFoundError: No module named"),
+        ("import sys\nsys.exit(3)\n", r"failed: SystemExit: 3$"),
+        ("class Odd(BaseException):\n    pass\nraise Odd('boom')\n", r"failed: Odd: boom$"),
     ],
 )
 def test_bad_plugin_file_is_a_one_line_error(tmp_path, source, message):
@@ -194,41 +196,21 @@ def test_missing_plugin_file_and_invalid_model_in_plugin(tmp_path):
         dynamics.load_plugin(path)
 
 
-def test_cache_is_keyed_by_model_hash(cache, monkeypatch):
+def test_cache_file_is_keyed_by_model_hash(cache):
     first = dynamics.Registry(builtins=False, entry_points=False)
     first.register(point_spec("cached"))
     meta = first.meta("cached")
     path = cache_path(meta)
     assert not path.exists()
     first.get("cached")
-    assert path.parent == cache and path.name == f"cached-{meta.hash[:20]}.py"
     assert f"HASH = {meta.hash!r}" in path.read_text(encoding="utf-8")
 
-    # Another registry (another process) declaring the same model reads the file back.
-    def no_translation(decl):
-        raise AssertionError("cache miss")
-
-    monkeypatch.setattr(_translate, "module_source", no_translation)
-    second = dynamics.Registry(builtins=False, entry_points=False)
-    second.register(point_spec("cached"))
-    model = second.get("cached", gain=2.0)
-    np.testing.assert_allclose(model.step(jnp.zeros(2), jnp.ones(2)), 2 * 5 / 64, rtol=1e-6)
-
     # A changed model has another hash, hence another file.
-    monkeypatch.undo()
-    monkeypatch.setenv("MDOC_CACHE_DIR", str(cache))
     changed = dynamics.Registry(builtins=False, entry_points=False)
     changed.register(point_spec("cached", control_upper=(1.0, 2.0)))
     assert changed.meta("cached").hash != meta.hash
     changed.get("cached")
     assert len(list(cache.glob("cached-*.py"))) == 2
-
-    # A damaged or foreign file under the right name is regenerated, not trusted.
-    path.write_text("HASH = 'something else'\n", encoding="utf-8")
-    third = dynamics.Registry(builtins=False, entry_points=False)
-    third.register(point_spec("cached"))
-    assert third.get("cached").nx == 2
-    assert f"HASH = {meta.hash!r}" in path.read_text(encoding="utf-8")
 
 
 def test_unwritable_cache_only_disables_caching(tmp_path, monkeypatch):

@@ -119,6 +119,17 @@ INVALID = {
         InvalidModelError,
         "heading_index must be None or an int in [0, 2), got 2",
     ),
+    "heading index a bool": (
+        dict(heading_index=True),
+        InvalidModelError,
+        "heading_index must be None or an int in [0, 2), got True",
+    ),
+    "heading on a position coordinate": (
+        # Headings are compared modulo full turns: x would jump by 2 pi m unseen.
+        dict(heading_index=1, position=ca.vertcat(100 * x_sym[0], x_sym[0] + x_sym[1])),
+        InvalidModelError,
+        "heading_index 1 is the state 'x_1', which position uses; a heading is a yaw angle",
+    ),
     "state names wrong length": (
         dict(state_names=("x",)),
         InvalidModelError,

@@ -90,6 +90,20 @@ def test_plugin_redefining_a_builtin_names_the_plugin_file(tmp_path, run_cli):
     assert "(builtin)" in err
 
 
+@pytest.mark.parametrize(
+    ("source", "expected"),
+    [
+        ("import sys\nsys.exit(3)\n", "exiting.py failed: SystemExit: 3"),
+        ("raise SystemExit('bye')\n", "exiting.py failed: SystemExit: bye"),
+    ],
+)
+def test_plugin_that_exits_is_a_one_line_error(tmp_path, run_cli, source, expected):
+    plugin = tmp_path / "exiting.py"
+    plugin.write_text(source)
+    code, out, err = run_cli(["dynamics", "--plugin", str(plugin)])
+    _one_error_line(code, out, err, expected)
+
+
 # ------------------------------------------------------------------------ output paths
 
 
