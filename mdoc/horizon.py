@@ -90,8 +90,34 @@ def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
 
         _, (p, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
         p, turn = np.asarray(p, np.float64), np.asarray(turn, np.float64)
+    _check_finite(model, controls, p)
     positions = np.concatenate([np.zeros((1,) + p.shape[1:]), p])
     return positions, np.maximum.accumulate(np.concatenate([[0.0], turn]))
+
+
+def _check_finite(model, controls: np.ndarray, positions: np.ndarray) -> None:
+    """Refuse a model whose rollouts ``positions (steps, 2, C)`` leave the finite numbers.
+
+    Names the first step and control where that happens: at the first step the model's
+    next state (its derivative, for a continuous-time model) is not finite at rest;
+    later it diverges, as a stiff or unstable model does at too large a ``dt``.
+    """
+    bad = ~np.all(np.isfinite(positions), axis=1)  # (steps, C)
+    if not bad.any():
+        return
+    h, c = (int(i) for i in np.argwhere(bad)[0])
+    control = ", ".join(f"{v:g}" for v in controls[:, c])
+    what = (
+        "its next state is not finite at rest at the origin (check the model's"
+        " derivative / next state there)"
+        if h == 0
+        else f"it diverges: its position is not finite after {h + 1} steps (a stiff or"
+        f" unstable model at dt = {model.dt:g} s; a smaller dt may help)"
+    )
+    raise InvalidInputError(
+        f"model {model.name!r} cannot be planned with: from rest with the constant control"
+        f" [{control}], {what}"
+    )
 
 
 def reach(model, steps: int, along=None) -> np.ndarray:

@@ -112,7 +112,7 @@ def plan_positions(plan: Any) -> np.ndarray:
 def _goal_positions(plan: Any) -> np.ndarray:
     """``(N, 2)`` goal positions [m]: the plan's goals, through ``position`` if they are states."""
     goals = np.asarray(plan.goals, np.float64)
-    return goals if plan.goal_is_position or plan.nx == 2 else _positions(plan, goals)
+    return goals if plan.goal_is_position else _positions(plan, goals)
 
 
 def map_figure(env: Any, *, size: float = 5.0) -> Figure:

@@ -70,8 +70,9 @@ class Problem:
         """A validated problem.
 
         Args:
-          start: a full state ``(nx,)`` or a position ``(2,)`` (then the robot
-            starts at rest there, ``model.state_from_position``).
+          start: a position ``(2,)`` (the robot starts at rest there,
+            ``model.state_from_position``; so for a model with ``nx = 2`` too) or a
+            full state ``(nx,)``.
           goal: a position ``(2,)`` or a full state ``(nx,)``: its position is the
             goal position and, unless ``goal_state`` is given, the whole state
             is the goal state.
@@ -91,10 +92,10 @@ class Problem:
         start = _vector(start, "start")
         goal = _vector(goal, "goal")
         radius = float(robot_radii(radius, 1)[0])
-        if start.shape == (model.nx,):
-            start_pos = np.asarray(model.position(start), np.float64)
-        elif start.shape == (2,):
+        if start.shape == (2,):
             start_pos, start = start, np.asarray(model.state_from_position(start), np.float64)
+        elif start.shape == (model.nx,):
+            start_pos = np.asarray(model.position(start), np.float64)
         else:
             raise InvalidInputError(
                 f"start must have {model.nx} state entries or 2 position entries, got {start.size}"

@@ -43,8 +43,9 @@ class Listed(NamedTuple):
     """Robots given one by one.
 
     Attributes:
-      starts: ``(N, 2)`` start positions [m] (the robot starts at rest) or
-        ``(N, nx)`` full start states of the model.
+      starts: ``(N, 2)`` start positions [m] (the robot starts at rest there,
+        ``model.state_from_position``; two numbers are a position for a model with
+        ``nx = 2`` too) or ``(N, nx)`` full start states of the model.
       goals: ``(N, 2)`` goal positions [m] or ``(N, nx)`` full goal states.
       radii: a radius [m] for all, or ``(N,)`` one per robot (``robots[i].radius``
         in messages).
@@ -229,7 +230,7 @@ def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):
             f"goals must be ({count}, 2) positions{states}, got shape {goals.shape}"
         )
     radii = robot_radii(robots.radii, count, "radius", each="robots[{i}].radius")
-    _check_state_bounds(model, starts, "start")
+    _check_state_bounds(model, _start_states(model, starts), "start")
     if goal_states is not None:
         _check_state_bounds(model, goal_states, "goal")
     check_positions(map, _start_positions(model, starts), radii, margin, "start")
@@ -238,10 +239,8 @@ def _listed(model: dynamics.Model, map: Map, robots: Listed, margin: float):
 
 
 def _check_state_bounds(model: dynamics.Model, states: np.ndarray, what: str) -> None:
-    """Full start (goal) states must lie within the model's state box (no plan could leave
+    """Start (goal) states must lie within the model's state box (no plan could leave
     or reach them)."""
-    if states.shape[1] != model.nx:
-        return  # positions: the robots start at rest there
     lower, upper = np.asarray(model.state_lower), np.asarray(model.state_upper)
     for i, start in enumerate(states):
         bad = np.flatnonzero((start < lower) | (start > upper))
@@ -254,9 +253,22 @@ def _check_state_bounds(model: dynamics.Model, states: np.ndarray, what: str) ->
 
 
 def _start_positions(model: dynamics.Model, starts: np.ndarray) -> np.ndarray:
-    if starts.shape[1] == 2 and model.nx != 2:
-        return starts
+    """``(N, 2)`` positions [m] of ``(N, 2)`` positions or ``(N, nx)`` states.
+
+    Two numbers are always a position, for a model with ``nx = 2`` too: only the
+    model's own maps turn one into the other (a model's position may be ``100 x``).
+    """
+    return starts if starts.shape[1] == 2 else _rows(model.position, starts)
+
+
+def _start_states(model: dynamics.Model, starts: np.ndarray) -> np.ndarray:
+    """``(N, nx)`` states of ``(N, nx)`` states or ``(N, 2)`` positions (rest states there)."""
+    return starts if starts.shape[1] != 2 else _rows(model.state_from_position, starts)
+
+
+def _rows(fn, rows: np.ndarray) -> np.ndarray:
+    """A model function of one sample applied to each row, in float64."""
     import jax
 
     with jax.enable_x64(True):
-        return np.asarray(jax.vmap(model.position)(starts), np.float64)
+        return np.asarray(jax.vmap(fn)(rows), np.float64)

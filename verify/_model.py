@@ -18,15 +18,28 @@ _COMPILED: dict[tuple[Any, str], Any] = {}
 
 
 def resolve_model(plan: Plan) -> Any:
-    """The ``dynamics`` model named by the plan, with its parameters and dt."""
+    """The ``dynamics`` model named by the plan, with its parameters and dt.
+
+    Raises :class:`VerifyError` when the plan records the declaration hash of the model
+    that planned and this process's model of that name has another: its plan would be
+    checked against a model it was not made for (docs/plan-format.md).
+    """
     import dynamics
 
+    came_from = plan.planner.get("dynamics_source")  # optional, docs/plan-format.md
+    hint = f"; the plan's model came from {came_from}" if isinstance(came_from, str) else ""
     try:
-        return dynamics.get(plan.dynamics, **plan.model_params())
+        model = dynamics.get(plan.dynamics, **plan.model_params())
     except dynamics.DynamicsError as e:
-        came_from = plan.planner.get("dynamics_source")  # optional, docs/plan-format.md
-        hint = f"; the plan's model came from {came_from}" if isinstance(came_from, str) else ""
         raise VerifyError(f"cannot build the plan's dynamics model: {e}{hint}") from None
+    if plan.dynamics_hash is not None and plan.dynamics_hash != model.meta.hash:
+        raise VerifyError(
+            f"the model differs from the one that planned: {plan.dynamics!r} here has "
+            f"declaration hash {model.meta.hash[:12]}..., the plan was made with "
+            f"{plan.dynamics_hash[:12]}...{hint}; verify with the declaration that planned, "
+            "or remove dynamics.hash from the plan file to check it against this one"
+        )
+    return model
 
 
 def check_dims(plan: Plan, model: Any) -> None:

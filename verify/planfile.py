@@ -18,7 +18,7 @@ field      shape         unit
 states     (N, H, nx)    the model's state units
 controls   (N, H-1, nu)  the model's control units
 starts     (N, nx)       state units
-goals      (N, nx|2)     a goal state, or a goal position [m]
+goals      (N, nx|2)     a goal state, or a goal position [m] (any nx)
 goal_states (N, nx)      full goal states, NaN = a free component
 goal_state_tolerance     (N, nx): per component, NaN = free or default
 radii      (N,)          m
@@ -250,6 +250,8 @@ class Plan:
         dt: time step [s].
         dynamics: registry name of the dynamics model.
         dynamics_params: model parameters other than ``dt``, sorted by name.
+        dynamics_hash: the declaration hash of the model that planned (``ModelMeta.hash``,
+            64 hex digits), or None where the plan does not record it.
         bounds: (4,) workspace ``xmin, xmax, ymin, ymax`` [m].
         boxes: (B, 4) box obstacles ``cx, cy, sx, sy`` (full side lengths) [m].
         circles: (C, 3) circle obstacles ``cx, cy, r`` [m].
@@ -282,6 +284,7 @@ class Plan:
     created: str | None
     goal_states: np.ndarray
     goal_state_tolerance: np.ndarray
+    dynamics_hash: str | None
 
     @classmethod
     def create(
@@ -304,11 +307,13 @@ class Plan:
         created: str | None = None,
         goal_states: Any = None,
         goal_state_tolerance: Any = None,
+        dynamics_hash: str | None = None,
     ) -> Plan:
         """Validate and build a plan. Raises :class:`PlanFormatError` (one line) on bad input.
 
         ``dynamics`` is a registry name, or a model object with ``name`` and
-        ``params`` (a ``dynamics.Model``); its ``dt`` parameter must equal ``dt``.
+        ``params`` (a ``dynamics.Model``); its ``dt`` parameter must equal ``dt``, and
+        its ``meta.hash`` is the ``dynamics_hash`` unless one is given.
         ``robot_radius`` is one radius for all robots or one per robot.
         ``goal_states`` and ``goal_state_tolerance`` are (N, nx) with NaN for free
         (and, in the tolerance, for defaulted) components; None means all NaN.
@@ -318,6 +323,8 @@ class Plan:
             name, model_params = dynamics, ()
         elif hasattr(dynamics, "name") and hasattr(dynamics, "params"):
             name, model_params = dynamics.name, tuple(dynamics.params)
+            if dynamics_hash is None:
+                dynamics_hash = getattr(getattr(dynamics, "meta", None), "hash", None)
         else:
             raise PlanFormatError(f"dynamics: expected a model name, got {_shown(dynamics)}")
         if not isinstance(name, str) or not name:
@@ -338,6 +345,11 @@ class Plan:
         if "dt" in params:
             if not math.isclose(params.pop("dt"), dt, rel_tol=1e-12, abs_tol=0.0):
                 raise PlanFormatError(f"dynamics.params.dt does not match dt = {dt}")
+        if dynamics_hash is not None and not _is_hash(dynamics_hash):
+            raise PlanFormatError(
+                "dynamics.hash: expected the model's declaration hash (64 hex digits), got "
+                f"{_shown(dynamics_hash)}"
+            )
 
         x = _array(states, "states", 3)
         n, h, nx = x.shape
@@ -414,6 +426,7 @@ class Plan:
             created=created,
             goal_states=_frozen(gs),
             goal_state_tolerance=_frozen(gt),
+            dynamics_hash=dynamics_hash,
         )
 
     def replace(self, **changes: Any) -> Plan:
@@ -438,6 +451,7 @@ class Plan:
             goal_state_tolerance=(
                 None if np.all(np.isnan(self.goal_state_tolerance)) else self.goal_state_tolerance
             ),
+            dynamics_hash=self.dynamics_hash,
         )
         unknown = set(changes) - set(kwargs)
         if unknown:
@@ -464,8 +478,12 @@ class Plan:
 
     @property
     def goal_is_position(self) -> bool:
-        """True when ``goals`` are (N, 2) positions, not states (with nx = 2 they are states)."""
-        return self.goals.shape[1] == 2 and self.nx != 2
+        """True when ``goals`` are (N, 2) positions [m], not states.
+
+        Two numbers are a position for a model with ``nx = 2`` too: a state becomes a
+        position only through the model (whose position may be ``100 x``).
+        """
+        return self.goals.shape[1] == 2
 
     @property
     def has_goal_states(self) -> bool:
@@ -487,6 +505,11 @@ class Plan:
     def model_params(self) -> dict[str, float]:
         """Keyword arguments for ``dynamics.get(self.dynamics, **...)``, ``dt`` included."""
         return {**dict(self.dynamics_params), "dt": self.dt}
+
+
+def _is_hash(value: Any) -> bool:
+    """True for a sha256 hex digest (64 lower-case hex digits), as ``ModelMeta.hash`` is."""
+    return isinstance(value, str) and len(value) == 64 and set(value) <= set("0123456789abcdef")
 
 
 def _nulls(row: np.ndarray) -> list[float | None]:
@@ -529,7 +552,11 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "circles": plan.circles.tolist(),
         },
         "robot_radius": float(plan.radii[0]) if uniform else float(np.max(plan.radii)),
-        "dynamics": {"name": plan.dynamics, "params": dict(plan.dynamics_params)},
+        "dynamics": {
+            "name": plan.dynamics,
+            "params": dict(plan.dynamics_params),
+            **({} if plan.dynamics_hash is None else {"hash": plan.dynamics_hash}),
+        },
         "dt": plan.dt,
         "goal_tolerance": plan.goal_tolerance,
         "robots": robots,
@@ -566,7 +593,7 @@ _KEYS = {
     "": {"format", "version", "map", "robot_radius", "dynamics", "dt", "goal_tolerance"}
     | {"robots", "planner", "created"},
     "map": {"name", "bounds", "boxes", "circles"},
-    "dynamics": {"name", "params"},
+    "dynamics": {"name", "params", "hash"},
     "robots[*]": {"radius", "start", "goal", "goal_state", "goal_state_tolerance"}
     | {"states", "controls"},
 }
@@ -649,6 +676,7 @@ def plan_from_dict(data: Any) -> Plan:
         dt=_key(data, "dt", ""),
         dynamics=_key(dyn, "name", "dynamics"),
         dynamics_params=params,
+        dynamics_hash=_key(dyn, "hash", "dynamics", None),
         bounds=_key(map_, "bounds", "map"),
         boxes=_key(map_, "boxes", "map", None),
         circles=_key(map_, "circles", "map", None),

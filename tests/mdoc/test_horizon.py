@@ -126,3 +126,40 @@ def test_the_slow_model_gets_time_for_the_circle(custom):
     expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 69)) / ROUND_TO)
     assert planning_horizon(custom["slow_point"], env, starts, goals, slack=slack) == expected
     assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64
+
+
+def _registered(name: str, xdot):
+    import casadi as ca
+
+    x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 2)
+    registry = dynamics.Registry(builtins=False, entry_points=False)
+    spec = dynamics.ModelSpec.continuous(
+        name,
+        state=x,
+        control=u,
+        xdot=xdot(x, u),
+        position=x,
+        control_lower=(-1.0, -1.0),
+        control_upper=(1.0, 1.0),
+    )
+    registry.register(spec)
+    return registry.get(name)
+
+
+def test_a_stiff_model_is_refused_as_diverging_not_as_moving_nan_metres():
+    model = _registered("stiff", lambda x, u: -1e5 * x + u)  # RK4 at dt 5/64: unstable
+    with pytest.raises(InvalidInputError) as info:
+        steps_to_cover(model, 1.6)
+    text = str(info.value)
+    assert text.startswith("model 'stiff' cannot be planned with: from rest with the constant")
+    assert "it diverges: its position is not finite after" in text and "dt = 0.078125 s" in text
+    assert "nan" not in text and "\n" not in text
+
+
+def test_a_model_not_finite_at_rest_is_refused_at_its_first_step():
+    import casadi as ca
+
+    # Finite at the declaration's random probes, 1 / 0 at rest at the origin.
+    model = _registered("pole", lambda x, u: ca.vertcat(1 / (x[0] * x[0]), 0) + u)
+    with pytest.raises(InvalidInputError, match="its next state is not finite at rest"):
+        horizon_for(model, 1.0, slack=1.0)
