@@ -42,7 +42,9 @@ class ModelSpec:
     ``control_lower``/``upper``   finite control box, length ``nu``
     ``state_lower``/``upper``     state box, ``±inf`` where unbounded; ``None`` = unbounded
     ``heading_index``             index of a yaw angle [rad] in the state, or ``None``;
-                                  with one the planner adds turning time to the
+                                  never a state that ``position`` uses (headings
+                                  compare modulo full turns); with one the planner
+                                  adds turning time to the
                                   horizon, wraps goal headings and colours half
                                   of its proposal noise (docs/design.md)
     ``state_from_position``       ``q -> x`` for an SX ``(2, 1)`` ``q``: a rest state at
