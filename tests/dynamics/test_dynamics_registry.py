@@ -136,6 +136,18 @@ def test_broken_entry_point_is_a_one_line_plugin_error(cache, monkeypatch):
     assert "AttributeError" in message
 
 
+def test_an_entry_point_that_exits_is_a_one_line_plugin_error(cache, monkeypatch):
+    def leave():
+        raise SystemExit(3)
+
+    module = types.ModuleType("fake_exiting_models")
+    module.leave = leave
+    monkeypatch.setitem(sys.modules, "fake_exiting_models", module)
+    _fake_entry_points(monkeypatch, "fake_exiting_models", ("quitter", "leave"))
+    with pytest.raises(PluginError, match=r"^entry point 'quitter' .* failed: SystemExit: 3$"):
+        dynamics.Registry().available()
+
+
 PLUGIN = """
 import casadi as ca
 import dynamics

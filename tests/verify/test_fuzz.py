@@ -224,3 +224,66 @@ def test_mutation_helpers_do_what_they_say():
     np.testing.assert_allclose(after - before, shift)
     _mutate(data, [("drop", True, 0, None), ("replace", False, 5, 1e200)])
     assert len(_slots(data, True)) < len(_slots(BASE_DATA["single_integrator-conveyor"], True))
+
+
+# ------------------------------------------------- a heading on a position coordinate
+
+HEADING_EXAMPLES = 60
+
+
+def test_fuzz_heading_on_a_position_coordinate():
+    """Mutants of the model: ``heading_index`` on a coordinate that ``position`` uses.
+
+    verify compares a heading modulo full turns, so with the heading on ``x`` a plan
+    whose ``x`` jumps by a multiple of 2 pi m would pass ``model.residual``. Each
+    example declares a built-in with such a heading (or ``True``) and plants that
+    jump in its plan. Caught: the declaration is refused (one line) or, were it
+    accepted, ``model.residual`` fails; missed: the mutant passes; crashed: any
+    other exception.
+    """
+    import dataclasses
+
+    import dynamics
+    from dynamics.builtin import BUILTINS
+    from verify.model_check import model_checks
+
+    stats: Counter = Counter()
+
+    @settings(max_examples=HEADING_EXAMPLES, derandomize=True, database=None, deadline=None)
+    @given(
+        base=st.sampled_from(["single_integrator-conveyor", "unicycle-conveyor"]),
+        coordinate=st.integers(0, 1),
+        as_bool=st.booleans(),
+        turns=st.sampled_from([1, -1, 2, -3]),
+        robot=st.integers(0, 7),
+        step=st.integers(1, 10**4),
+    )
+    def one(base, coordinate, as_bool, turns, robot, step):
+        name = base.split("-")[0]
+        heading = True if as_bool and coordinate == 1 else coordinate
+        spec = dataclasses.replace(BUILTINS[name](), name=f"{name}_mutant", heading_index=heading)
+        data = json.loads(json.dumps(BASE_DATA[base]))
+        robots = data["robots"]
+        states = robots[robot % len(robots)]["states"]
+        for row in states[1 + step % (len(states) - 1) :]:
+            row[coordinate] += 2 * math.pi * turns
+        try:
+            registry = dynamics.Registry(builtins=False, entry_points=False)
+            try:
+                registry.register(spec)
+            except dynamics.InvalidModelError as e:
+                assert "\n" not in str(e) and "heading_index" in str(e), str(e)
+                stats["caught at registration"] += 1
+                return
+            model = registry.get(spec.name, dt=data["dt"])
+            checks = {c.name: c for c in model_checks(plan_from_dict(data), model)}
+        except Exception as e:  # noqa: BLE001 - a crash is what this counts
+            stats["crashed"] += 1
+            stats[f"crash {type(e).__name__}"] += 1
+            return
+        stats["missed" if checks["model.residual"].passed else "caught by model.residual"] += 1
+
+    one()
+    print(f"\nheading fuzz: {dict(stats)}")
+    assert sum(stats.values()) >= HEADING_EXAMPLES
+    assert stats["caught at registration"] == HEADING_EXAMPLES, dict(stats)
