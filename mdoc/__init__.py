@@ -32,7 +32,8 @@ multi-robot search          :mod:`cbs` (``cbs.solve``, ``cbs.prioritized.solve``
                             ``cbs.pbs.solve``, ``cbs.make_problems``, ``cbs.check_solution``),
                             :class:`SearchOptions`, :class:`SearchResult`
 scenario files (task)       :class:`Scenario`, :func:`load_scenario`,
-                            :func:`scenario_from_dict`, :func:`solve_scenario`, :func:`to_plan`
+                            :func:`scenario_from_dict`, :func:`solve_scenario`, :func:`to_plan`,
+                            :func:`instance_of` (what ``verify`` checks a plan against)
 baselines, metrics          :mod:`baselines` (CEM, MPPI, RRT*), :mod:`metrics`
 errors                      :class:`MdocError` and its subclasses (one-line messages)
 ==========================  ===========================================================
@@ -72,6 +73,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers (``X as X``: a r
     from mdoc.result import PlanResult as PlanResult
     from mdoc.result import status_name as status_name
     from mdoc.scenario import Scenario as Scenario
+    from mdoc.scenario import instance_of as instance_of
     from mdoc.scenario import load_scenario as load_scenario
     from mdoc.scenario import scenario_from_dict as scenario_from_dict
     from mdoc.scenario import solve_scenario as solve_scenario
@@ -95,6 +97,7 @@ _NAMES = {
         "scenario_from_dict",
         "solve_scenario",
         "to_plan",
+        "instance_of",
     ),
 }
 _LAZY = {name: (module, name) for module, names in _NAMES.items() for name in names}

@@ -164,23 +164,7 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
         " (default: empty)",
     )
     what = parser.add_argument_group("instance (for a map; override a scenario's values)")
-    what.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
-    what.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
-    what.add_argument(
-        "--radius", type=float, metavar="R", help=f"robot radius [m] (default {ROBOT_RADIUS})"
-    )
-    what.add_argument(
-        "--dynamics", metavar="NAME", help="dynamics model (default single_integrator)"
-    )
-    what.add_argument(
-        "--param",
-        type=key_value,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="dynamics parameter, e.g. dt=0.05 (repeatable)",
-    )
-    what.add_argument("--seed", type=int, help="seed of the random setup and the planner (0)")
+    _add_instance(what)
     add_plugin(what)
     opts = parser.add_argument_group("planner and search")
     opts.add_argument("--samples", type=int, metavar="M", help="candidates per step (64)")
@@ -223,6 +207,31 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
     add_cpus(parser)
 
 
+_INSTANCE_FLAGS = ("setup", "robots", "radius", "dynamics", "seed")
+"""The instance flags other than ``--param`` (:class:`mdoc.scenario.Overrides` fields)."""
+
+
+def _add_instance(group) -> None:
+    """The flags that make or adjust the instance of a target (mdoc plan, mdoc verify)."""
+    group.add_argument("--setup", help="start/goal setup: circle, weave or random (default circle)")
+    group.add_argument("--robots", type=int, metavar="N", help="number of robots (default 8)")
+    group.add_argument(
+        "--radius", type=float, metavar="R", help=f"robot radius [m] (default {ROBOT_RADIUS})"
+    )
+    group.add_argument(
+        "--dynamics", metavar="NAME", help="dynamics model (default single_integrator)"
+    )
+    group.add_argument(
+        "--param",
+        type=key_value,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="dynamics parameter, e.g. dt=0.05 (repeatable)",
+    )
+    group.add_argument("--seed", type=int, help="seed of the random setup and the planner (0)")
+
+
 def _scenario_from_args(args: argparse.Namespace):
     """The validated scenario that ``mdoc plan`` arguments describe."""
     from mdoc.scenario import Overrides, load_target
@@ -235,7 +244,7 @@ def _scenario_from_args(args: argparse.Namespace):
     ):
         if value is not None:
             planner[name] = value
-    flags = {k: getattr(args, k) for k in ("setup", "robots", "radius", "dynamics", "seed")}
+    flags = {k: getattr(args, k) for k in _INSTANCE_FLAGS}
     search = {} if args.time_limit is None else {"time_limit": args.time_limit}
     overrides = Overrides(**flags, params=dict(args.param), planner=planner, search=search)
     return load_target(args.target, overrides)
@@ -475,14 +484,51 @@ def _run_show(args: argparse.Namespace) -> int:
 
 
 def _run_verify(args: argparse.Namespace) -> int:
-    """``verify.main`` with every argument but ``--plugin FILE``, which mdoc loads first."""
+    """``verify.main`` with every argument but ``--plugin FILE``, which mdoc loads first.
+
+    ``--against TARGET`` takes whatever ``mdoc plan`` takes (with its instance flags)
+    or a plan file; the plan must solve that instance.
+    """
     import verify
 
     plugins = argparse.ArgumentParser(add_help=False)
     add_plugin(plugins)
     known, rest = plugins.parse_known_args(args.args)
     _load_plugins(known.plugin)
-    return verify.main(rest, prog="mdoc verify")
+    return verify.main(
+        rest, prog="mdoc verify", add_arguments=_add_against, load_reference=_reference
+    )
+
+
+def _add_against(parser: argparse.ArgumentParser) -> None:
+    what = parser.add_argument_group(
+        "the instance of --against TARGET (a built-in map or scenario name, map file,"
+        " scenario YAML, dynobench instance or plan file; the flags as in mdoc plan)"
+    )
+    _add_instance(what)
+
+
+def _reference(args: argparse.Namespace):
+    """The instance ``mdoc verify --against TARGET [flags]`` names, or None without one."""
+    from mdoc.scenario import Overrides, instance_of, load_target, read_yaml
+
+    flags = {k: getattr(args, k) for k in _INSTANCE_FLAGS}
+    given = [f"--{k}" for k, v in flags.items() if v is not None] + ["--param"] * bool(args.param)
+    if args.against is None:
+        if given:
+            raise InvalidInputError(f"{given[0]} describes the instance of --against; give one")
+        return None
+    target = args.against
+    if Path(target).suffix.lower() == ".json" and Path(target).is_file():
+        data = read_yaml(target, "--against")
+        if isinstance(data, dict) and data.get("format") == "mdoc-plan":
+            if given:
+                raise InvalidInputError(f"{given[0]} cannot change the plan file {target}")
+            from verify.instance import reference
+
+            return reference(target)
+    scenario = load_target(target, Overrides(**flags, params=dict(args.param)))
+    return instance_of(scenario, source=f"--against {target}")
 
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:

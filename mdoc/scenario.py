@@ -57,7 +57,7 @@ from mdoc.errors import InvalidInputError, MdocError, UnknownNameError, did_you_
 from mdoc.horizon import SLACK_OPTION
 from mdoc.maps import Map, available_maps, load_map, map_from_dict
 from mdoc.setups import available_setups
-from mdoc.solving import HIGH_LEVELS, solve_scenario, to_plan
+from mdoc.solving import HIGH_LEVELS, instance_of, solve_scenario, to_plan
 from mdoc.task import Listed, Scenario, Setup, build_task, default_horizon
 
 __all__ = [
@@ -69,6 +69,7 @@ __all__ = [
     "available_scenarios",
     "builtin_scenario",
     "default_horizon",
+    "instance_of",
     "load_scenario",
     "load_target",
     "read_yaml",

@@ -2,7 +2,9 @@
 
 :func:`solve_scenario` runs a multi-robot high level on a
 :class:`~mdoc.task.Scenario`; :func:`to_plan` turns its result into a plan file
-(:class:`verify.planfile.Plan`) that ``verify`` checks independently.
+(:class:`verify.planfile.Plan`) that ``verify`` checks independently, and
+:func:`instance_of` gives what any plan of the scenario must solve, for
+``verify``'s check against the instance the user meant.
 """
 
 from __future__ import annotations
@@ -14,9 +16,9 @@ import numpy as np
 
 import dynamics
 from mdoc.errors import InvalidInputError, UnknownNameError
-from mdoc.task import Scenario
+from mdoc.task import Scenario, _start_states
 
-__all__ = ["HIGH_LEVELS", "check_result", "solve_scenario", "to_plan"]
+__all__ = ["HIGH_LEVELS", "check_result", "instance_of", "solve_scenario", "to_plan"]
 
 HIGH_LEVELS = ("cbs", "prioritized", "pbs")
 
@@ -114,6 +116,30 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         states=states,
         controls=np.asarray(result.controls, np.float64),
         starts=states[:, 0],
+        planner=stats,
+        created=created,
+        **_instance_keys(scenario),
+    )
+
+
+def instance_of(scenario: Scenario, source: str | None = None) -> Any:
+    """The :class:`verify.instance.Instance` of a scenario: what its plans must solve.
+
+    ``verify.verify_plan(plan, against=instance_of(scenario))`` fails a plan whose
+    map, robots, radii, starts, goals, tolerances or model differ from the
+    scenario's (``mdoc verify PLAN --against TARGET``). Starts given as positions
+    are the model's rest states there, as the planner starts from them.
+    """
+    from verify.instance import Instance
+
+    starts = _start_states(scenario.model, scenario.starts)
+    where = f"scenario {scenario.name!r}" if source is None else source
+    return Instance.create(starts=starts, source=where, **_instance_keys(scenario))
+
+
+def _instance_keys(scenario: Scenario) -> dict[str, Any]:
+    """The ``Plan.create`` arguments a scenario fixes: map, robots, goals, model."""
+    return dict(
         goals=scenario.goals,
         dt=scenario.model.dt,
         dynamics=scenario.model,
@@ -123,8 +149,6 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         robot_radius=scenario.radii,
         map_name=scenario.map.name,
         goal_tolerance=scenario.goal_tolerance,
-        planner=stats,
-        created=created,
         **_goal_state_keys(scenario),
     )
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from verify import _model
+from verify.instance import Instance, instance_check, reference
 from verify.model_check import RESIDUAL_TOL, RESOLUTION
 from verify.planfile import Plan, read_plan
 from verify.verdict import Verdict
@@ -26,6 +27,7 @@ def verify_plan(
     residual_tol: float = RESIDUAL_TOL,
     resolution: float = RESOLUTION,
     tracking_tol: float | None = None,
+    against: Instance | Plan | str | Path | None = None,
 ) -> Verdict:
     """Check a plan (or a plan file) independently of the planner that made it.
 
@@ -41,6 +43,10 @@ def verify_plan(
         resolution: the position accuracy [m] to which ``model.residual`` must check
             every step; steps whose values are too large for that fail.
         tracking_tol: dynamic replay tracking limit [m] (default: a quarter radius).
+        against: the instance the plan must solve (an :class:`~verify.instance.Instance`,
+            a plan or a plan file's path): adds the check ``instance.match``, failing
+            where the plan's map, robots, radii, starts, goals, tolerances or model
+            differ. None trusts the instance written in the plan file.
 
     Returns:
         The :class:`~verify.verdict.Verdict`; ``verdict.passed`` is the PASS/FAIL.
@@ -50,6 +56,7 @@ def verify_plan(
     """
     if not isinstance(plan, Plan):
         plan = read_plan(plan)
+    ref = None if against is None else reference(against)
     # Huge values overflow in places (distances, velocities); every check handles
     # non-finite results itself, so NumPy's warnings would only be noise on stderr.
     with np.errstate(all="ignore"):
@@ -58,7 +65,7 @@ def verify_plan(
         model = _model.resolve_model(plan)
         from verify.model_check import model_checks
 
-        checks = []
+        checks = [] if ref is None else [instance_check(plan, ref)]
         _model.check_dims(plan, model)
         positions = _model.trajectory_positions(plan, model)
         yaw = _model.headings(plan, model)

@@ -1,13 +1,16 @@
 """``python -m verify PLAN``: check a plan file and print the verdict.
 
-Exit status: 0 PASS, 1 FAIL, 2 bad input (a one-line error on stderr).
+Exit status: 0 PASS, 1 FAIL, 2 bad input (a one-line error on stderr). A plan
+whose instance differs from ``--against``'s is a FAIL (check ``instance.match``);
+an unreadable ``--against`` is bad input.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from verify.errors import VerifyError
 
@@ -20,6 +23,13 @@ def build_parser(prog: str = "python -m verify") -> argparse.ArgumentParser:
         prog=prog, description="Check a plan file independently of the planner."
     )
     parser.add_argument("plan", metavar="PLAN", help="plan file (JSON, docs/plan-format.md)")
+    parser.add_argument(
+        "--against",
+        metavar="REFERENCE",
+        help="FAIL unless the plan solves this instance (same map, robots, radii, starts,"
+        " goals, tolerances and model): a plan file here; mdoc verify also takes a scenario,"
+        " a dynobench instance or a map. Without it the instance in PLAN is trusted",
+    )
     parser.add_argument("--json", action="store_true", help="print the verdict as JSON")
     parser.add_argument("--mjx", action="store_true", help="also replay with MJX (GPU fast path)")
     parser.add_argument("--no-dynamic", action="store_true", help="skip the MuJoCo dynamic replay")
@@ -52,9 +62,30 @@ def _load_plugins(paths: Sequence[str]) -> None:
             raise VerifyError(str(e)) from None
 
 
-def main(argv: Sequence[str] | None = None, prog: str = "python -m verify") -> int:
-    """Run the command line; returns the exit status (0 PASS, 1 FAIL, 2 bad input)."""
-    args = build_parser(prog).parse_args(argv)
+def _plan_file_instance(args: argparse.Namespace):
+    """``--against`` of ``python -m verify``: the instance written in a plan file."""
+    from verify.instance import reference
+
+    return reference(args.against)
+
+
+def main(
+    argv: Sequence[str] | None = None,
+    prog: str = "python -m verify",
+    *,
+    add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
+    load_reference: Callable[[argparse.Namespace], Any] = _plan_file_instance,
+) -> int:
+    """Run the command line; returns the exit status (0 PASS, 1 FAIL, 2 bad input).
+
+    ``mdoc verify`` adds its own arguments with ``add_arguments`` and reads
+    ``--against`` with ``load_reference(args)`` (an :class:`~verify.instance.Instance`),
+    whose failures are one-line errors that it reports itself.
+    """
+    parser = build_parser(prog)
+    if add_arguments is not None:
+        add_arguments(parser)
+    args = parser.parse_args(argv)
     if args.substeps < 1:
         sys.stderr.write(f"{prog}: error: --substeps must be at least 1, got {args.substeps}\n")
         return 2
@@ -62,8 +93,13 @@ def main(argv: Sequence[str] | None = None, prog: str = "python -m verify") -> i
 
     try:
         _load_plugins(args.plugin)
+        against = None if args.against is None else load_reference(args)
         verdict = verify_plan(
-            args.plan, dynamic=not args.no_dynamic, mjx=args.mjx, substeps=args.substeps
+            args.plan,
+            dynamic=not args.no_dynamic,
+            mjx=args.mjx,
+            substeps=args.substeps,
+            against=against,
         )
     except VerifyError as e:
         sys.stderr.write(f"{prog}: error: {e}\n")
