@@ -63,10 +63,10 @@ def _load_plugins(paths: Sequence[str]) -> None:
 
 
 def _plan_file_instance(args: argparse.Namespace):
-    """``--against`` of ``python -m verify``: the instance written in a plan file."""
+    """``--against`` of ``python -m verify``: the instance written in a plan file, or None."""
     from verify.instance import reference
 
-    return reference(args.against)
+    return None if args.against is None else reference(args.against)
 
 
 def main(
@@ -79,8 +79,8 @@ def main(
     """Run the command line; returns the exit status (0 PASS, 1 FAIL, 2 bad input).
 
     ``mdoc verify`` adds its own arguments with ``add_arguments`` and reads
-    ``--against`` with ``load_reference(args)`` (an :class:`~verify.instance.Instance`),
-    whose failures are one-line errors that it reports itself.
+    ``--against`` with ``load_reference(args)`` (an :class:`~verify.instance.Instance`,
+    or None without ``--against``), whose failures are one-line errors it reports itself.
     """
     parser = build_parser(prog)
     if add_arguments is not None:
@@ -93,7 +93,7 @@ def main(
 
     try:
         _load_plugins(args.plugin)
-        against = None if args.against is None else load_reference(args)
+        against = load_reference(args)
         verdict = verify_plan(
             args.plan,
             dynamic=not args.no_dynamic,
