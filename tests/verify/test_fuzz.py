@@ -138,11 +138,23 @@ def _plant(data: dict, spec) -> bool:
     return moved
 
 
-def test_fuzz_mutated_plans():
+def fuzz_plan_files(examples: int = EXAMPLES) -> Counter:
+    """Run the plan-file fuzz; the counts by outcome (``python tests/verify/fuzz_report.py``).
+
+    ``crashed``: an exception other than a one-line ``VerifyError``; ``teleports
+    missed``: a planted teleport that PASSed or failed without ``model.residual``;
+    ``false FAIL``: an unmutated plan that did not PASS. Each ``problem: ...`` key
+    is the first such example, shown when the test fails.
+    """
     stats: Counter = Counter()
 
+    def problem(kind: str, text: str) -> None:
+        stats[kind] += 1
+        if not any(k.startswith("problem:") for k in stats):
+            stats[f"problem: {kind}: {' '.join(text.split())[:300]}"] = 1
+
     @settings(
-        max_examples=EXAMPLES,
+        max_examples=examples,
         derandomize=True,
         database=None,
         deadline=None,
@@ -168,25 +180,40 @@ def test_fuzz_mutated_plans():
             plan = plan_from_dict(json.loads(json.dumps(data)))  # what a file holds
             verdict = verify.verify_plan(plan, **options)
         except VerifyError as e:
-            assert str(e) and "\n" not in str(e), repr(e)
+            if not str(e) or "\n" in str(e):
+                problem("crashed", repr(e))
             stats["format errors"] += 1
+            stats["teleports refused"] += moved
+            return
+        except Exception as e:  # noqa: BLE001 - a crash is what this counts
+            problem("crashed", f"{type(e).__name__}: {e}")
             return
         stats["pass" if verdict.passed else "fail"] += 1
         if moved:
-            assert not verdict.passed, verdict.table()
-            assert not verdict["model.residual"].passed, verdict.table()
-            stats["teleports caught"] += 1
+            caught = not verdict.passed and not verdict["model.residual"].passed
+            if caught:
+                stats["teleports caught"] += 1
+            else:
+                problem("teleports missed", verdict.table())
         if not mutations and planted is None:
-            assert verdict.passed, verdict.table()
+            stats["unmutated"] += 1
+            if not verdict.passed:
+                problem("false FAIL", verdict.table())
 
     t0, cpu0 = time.perf_counter(), time.process_time()
     one()
     stats["seconds"] = round(time.perf_counter() - t0, 1)
     stats["cpu seconds"] = round(time.process_time() - cpu0, 1)
+    return stats
+
+
+def test_fuzz_mutated_plans():
+    stats = fuzz_plan_files()
     print(f"\nfuzz: {dict(stats)}")
+    assert stats["crashed"] == stats["teleports missed"] == stats["false FAIL"] == 0, dict(stats)
     assert stats["examples"] >= EXAMPLES
     assert stats["teleports caught"] >= EXAMPLES // 10
-    assert stats["pass"] and stats["fail"] and stats["format errors"]
+    assert stats["pass"] and stats["fail"] and stats["format errors"] and stats["unmutated"]
     assert stats["dynamic"] >= 5
 
 
@@ -231,7 +258,7 @@ def test_mutation_helpers_do_what_they_say():
 HEADING_EXAMPLES = 60
 
 
-def test_fuzz_heading_on_a_position_coordinate():
+def fuzz_heading(examples: int = HEADING_EXAMPLES) -> Counter:
     """Mutants of the model: ``heading_index`` on a coordinate that ``position`` uses.
 
     verify compares a heading modulo full turns, so with the heading on ``x`` a plan
@@ -249,7 +276,7 @@ def test_fuzz_heading_on_a_position_coordinate():
 
     stats: Counter = Counter()
 
-    @settings(max_examples=HEADING_EXAMPLES, derandomize=True, database=None, deadline=None)
+    @settings(max_examples=examples, derandomize=True, database=None, deadline=None)
     @given(
         base=st.sampled_from(["single_integrator-conveyor", "unicycle-conveyor"]),
         coordinate=st.integers(0, 1),
@@ -284,6 +311,98 @@ def test_fuzz_heading_on_a_position_coordinate():
         stats["missed" if checks["model.residual"].passed else "caught by model.residual"] += 1
 
     one()
+    return stats
+
+
+def test_fuzz_heading_on_a_position_coordinate():
+    stats = fuzz_heading()
     print(f"\nheading fuzz: {dict(stats)}")
     assert sum(stats.values()) >= HEADING_EXAMPLES
     assert stats["caught at registration"] == HEADING_EXAMPLES, dict(stats)
+
+
+# ------------------------------------------------------- an edited instance (--against)
+
+INSTANCE_EXAMPLES = 300
+INSTANCE_BASES = ("single_integrator-conveyor", "double_integrator-narrow", "unicycle-conveyor")
+MODELS = ("single_integrator", "double_integrator", "unicycle")
+
+
+def _edit_instance(data: dict, kind: str, robot: int, k: int, size: float) -> None:
+    """Change one field of the instance in a plan file's content by a real amount."""
+    robots = data["robots"]
+    r = robots[robot % len(robots)]
+    if kind == "radius":  # shrink or grow every robot by a factor 1 - size or 1 / size
+        data["robot_radius"] *= size if k else 1 / size
+    elif kind == "obstacle":  # remove one (or, on a map without, add one)
+        obstacles = data["map"]["boxes"] or data["map"]["circles"]
+        if obstacles:
+            obstacles.pop(robot % len(obstacles))
+        else:
+            data["map"]["circles"] = [[0.0, 0.0, size]]
+    elif kind == "bounds":
+        data["map"]["bounds"][k % 4] += size
+    elif kind == "goal_tolerance":
+        data["goal_tolerance"] = 10 * size
+    elif kind in ("goal", "start"):
+        r[kind][k % 2] += size
+    elif kind == "dt":
+        data["dt"] *= 1 + size
+    else:  # another model
+        data["dynamics"]["name"] = next(m for m in MODELS if m != data["dynamics"]["name"])
+
+
+def fuzz_instance(examples: int = INSTANCE_EXAMPLES) -> Counter:
+    """Plan files whose instance was edited, checked against the file before the edit.
+
+    Each example changes one of the radius (x0.1 .. x0.99 or its inverse), an
+    obstacle (removed, or one added), the bounds, ``goal_tolerance``, a goal or
+    start (by 1e-4 to 0.5 m), ``dt`` or the model. Caught: ``instance.match``
+    fails or the plan is refused (one-line ``VerifyError``: another model's
+    states); missed: ``instance.match`` passes; crashed: any other exception.
+    """
+    from verify.instance import instance_of
+
+    stats: Counter = Counter()
+    meant = {b: instance_of(plan_from_dict(BASE_DATA[b]), source="the original") for b in BASES}
+
+    @settings(max_examples=examples, derandomize=True, database=None, deadline=None)
+    @given(
+        base=st.sampled_from(INSTANCE_BASES),
+        kind=st.sampled_from(
+            ["radius", "obstacle", "bounds", "goal_tolerance", "goal", "start", "dt", "model"]
+        ),
+        robot=st.integers(0, 7),
+        k=st.integers(0, 3),
+        size=st.sampled_from([0.1, 0.5, 0.99]) | st.floats(1e-4, 0.5),
+        sign=st.booleans(),
+    )
+    def one(base, kind, robot, k, size, sign):
+        data = json.loads(json.dumps(BASE_DATA[base]))
+        signed = -size if sign and kind in ("bounds", "goal", "start") else size
+        _edit_instance(data, kind, robot, k, signed)
+        try:
+            plan = plan_from_dict(data)
+            verdict = verify.verify_plan(plan, fcl=False, mujoco=False, against=meant[base])
+        except VerifyError as e:
+            stats["caught (refused)" if "\n" not in str(e) else "crashed"] += 1
+            return
+        except Exception:  # noqa: BLE001 - a crash is what this counts
+            stats["crashed"] += 1
+            return
+        stats["missed" if verdict["instance.match"].passed else "caught"] += 1
+
+    one()
+    for base, ref in meant.items():  # unedited: every check of the instance passes
+        check = verify.verify_plan(
+            plan_from_dict(BASE_DATA[base]), fcl=False, mujoco=False, against=ref
+        )["instance.match"]
+        stats["false FAIL"] += not check.passed
+    return stats
+
+
+def test_fuzz_an_edited_instance_fails_against_the_original():
+    stats = fuzz_instance()
+    print(f"\ninstance fuzz: {dict(stats)}")
+    assert stats["caught"] + stats["caught (refused)"] == INSTANCE_EXAMPLES, dict(stats)
+    assert stats["caught"] > INSTANCE_EXAMPLES // 2 and stats["false FAIL"] == 0
