@@ -500,6 +500,16 @@ def _run_verify(args: argparse.Namespace) -> int:
     )
 
 
+def verify_parser() -> argparse.ArgumentParser:
+    """The parser of ``mdoc verify``'s arguments after ``--plugin``: verify's, and the flags
+    of ``--against``'s instance."""
+    from verify.cli import build_parser as build_verify_parser
+
+    parser = build_verify_parser("mdoc verify")
+    _add_against(parser)
+    return parser
+
+
 def _add_against(parser: argparse.ArgumentParser) -> None:
     what = parser.add_argument_group(
         "the instance of --against TARGET (a built-in map or scenario name, map file,"

@@ -19,9 +19,8 @@ import sys
 import textwrap
 from pathlib import Path
 
-from mdoc.cli import COMMANDS, build_parser
+from mdoc.cli import COMMANDS, build_parser, verify_parser
 from mdoc.scenario import load_scenario
-from verify.cli import build_parser as build_verify_parser
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -69,7 +68,7 @@ def test_every_mdoc_command_parses():
             while "--plugin" in rest:  # mdoc verify loads plugins itself, then forwards
                 i = rest.index("--plugin")
                 rest = rest[:i] + rest[i + 2 :]
-            build_verify_parser("mdoc verify").parse_args(rest)
+            verify_parser().parse_args(rest)
         else:
             build_parser(argv[0] if argv else None).parse_args(argv or ["plan"])
 
