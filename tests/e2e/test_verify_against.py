@@ -230,3 +230,29 @@ def test_an_instance_is_validated_like_a_plan_file():
             bounds=[-1, 1, -1, 1],
             robot_radius=-1.0,
         )
+
+
+DYNOBENCH = """\
+environment:
+  min: [-1, -1]
+  max: [1, 1]
+  obstacles: [{{type: box, center: [0, 0], size: [0.3, 0.3]}}{more}]
+robots:
+  - {{type: integrator1_2d_v0, start: [-0.6, -0.6], goal: [0.6, -0.6]}}
+  - {{type: integrator1_2d_v0, start: [-0.6, 0.6], goal: [0.6, 0.6]}}
+"""
+
+
+def test_a_dynobench_instance_is_the_reference(tmp_path, run_cli):
+    meant = tmp_path / "db.yaml"
+    meant.write_text(DYNOBENCH.format(more=""), encoding="utf-8")
+    plan = write_plan(_line_plan(load_target(str(meant))), tmp_path / "db.json")
+    code, out, err = run_cli(["verify", str(plan), "--no-dynamic", "--against", str(meant)])
+    assert code == 0, out + err
+    wider = tmp_path / "wider.yaml"  # one obstacle more than the plan's map
+    wider.write_text(
+        DYNOBENCH.format(more=", {type: box, center: [0.6, 0], size: [0.2, 0.2]}"),
+        encoding="utf-8",
+    )
+    code, out, _ = run_cli(["verify", str(plan), "--no-dynamic", "--against", str(wider)])
+    assert code == 1 and f"map.boxes: 1 in the plan, 2 in --against {wider}" in out
