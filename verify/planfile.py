@@ -658,7 +658,7 @@ def plan_from_dict(data: Any) -> Plan:
             if row.shape != (nx,):
                 raise PlanFormatError(f"{where}.{k}: expected {nx} entries (nx), got {row.size}")
             cols[k].append(row)
-    for k in ("states", "controls", "goal"):
+    for k in ("start", "states", "controls", "goal"):
         shapes = {a.shape for a in cols[k]}
         if len(shapes) > 1:
             raise PlanFormatError(f"robots[*].{k}: robots differ in shape {sorted(shapes)}")

@@ -234,6 +234,7 @@ def _malformed(tmp_path, edit) -> Path:
         lambda d: d["robots"][0].update(controls=[[math.nan, 0.0]] * 63),
         lambda d: d["map"].update(bounds=[10**400, 0, 0, 1]),
         lambda d: d["robots"][0]["goal_state"].__setitem__(2, True),
+        lambda d: d["robots"][1].update(start=[1.0]),  # found by the fuzz: was a ValueError
     ],
 )
 def test_command_line_exits_2_on_malformed_files(tmp_path, capsys, edit):
