@@ -117,7 +117,7 @@ def _number(v: float) -> str:
 def _robots(name: str, ours: np.ndarray, theirs: np.ndarray, source: str, unit: str = ""):
     """The difference of one per-robot field (rows of equal count), or None."""
     if ours.shape != theirs.shape:
-        return f"{name}: shape {ours.shape} in the plan, {theirs.shape} in {source}"
+        return f"robots[*].{name}: shape {ours.shape} in the plan, {theirs.shape} in {source}"
     same = _close(ours, theirs).reshape(len(ours), -1).all(axis=1)
     bad = np.flatnonzero(~same)
     if bad.size == 0:
