@@ -116,8 +116,34 @@ def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
 
         _, (p, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
         p, turn = np.asarray(p, np.float64), np.asarray(turn, np.float64)
+    _check_finite(model, controls, p)
     positions = np.concatenate([np.zeros((1,) + p.shape[1:]), p])
     return positions, np.maximum.accumulate(np.concatenate([[0.0], turn]))
+
+
+def _check_finite(model, controls: np.ndarray, positions: np.ndarray) -> None:
+    """Refuse a model whose rollouts ``positions (steps, 2, C)`` leave the finite numbers.
+
+    Names the first step and control where that happens: at the first step the model's
+    next state (its derivative, for a continuous-time model) is not finite at rest;
+    later it diverges, as a stiff or unstable model does at too large a ``dt``.
+    """
+    bad = ~np.all(np.isfinite(positions), axis=1)  # (steps, C)
+    if not bad.any():
+        return
+    h, c = (int(i) for i in np.argwhere(bad)[0])
+    control = ", ".join(f"{v:g}" for v in controls[:, c])
+    what = (
+        "its next state is not finite at rest at the origin (check the model's"
+        " derivative / next state there)"
+        if h == 0
+        else f"it diverges: its position is not finite after {h + 1} steps (a stiff or"
+        f" unstable model at dt = {model.dt:g} s; a smaller dt may help)"
+    )
+    raise InvalidInputError(
+        f"model {model.name!r} cannot be planned with: from rest with the constant control"
+        f" [{control}], {what}"
+    )
 
 
 def reach(model, steps: int, along=None) -> np.ndarray:
@@ -153,8 +179,7 @@ def steps_to_cover(model, distance: float, along=None) -> int:
 
     Raises:
       InvalidInputError: the model does not cover it within :data:`MAX_STEPS`
-        steps (e.g. a control box that cannot move the robot), or its positions
-        become NaN or infinite on the way (a model that divides by zero or blows up).
+        steps (e.g. a control box that cannot move the robot).
     """
     if distance <= 0:
         return 0
@@ -164,12 +189,6 @@ def steps_to_cover(model, distance: float, along=None) -> int:
         curve = (1.0 - share) * reach(model, steps)
         if share > 0:
             curve = curve + share * reach(model, steps, along)
-        if not np.all(np.isfinite(curve)):
-            raise InvalidInputError(
-                f"{model.name} reaches non-finite positions within {steps} steps from rest"
-                " with a constant control: its dynamics overflow or are undefined there"
-                " (check its equations and parameters)"
-            )
         if curve[-1] >= distance:
             return int(np.argmax(curve >= distance))
         if steps >= MAX_STEPS:

@@ -220,4 +220,4 @@ def test_a_plugin_calling_sys_exit_is_a_one_line_error(tmp_path, run_cli, no_pla
     (tmp_path / "exits.py").write_text("import sys\nsys.exit(3)\n")
     code, out, err = run_cli(["plan", "--plugin", str(tmp_path / "exits.py")])
     assert code == 2 and out == "" and len(err.splitlines()) == 1, err
-    assert err.startswith("mdoc: error: plugin ") and err.rstrip().endswith("sys.exit(3)"), err
+    assert err.startswith("mdoc: error: plugin ") and "failed: SystemExit: 3" in err, err

@@ -128,6 +128,43 @@ def test_the_slow_model_gets_time_for_the_circle(custom):
     assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64
 
 
+def _registered(name: str, xdot):
+    import casadi as ca
+
+    x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 2)
+    registry = dynamics.Registry(builtins=False, entry_points=False)
+    spec = dynamics.ModelSpec.continuous(
+        name,
+        state=x,
+        control=u,
+        xdot=xdot(x, u),
+        position=x,
+        control_lower=(-1.0, -1.0),
+        control_upper=(1.0, 1.0),
+    )
+    registry.register(spec)
+    return registry.get(name)
+
+
+def test_a_stiff_model_is_refused_as_diverging_not_as_moving_nan_metres():
+    model = _registered("stiff", lambda x, u: -1e5 * x + u)  # RK4 at dt 5/64: unstable
+    with pytest.raises(InvalidInputError) as info:
+        steps_to_cover(model, 1.6)
+    text = str(info.value)
+    assert text.startswith("model 'stiff' cannot be planned with: from rest with the constant")
+    assert "it diverges: its position is not finite after" in text and "dt = 0.078125 s" in text
+    assert "nan" not in text and "\n" not in text
+
+
+def test_a_model_not_finite_at_rest_is_refused_at_its_first_step():
+    import casadi as ca
+
+    # Finite at the declaration's random probes, 1 / 0 at rest at the origin.
+    model = _registered("pole", lambda x, u: ca.vertcat(1 / (x[0] * x[0]), 0) + u)
+    with pytest.raises(InvalidInputError, match="its next state is not finite at rest"):
+        horizon_for(model, 1.0, slack=1.0)
+
+
 def test_the_slack_is_a_planner_option_of_the_task_not_of_the_compiled_planner():
     from mdoc.scenario import scenario_from_dict
 
@@ -142,30 +179,3 @@ def test_the_slack_is_a_planner_option_of_the_task_not_of_the_compiled_planner()
         with pytest.raises(InvalidInputError, match=expected) as info:
             scenario_from_dict(task | {"planner": {"horizon_slack": bad}})
         assert "\n" not in str(info.value)
-
-
-def _stiff_point() -> dynamics.ModelSpec:
-    """A planar point whose speed grows as 1 + 1000 x^2: finite where the declaration
-    probes it, infinite after a few steps of any push along x."""
-    import casadi as ca
-
-    x, y, vx, vy = (ca.SX.sym(n) for n in ("x", "y", "vx", "vy"))
-    return dynamics.ModelSpec.continuous(
-        "stiff_point",
-        state=ca.vertcat(x, y),
-        control=ca.vertcat(vx, vy),
-        xdot=ca.vertcat(vx * (1.0 + 1000.0 * x * x), vy),
-        position=ca.vertcat(x, y),
-        control_lower=(-1.0, -1.0),
-        control_upper=(1.0, 1.0),
-        integrator="euler",
-        state_units=("m", "m"),
-        control_units=("m/s", "m/s"),
-    )
-
-
-def test_a_model_that_blows_up_is_refused_saying_so():
-    if "stiff_point" not in dynamics.available():
-        dynamics.register(_stiff_point)
-    with pytest.raises(InvalidInputError, match="reaches non-finite positions within 64 steps"):
-        steps_to_cover(dynamics.get("stiff_point"), 1.0)
