@@ -17,12 +17,13 @@ from verify.planfile import Plan
 _COMPILED: dict[tuple[Any, str], Any] = {}
 
 
-def resolve_model(plan: Plan) -> Any:
-    """The ``dynamics`` model named by the plan, with its parameters and dt."""
+def resolve_model(plan: Plan, dt: float | None = None) -> Any:
+    """The ``dynamics`` model named by the plan, with its parameters and dt (or ``dt`` [s])."""
     import dynamics
 
+    params = plan.model_params() if dt is None else {**plan.model_params(), "dt": dt}
     try:
-        return dynamics.get(plan.dynamics, **plan.model_params())
+        return dynamics.get(plan.dynamics, **params)
     except dynamics.DynamicsError as e:
         came_from = plan.planner.get("dynamics_source")  # optional, docs/plan-format.md
         hint = f"; the plan's model came from {came_from}" if isinstance(came_from, str) else ""

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify import _model
+from verify import _model, _motion
 from verify.model_check import RESIDUAL_TOL, RESOLUTION
 from verify.planfile import Plan, read_plan
 from verify.verdict import Verdict
@@ -65,26 +65,34 @@ def verify_plan(
         checks += model_checks(
             plan, model, positions, residual_tol=residual_tol, resolution=resolution
         )
+        # The motion between states that every continuous check follows.
+        motion = _motion.follow(plan, model, positions, yaw) if fcl or mujoco or mjx else None
         timings["model"] = time.perf_counter() - t0
         if fcl:
             from verify.fcl_check import fcl_check
 
             t0 = time.perf_counter()
-            checks += fcl_check(plan, positions)[0]
+            checks += fcl_check(plan, positions, motion=motion)[0]
             timings["fcl"] = time.perf_counter() - t0
         if mujoco:
             from verify.mujoco_replay import mujoco_checks
 
             t0 = time.perf_counter()
             checks += mujoco_checks(
-                plan, positions, yaw, dynamic=dynamic, substeps=substeps, tracking_tol=tracking_tol
+                plan,
+                positions,
+                yaw,
+                dynamic=dynamic,
+                substeps=substeps,
+                tracking_tol=tracking_tol,
+                motion=motion,
             )
             timings["mujoco"] = time.perf_counter() - t0
         if mjx:
             from verify.mjx_replay import mjx_check
 
             t0 = time.perf_counter()
-            checks.append(mjx_check(plan, positions, yaw))
+            checks.append(mjx_check(plan, positions, yaw, motion=motion))
             timings["mjx"] = time.perf_counter() - t0
     summary = {
         "robots": plan.num_robots,

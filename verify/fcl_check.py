@@ -12,15 +12,17 @@ Geometry (all in the plane z = 0, the robots' plane):
   the circle, and sphere-sphere distance with both centres at z = 0 is the planar
   distance between the disks.
 * workspace: a robot disk must stay inside the bounds. Its clearance
-  ``min(x - xmin, xmax - x, y - ymin, ymax - y) - R`` is computed in closed form;
-  the workspace is convex, so a straight segment between two states inside it
-  stays inside and the check at the states is exact for the continuous motion.
+  ``min(x - xmin, xmax - x, y - ymin, ymax - y) - R`` is computed in closed form
+  at every sample of the motion between states (:mod:`verify._motion`); the
+  workspace is convex, so a chord between two samples inside it stays inside.
 
 Discrete check: the signed distance (``enable_signed_distance=True``) of every
 robot-robot and robot-obstacle pair at every state that a broad phase puts
 within ``margin`` of each other; farther pairs are reported as "farther than
-margin". Continuous check: for every step, robots move in a straight line from
-one state to the next and ``fcl.continuousCollide`` with the default
+margin". Continuous check: robots follow the model's motion between states
+(:mod:`verify._motion`: ``m`` chords per step, within ``CHORD_TOL`` of the
+model's path; one straight segment per step for a straight motion), and for
+every chord ``fcl.continuousCollide`` with the default
 ``ContinuousCollisionRequest()`` (measured to give exact times of contact; the
 other solvers and motion types were wrong or silent) gives the time of contact.
 
@@ -38,12 +40,13 @@ candidate pairs; distances are always computed on the true geometry.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import fcl
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify._motion import Motion, straight
 from verify._reach import far_outside, mark_skipped
 from verify.planfile import Plan
 from verify.verdict import Check
@@ -74,8 +77,8 @@ class FclReport:
         obstacle_clearance: (N, O) minimum over states, obstacles in ``obstacle_labels`` order.
         workspace_clearance: (N,) minimum over states of the distance to the bounds.
         discrete_contacts: first contact per pair at the states (walls included).
-        continuous_robot: first contact per robot pair along the straight segments.
-        continuous_obstacle: first contact per robot-obstacle pair along the segments.
+        continuous_robot: first contact per robot pair along the motion between states.
+        continuous_obstacle: first contact per robot-obstacle pair along that motion.
         margin: broad-phase margin [m].
     """
 
@@ -145,14 +148,14 @@ class _Scene:
         self.obstacle_sizes += [float(r) for r in plan.circles[:, 2]]
         self.n, self.h = n, h
 
-    def obstacle_manager(self, inflate: float) -> tuple:
-        """Obstacle proxies grown by ``inflate`` on every side, spanning every layer.
+    def obstacle_manager(self, inflate: float, layers: int) -> tuple:
+        """Obstacle proxies grown by ``inflate`` on every side, spanning ``layers`` layers.
 
         Returns ``(manager, index, keep)``: ``index`` maps ``id(geometry)`` to the
         obstacle number; ``keep`` holds the proxies, whose ids must stay valid.
         """
-        z_mid = 0.5 * (self.h - 1) * self.layer
-        z_len = self.h * self.layer + self.layer
+        z_mid = 0.5 * (layers - 1) * self.layer
+        z_len = layers * self.layer + self.layer
         geoms: list[fcl.CollisionGeometry] = []
         objs = []
         for cx, cy, sx, sy in self.plan.boxes:
@@ -199,17 +202,19 @@ def _broad_phase(mgr_a, index_a, mgr_b=None, index_b=None) -> set:
     return _pairs(data.result.contacts, index_a, index_b)
 
 
-def _workspace(plan: Plan, p: np.ndarray) -> tuple[np.ndarray, list[Contact]]:
+def _workspace(plan: Plan, p: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, list[Contact]]:
+    """Wall clearance of samples ``p`` (N, T, 2) at step coordinates ``s`` (T,)."""
     b = plan.bounds
     r = plan.radii[:, None]
     gaps = np.stack([p[..., 0] - b[0], b[1] - p[..., 0], p[..., 1] - b[2], b[3] - p[..., 1]], -1)
     gaps = gaps - r[..., None]  # (N, H, 4)
     gaps[np.isnan(gaps)] = -np.inf  # a non-finite position is outside
     contacts = []
-    for i, h, w in np.argwhere(gaps < -CONTACT_TOL):
-        contacts.append(
-            Contact(int(i), _WALLS[w], h * plan.dt, int(h), False, float(gaps[i, h, w]))
-        )
+    for i, t, w in np.argwhere(gaps < -CONTACT_TOL):
+        step = min(int(np.floor(s[t])), plan.horizon - 1)
+        between = bool(s[t] != step)
+        time_s = float(s[t]) * plan.dt
+        contacts.append(Contact(int(i), _WALLS[w], time_s, step, between, float(gaps[i, t, w])))
     return gaps.min(axis=(1, 2)), contacts
 
 
@@ -238,7 +243,7 @@ def _discrete(scene: _Scene) -> tuple[np.ndarray, np.ndarray, list[Contact]]:
         if d < -CONTACT_TOL:
             contacts.append(Contact(i, j, t * plan.dt, t, False, d))
     if scene.obstacles:
-        obst_mgr, obst_index, _keep = scene.obstacle_manager(0.5 * m)
+        obst_mgr, obst_index, _keep = scene.obstacle_manager(0.5 * m, h)
         for (i, t), k in _broad_phase(robots_mgr, index, obst_mgr, obst_index):
             a = scene.robots[i]
             a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
@@ -267,9 +272,19 @@ def _deepest(a, ra, pa0, pa1, b, rb, pb0=None, pb1=None, toc: float = 0.0) -> fl
     return float(best)
 
 
-def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
-    plan, p, h = scene.plan, scene.p, scene.h
+def _continuous(scene: _Scene, p: np.ndarray, s: np.ndarray) -> tuple[list[Contact], list[Contact]]:
+    """First contacts along the chords between samples ``p`` (N, T, 2) at step coordinates ``s``.
+
+    Chord ``t`` runs from ``s[t]`` to ``s[t + 1]``; a contact at its fraction
+    ``toc`` is at time ``(s[t] + toc (s[t+1] - s[t])) dt``, between the states
+    ``floor(s[t])`` and the next.
+    """
+    plan, h = scene.plan, p.shape[1]
     labels = obstacle_labels(plan)
+
+    def when(t: int, toc: float) -> tuple[float, int]:
+        return (s[t] + toc * (s[t + 1] - s[t])) * plan.dt, int(np.floor(s[t]))
+
     eps = 1e-6  # candidate boxes are padded so touching AABBs are still paired
     geoms, objs, index = [], [], {}
     for i in scene.checked:
@@ -296,9 +311,9 @@ def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
             ra, rb = float(plan.radii[i]), float(plan.radii[j])
             depth = _deepest(a, ra, p[i, t], p[i, t + 1], b, rb, p[j, t], p[j, t + 1], toc)
             if depth < -CONTACT_TOL:
-                robot_contacts.append(Contact(i, j, (t + toc) * plan.dt, t, True, depth))
+                robot_contacts.append(Contact(i, j, *when(t, toc), True, depth))
     if scene.obstacles:
-        obst_mgr, obst_index, _keep = scene.obstacle_manager(eps)
+        obst_mgr, obst_index, _keep = scene.obstacle_manager(eps, h)
         for (i, t), k in _broad_phase(seg_mgr, index, obst_mgr, obst_index):
             a, ob = scene.robots[i], scene.obstacles[k]
             a.setTranslation(np.array([p[i, t, 0], p[i, t, 1], 0.0]))
@@ -309,10 +324,17 @@ def _continuous(scene: _Scene) -> tuple[list[Contact], list[Contact]]:
                 ra, rb = float(plan.radii[i]), scene.obstacle_sizes[k]
                 depth = _deepest(a, ra, p[i, t], p[i, t + 1], ob, rb, toc=toc)
                 if depth < -CONTACT_TOL:
-                    obstacle_contacts.append(
-                        Contact(i, labels[k], (t + toc) * plan.dt, t, True, depth)
-                    )
-    return robot_contacts, obstacle_contacts
+                    obstacle_contacts.append(Contact(i, labels[k], *when(t, toc), True, depth))
+    return _deepest_of_step(robot_contacts), _deepest_of_step(obstacle_contacts)
+
+
+def _deepest_of_step(contacts: list[Contact]) -> list[Contact]:
+    """Each contact with the deepest clearance of its pair over the chords of its step."""
+    deepest: dict[tuple, float] = {}
+    for c in contacts:
+        key = (c.robot, c.other, c.step)
+        deepest[key] = min(deepest.get(key, np.inf), c.clearance)
+    return [replace(c, clearance=deepest[(c.robot, c.other, c.step)]) for c in contacts]
 
 
 def _min_info(values: np.ndarray, what: str, margin: float) -> tuple[float | None, str]:
@@ -322,19 +344,22 @@ def _min_info(values: np.ndarray, what: str, margin: float) -> tuple[float | Non
 
 
 def fcl_check(
-    plan: Plan, positions: np.ndarray, *, margin: float = 0.25
+    plan: Plan, positions: np.ndarray, *, margin: float = 0.25, motion: Motion | None = None
 ) -> tuple[tuple[Check, ...], FclReport]:
     """Run the FCL checks on (N, H, 2) robot positions [m]. Returns (checks, report).
 
-    Robots far outside the workspace (:func:`verify._reach.far_outside`) fail
-    ``fcl.workspace`` and are left out of the FCL pair checks, which then fail too.
+    ``motion``: the robots' motion between states (default: straight segments).
+    Robots far outside the workspace (:func:`verify._reach.far_outside`) at a
+    state or between states fail ``fcl.workspace`` and are left out of the FCL
+    pair checks, which then fail too.
     """
-    far = far_outside(plan, positions)
+    path, _, s = (straight(positions, None) if motion is None else motion).sample()
+    far = far_outside(plan, path)
     scene = _Scene(plan, positions, margin, np.flatnonzero(~far))
     with np.errstate(invalid="ignore", over="ignore"):
-        wall, wall_contacts = _workspace(plan, positions)
+        wall, wall_contacts = _workspace(plan, path, s)
     rr, ro, contacts = _discrete(scene)
-    cont_rr, cont_ro = _continuous(scene)
+    cont_rr, cont_ro = _continuous(scene, path, s)
     discrete = first_per_pair([*contacts, *wall_contacts])
     report = FclReport(
         robot_clearance=rr,
@@ -395,5 +420,5 @@ def fcl_check(
             summarise(report.continuous_obstacle),
         ),
     )
-    pair_checks = mark_skipped(checks[:2] + checks[3:], plan, positions)
+    pair_checks = mark_skipped(checks[:2] + checks[3:], plan, path)
     return (*pair_checks[:2], checks[2], *pair_checks[2:]), report

@@ -22,10 +22,10 @@ from typing import Any
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, summarise
+from verify._motion import Motion, straight
 from verify._reach import far_outside, mark_skipped, nothing_checked
 from verify.errors import VerifyError
 from verify.mjcf import Scene, build_scene, mjcf_xml
-from verify.mujoco_replay import substep_path
 from verify.planfile import Plan
 from verify.verdict import Check
 
@@ -85,6 +85,7 @@ def mjx_contacts(
     *,
     substeps: int = 4,
     robots: Sequence[int] | None = None,
+    motions: Sequence[Motion] | None = None,
 ) -> list[MjxReport]:
     """Kinematic replay of B plans that share ``plan``'s map, robots and dt.
 
@@ -94,6 +95,7 @@ def mjx_contacts(
         yaws: (B, N, H) unwrapped yaw [rad], or None for models without heading.
         substeps: samples per step.
         robots: the robots to replay (default all); the others are left out of the scene.
+        motions: each plan's motion between states (default: straight segments).
 
     Returns:
         One :class:`MjxReport` per plan.
@@ -108,12 +110,14 @@ def mjx_contacts(
         )
     heading = yaws is not None
     ids = list(range(plan.num_robots)) if robots is None else [int(i) for i in robots]
-    positions = positions[:, ids]
-    yaws = None if yaws is None else np.asarray(yaws)[:, ids]
+    yaws = None if yaws is None else np.asarray(yaws)
     scene = build_scene(plan, heading, robots=ids)
     qs, s = [], None
     for b in range(positions.shape[0]):
-        p, y, s = substep_path(positions[b], None if yaws is None else yaws[b], substeps)
+        yaw = None if yaws is None else yaws[b]
+        motion = straight(positions[b], yaw) if motions is None else motions[b]
+        p, y, s = motion.sample(substeps)
+        p, y = p[ids], None if y is None else y[ids]
         qs.append(scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T))
     fn, geoms = _compiled(scene, mjcf_xml(plan, heading, robots=ids))
     first, hit, depth = (np.asarray(a) for a in fn(jnp.asarray(np.stack(qs), jnp.float32)))
@@ -133,19 +137,33 @@ def mjx_contacts(
 
 
 def mjx_check(
-    plan: Plan, positions: np.ndarray, yaw: np.ndarray | None, *, substeps: int = 4
+    plan: Plan,
+    positions: np.ndarray,
+    yaw: np.ndarray | None,
+    *,
+    substeps: int = 4,
+    motion: Motion | None = None,
 ) -> Check:
     """``mjx.kinematic_contacts`` for one plan (a batch of one).
 
-    Robots far outside the workspace (:func:`verify._reach.far_outside`) are left
-    out of the replay, which then fails, naming them.
+    ``motion``: the motion between states (default: straight segments). Robots
+    far outside the workspace at a state or between states
+    (:func:`verify._reach.far_outside`) are left out of the replay, which then
+    fails, naming them.
     """
-    far = far_outside(plan, positions)
+    motion = straight(positions, yaw) if motion is None else motion
+    path = motion.sample()[0]
+    far = far_outside(plan, path)
     ids = np.flatnonzero(~far)
     if ids.size == 0:
-        return nothing_checked(("mjx.kinematic_contacts",), plan, positions)[0]
+        return nothing_checked(("mjx.kinematic_contacts",), plan, path)[0]
     report = mjx_contacts(
-        plan, positions[None], None if yaw is None else yaw[None], substeps=substeps, robots=ids
+        plan,
+        positions[None],
+        None if yaw is None else yaw[None],
+        substeps=substeps,
+        robots=ids,
+        motions=[motion],
     )[0]
     deepest = min((c.clearance for c in report.contacts), default=None)
     check = Check(
@@ -159,4 +177,4 @@ def mjx_check(
         f"{report.configurations} configurations"
         + ("" if deepest is None else f"; deepest {deepest:.3g} m"),
     )
-    return mark_skipped((check,), plan, positions)[0]
+    return mark_skipped((check,), plan, path)[0]

@@ -1,8 +1,9 @@
 """Replay a plan in MuJoCo (C library, CPU): kinematic and dynamic.
 
-Between two states a robot moves in a straight line at constant speed (the
-motion the FCL check assumes), its yaw interpolated linearly; :func:`substep_path`
-samples that motion ``substeps`` times per step.
+Between two states a robot follows the motion the FCL check follows
+(:mod:`verify._motion`: the model's own motion for a continuous-time model,
+straight segments at constant speed where the model says nothing), sampled
+``substeps`` times per step.
 
 * **Kinematic replay** (``mujoco.kinematic_contacts``): for every sample set
   ``qpos``, run ``mj_kinematics`` and ``mj_collision`` and read ``contact.dist``
@@ -10,13 +11,15 @@ samples that motion ``substeps`` times per step.
   closer than it are reported too and their minimum is the clearance.
 * **Dynamic replay** (``mujoco.dynamic_contacts``, ``mujoco.tracking``): the
   robots are 1 kg bodies driven by actuators that follow the plan: a velocity
-  servo whose reference is the planned velocity of the current step (position
-  difference / dt: the control itself for the single integrator), the
-  feed-forward term, plus a critically damped position servo of bandwidth
-  ``bandwidth`` [rad/s] that corrects drift. MuJoCo integrates (``implicitfast``)
-  with ``substeps`` physics steps per plan step; contacts act physically (no
-  margin). Reports penetrations deeper than ``contact_tol`` and the largest
-  position tracking error.
+  servo whose reference is the velocity of the followed path over the physics
+  step (on a straight segment the position difference / dt: the control itself
+  for the single integrator), the feed-forward term, plus a critically damped
+  position servo of bandwidth ``bandwidth`` [rad/s] that corrects drift. MuJoCo
+  integrates (``implicitfast``) with ``substeps`` physics steps per plan step,
+  more where a plan step is long: the position servo is integrated explicitly
+  and is stable only while ``bandwidth * physics step <= STABLE_PHASE``;
+  contacts act physically (no margin). Reports penetrations deeper than
+  ``contact_tol`` and the largest position tracking error.
 """
 
 from __future__ import annotations
@@ -28,34 +31,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
+from verify._motion import Motion, straight
 from verify._reach import far_outside, mark_skipped, nothing_checked
 from verify.mjcf import build_scene
 from verify.planfile import Plan
 from verify.verdict import Check
 
-__all__ = ["DynamicReport", "KinematicReport", "dynamic_replay", "kinematic_replay", "substep_path"]
+__all__ = ["DynamicReport", "KinematicReport", "dynamic_replay", "kinematic_replay"]
 
-
-def substep_path(
-    positions: np.ndarray, yaw: np.ndarray | None, substeps: int
-) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-    """Straight-line samples between states.
-
-    Args:
-        positions: (N, H, 2) [m]. yaw: (N, H) unwrapped [rad] or None.
-        substeps: samples per step (>= 1); sample ``k`` is at step ``k / substeps``.
-
-    Returns:
-        ``(p, yaw, s)``: (N, T, 2), (N, T) or None, and (T,) step coordinates, with
-        ``T = (H - 1) * substeps + 1``.
-    """
-    h = positions.shape[1]
-    s = np.arange((h - 1) * substeps + 1) / substeps
-    k = np.minimum(np.floor(s).astype(int), h - 2)
-    w = (s - k)[None, :, None]
-    p = positions[:, k] * (1 - w) + positions[:, k + 1] * w
-    y = None if yaw is None else yaw[:, k] * (1 - w[..., 0]) + yaw[:, k + 1] * w[..., 0]
-    return p, y, s
+# Largest ``bandwidth * physics step`` of the dynamic replay: the default's (200 rad/s, 32
+# physics steps of dt = 5/64 s) is 0.49. A creeping double-integrator line went unstable
+# at 6.25 (dt = 1 s) and 12.5, not at 3.1 (tests/verify/test_motion.py plants it).
+STABLE_PHASE = 0.5
 
 
 @contextlib.contextmanager
@@ -72,11 +59,17 @@ def _caught_warnings() -> Iterator[list[str]]:
         mujoco.set_mju_user_warning(previous)
 
 
-def _subset(
-    positions: np.ndarray, yaw: np.ndarray | None, robots: Sequence[int] | None
-) -> tuple[list[int], np.ndarray, np.ndarray | None]:
+def _sampled(
+    positions: np.ndarray,
+    yaw: np.ndarray | None,
+    motion: Motion | None,
+    substeps: int,
+    robots: Sequence[int] | None,
+) -> tuple[list[int], np.ndarray, np.ndarray | None, np.ndarray]:
+    """``(ids, p, yaw, s)``: the replayed robots and their samples (see ``Motion.sample``)."""
     ids = list(range(positions.shape[0])) if robots is None else [int(i) for i in robots]
-    return ids, positions[ids], None if yaw is None else yaw[ids]
+    p, y, s = (straight(positions, yaw) if motion is None else motion).sample(substeps)
+    return ids, p[ids], None if y is None else y[ids], s
 
 
 @dataclass(frozen=True)
@@ -107,17 +100,18 @@ def kinematic_replay(
     substeps: int = 8,
     margin: float = 0.05,
     robots: Sequence[int] | None = None,
+    motion: Motion | None = None,
 ) -> KinematicReport:
     """Set qpos at every sample, ``mj_kinematics`` + ``mj_collision``, read contact distances.
 
     ``robots``: the robots to replay (default all); the others are left out of the scene.
+    ``motion``: the motion between states (default: straight segments).
     """
     import mujoco
 
-    ids, positions, yaw = _subset(positions, yaw, robots)
-    scene = build_scene(plan, yaw is not None, margin=margin, robots=ids)
+    ids, p, y, s = _sampled(positions, yaw, motion, substeps, robots)
+    scene = build_scene(plan, y is not None, margin=margin, robots=ids)
     data = mujoco.MjData(scene.model)
-    p, y, s = substep_path(positions, yaw, substeps)
     q = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
     with _caught_warnings() as caught:
         best, closest, events = _kinematic_samples(plan, scene, data, q, s)
@@ -187,34 +181,36 @@ def dynamic_replay(
     bandwidth: float = 200.0,
     contact_tol: float = 1e-3,
     robots: Sequence[int] | None = None,
+    motion: Motion | None = None,
 ) -> DynamicReport:
     """Simulate actuators that follow the plan (see the module docstring).
 
+    ``substeps``: physics steps per plan step, raised to keep
+    ``bandwidth * plan.dt / substeps <= STABLE_PHASE``.
     ``robots``: the robots to replay (default all); the others are left out of the scene.
+    ``motion``: the motion between states (default: straight segments).
     """
     import mujoco
 
-    ids, positions, yaw = _subset(positions, yaw, robots)
+    substeps = max(int(substeps), int(np.ceil(bandwidth * plan.dt / STABLE_PHASE)))
+    ids, p, y, s = _sampled(positions, yaw, motion, substeps, robots)
     h_phys = plan.dt / substeps
-    scene = build_scene(plan, yaw is not None, timestep=h_phys, bandwidth=bandwidth, robots=ids)
+    scene = build_scene(plan, y is not None, timestep=h_phys, bandwidth=bandwidth, robots=ids)
     model, data = scene.model, mujoco.MjData(scene.model)
-    p, y, s = substep_path(positions, yaw, substeps)
     ref = scene.qpos(np.swapaxes(p, 0, 1), None if y is None else y.T)  # (T, nq)
     with np.errstate(all="ignore"):  # a huge step gives a huge velocity: MuJoCo warns
-        # Per-step velocity (the feed-forward term), repeated over the step's samples.
-        vel = np.diff(ref[::substeps], axis=0) / plan.dt  # (H-1, nq)
+        # The reference's velocity over each physics step (the feed-forward term).
+        vel = np.diff(ref, axis=0) / h_phys  # (T-1, nq)
     with _caught_warnings() as caught:
         data.qpos[:] = ref[0]
         data.qvel[:] = vel[0]
         mujoco.mj_forward(model, data)
-        worst_err, worst, events = _dynamic_steps(
-            plan, scene, data, ref, vel, s, substeps, contact_tol
-        )
+        worst_err, worst, events = _dynamic_steps(plan, scene, data, ref, vel, s, contact_tol)
     worst = (ids[worst[0]], worst[1])
     return DynamicReport(worst_err, worst, first_per_pair(events), ref.shape[0] - 1, tuple(caught))
 
 
-def _dynamic_steps(plan: Plan, scene, data, ref, vel, s, substeps: int, contact_tol: float):
+def _dynamic_steps(plan: Plan, scene, data, ref, vel, s, contact_tol: float):
     """(largest tracking error, (scene robot, time), contact events) of the physics steps."""
     import mujoco
 
@@ -222,11 +218,11 @@ def _dynamic_steps(plan: Plan, scene, data, ref, vel, s, substeps: int, contact_
     nq, dofs = ref.shape[1], scene.dofs
     worst_err, worst, events = 0.0, (0, 0.0), []
     for t in range(1, ref.shape[0]):
-        step = (t - 1) // substeps
+        step = min(int(np.floor(s[t - 1])), plan.horizon - 2)
         ctrl = np.empty(2 * nq)
         # The servos act on the state at the start of the physics step, so they
         # aim at the reference of that instant (aiming at ref[t] pushes ahead).
-        ctrl[0::2], ctrl[1::2] = ref[t - 1], vel[step]
+        ctrl[0::2], ctrl[1::2] = ref[t - 1], vel[t - 1]
         data.ctrl[:] = ctrl
         mujoco.mj_step(model, data)
         err = np.linalg.norm(
@@ -262,19 +258,24 @@ def mujoco_checks(
     dynamic: bool = True,
     substeps: int = 8,
     tracking_tol: float | None = None,
+    motion: Motion | None = None,
 ) -> tuple[Check, ...]:
     """The MuJoCo checks. ``tracking_tol`` [m] defaults to a quarter of the smallest radius.
 
-    Robots far outside the workspace (:func:`verify._reach.far_outside`) are left
-    out of the replays, which then fail, naming them.
+    ``motion``: the motion between states (default: straight segments). Robots
+    far outside the workspace at a state or between states
+    (:func:`verify._reach.far_outside`) are left out of the replays, which then
+    fail, naming them.
     """
-    far = far_outside(plan, positions)
+    motion = straight(positions, yaw) if motion is None else motion
+    path = motion.sample()[0]
+    far = far_outside(plan, path)
     ids = np.flatnonzero(~far)
     names = ("mujoco.kinematic_contacts",)
     names += ("mujoco.dynamic_contacts", "mujoco.tracking") if dynamic else ()
     if ids.size == 0:
-        return nothing_checked(names, plan, positions)
-    kin = kinematic_replay(plan, positions, yaw, substeps=substeps, robots=ids)
+        return nothing_checked(names, plan, path)
+    kin = kinematic_replay(plan, positions, yaw, substeps=substeps, robots=ids, motion=motion)
     info = (
         f"{kin.configurations} configurations; no pair within the margin"
         if kin.min_clearance is None
@@ -297,7 +298,7 @@ def mujoco_checks(
         kin.warnings,
     )
     if dynamic:
-        dyn = dynamic_replay(plan, positions, yaw, robots=ids)
+        dyn = dynamic_replay(plan, positions, yaw, robots=ids, motion=motion)
         tol = 0.25 * float(plan.radii.min()) if tracking_tol is None else tracking_tol
         robot, t_s = dyn.worst
         checks += _warned(
@@ -328,4 +329,4 @@ def mujoco_checks(
             ],
             dyn.warnings,
         )
-    return mark_skipped(tuple(checks), plan, positions)
+    return mark_skipped(tuple(checks), plan, path)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from verify.mjcf import build_scene
-from verify.mujoco_replay import dynamic_replay, substep_path
+from verify.mujoco_replay import dynamic_replay
 
 
 def test_scene_layout(base_plan):
@@ -36,14 +36,6 @@ def test_scene_layout(base_plan):
     assert build_scene(base_plan, heading=False).model.nq == 4
     # Walls touch the workspace from outside: the x_max wall's inner face is at x = 1.
     assert m.geom_pos[3, 0] - m.geom_size[3, 0] == pytest.approx(1.0)
-
-
-def test_substep_path_is_linear():
-    p = np.array([[[0.0, 0.0], [1.0, 2.0], [1.0, 2.0]]])
-    q, yaw, s = substep_path(p, np.array([[0.0, 1.0, 3.0]]), 4)
-    assert q.shape == (1, 9, 2) and s[-1] == 2.0
-    np.testing.assert_allclose(q[0, 2], [0.5, 1.0])
-    np.testing.assert_allclose(yaw[0, 6], 2.0)
 
 
 def test_tracking_small_on_smooth_plan_large_on_jump(base_plan):

@@ -1,0 +1,142 @@
+"""The motion between states that the continuous checks follow (``verify._motion``).
+
+Each plan here is a float64 rollout of its model, so ``model.*`` passes and only
+the path between the states decides: a zero-order-hold double integrator at
+dt = 0.5 s bends 3 cm off its chord, a unicycle arc 6 cm; both are planted
+against a circle the chord clears by 5 mm.
+"""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+import pytest
+
+import dynamics
+import verify
+from verify import _model, _motion
+from verify.fcl_check import fcl_check
+from verify.planfile import Plan
+
+R = 0.05  # robot radius [m]
+GAP = 0.005  # [m] the chord's clearance to the planted circle
+
+
+def _rollout(name: str, x0, controls, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    model = dynamics.get(name, dt=dt)
+    xs = [np.asarray(x0, dtype=np.float64)]
+    with jax.enable_x64(True):
+        for u in controls:
+            xs.append(np.asarray(model.step(xs[-1], np.asarray(u, dtype=np.float64))))
+    return np.array(xs), np.asarray(controls, dtype=np.float64)
+
+
+def _plan(name: str, xs, us, dt: float, circles=(), y_max: float = 1.0) -> Plan:
+    return Plan.create(
+        states=xs[None],
+        controls=us[None],
+        starts=xs[None, 0],
+        goals=xs[None, -1, :2],
+        dt=dt,
+        dynamics=name,
+        bounds=[-1.0, 1.0, -1.0, y_max],
+        boxes=np.zeros((0, 4)),
+        circles=np.reshape(circles, (-1, 3)),
+        robot_radius=R,
+        map_name="test",
+    )
+
+
+def _circle_beside_chord(xs: np.ndarray, side: float, r: float = 0.1) -> list[float]:
+    """A circle of radius ``r`` whose gap to the disk on step 0's chord is GAP, on ``side``."""
+    p0, p1 = xs[0, :2], xs[1, :2]
+    d = p1 - p0
+    normal = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+    c = 0.5 * (p0 + p1) + side * normal * (R + r + GAP)
+    return [float(c[0]), float(c[1]), r]
+
+
+def _parabola(dt: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Double integrator braking its y velocity: the path bulges a dt^2 / 8 = 3.1 cm up."""
+    return _rollout("double_integrator", [-0.25, 0.0, 0.5, 0.5], [[0.0, -1.0], [0.0, -1.0]], dt)
+
+
+def _arc(dt: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Unicycle at v = 1 m/s, omega = 2 rad/s: a 1 rad arc of radius 0.5 m, sagitta 6.1 cm."""
+    return _rollout("unicycle", [-0.25, -0.2, 0.5], [[1.0, 2.0]], dt)
+
+
+def _failed(verdict) -> set[str]:
+    return {c.name for c in verdict.checks if not c.passed}
+
+
+def test_double_integrator_parabola_into_a_circle_fails():
+    xs, us = _parabola()
+    plan = _plan("double_integrator", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    straight = fcl_check(plan, xs[None, :, :2])[0]
+    assert all(c.passed for c in straight)  # the chord alone is clear
+    verdict = verify.verify_plan(plan, dynamic=False)
+    assert not verdict.passed
+    assert _failed(verdict) == {"fcl.continuous_obstacle", "mujoco.kinematic_contacts"}
+    reason = verdict["fcl.continuous_obstacle"].reason
+    assert reason.startswith("robot 0 touches circle 0 at t=0.1")
+    assert "between steps 0 and 1" in reason
+    depth = float(reason.rsplit("clearance ", 1)[1].split(" m")[0])
+    assert -0.03 < depth < -0.02  # the parabola's cut: 3.1 cm bulge less the 5 mm gap
+
+
+def test_unicycle_arc_bulge_fails():
+    xs, us = _arc()
+    plan = _plan("unicycle", xs, us, 0.5, _circle_beside_chord(xs, -1.0))
+    verdict = verify.verify_plan(plan, dynamic=False)
+    assert _failed(verdict) == {"fcl.continuous_obstacle", "mujoco.kinematic_contacts"}
+    assert "robot 0 touches circle 0" in verdict["fcl.continuous_obstacle"].reason
+    # On the inner side of the chord the arc bends away: clear.
+    inner = _plan("unicycle", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    assert verify.verify_plan(inner, dynamic=False).passed
+
+
+def test_parabola_leaving_the_workspace_fails_the_workspace_check():
+    # Up at 0.25 m/s and braked at 1 m/s^2: back at y = 0 after dt, 3.1 cm up half way.
+    xs, us = _rollout("double_integrator", [-0.25, 0.0, 0.5, 0.25], [[0.0, -1.0]], 0.5)
+    top = float(np.max(xs[:, 1])) + R + 0.01  # the states clear y_max by 1 cm
+    plan = _plan("double_integrator", xs, us, 0.5, y_max=top)
+    verdict = verify.verify_plan(plan, mujoco=False)
+    assert _failed(verdict) == {"fcl.workspace"}
+    assert "touches wall y_max" in verdict["fcl.workspace"].reason
+    assert "between steps" in verdict["fcl.workspace"].reason
+
+
+@pytest.mark.parametrize("dt", [1.0, 2.0])
+def test_slow_straight_line_at_large_dt_passes(dt):
+    # A double integrator creeping along a line: the dynamic replay stays stable.
+    steps = [[0.02, 0.0], [0.0, 0.0], [-0.02, 0.0]]
+    xs, us = _rollout("double_integrator", [-0.4, 0.1, 0.0, 0.0], steps, dt)
+    verdict = verify.verify_plan(_plan("double_integrator", xs, us, dt))
+    assert verdict.passed, verdict.table()
+    assert verdict["mujoco.tracking"].value < 1e-3
+
+
+def test_followed_path_is_the_models_motion():
+    xs, us = _parabola()
+    plan = _plan("double_integrator", xs, us, 0.5)
+    model = _model.resolve_model(plan)
+    motion = _motion.follow(plan, model, xs[None, :, :2], None)
+    assert motion.kind == "flow" and motion.chord_error <= _motion.CHORD_TOL
+    p, _, s = motion.sample(4)
+    t = s * 0.5
+    np.testing.assert_array_equal(p[0, ::4], xs[:, :2])  # the states exactly
+    # Step 0 from rest at y velocity 0.5 m/s, a = -1: y(t) = 0.5 t - t^2 / 2.
+    np.testing.assert_allclose(p[0, :5, 1], 0.5 * t[:5] - 0.5 * t[:5] ** 2, atol=1e-12)
+    # The single integrator moves straight: one chord per step, as before.
+    si = _plan("single_integrator", xs[:, :2], np.diff(xs[:, :2], axis=0) / 0.5, 0.5)
+    straight = _motion.follow(si, _model.resolve_model(si), xs[None, :, :2], None)
+    assert straight.kind == "straight" and straight.substeps == 1
+
+
+def test_straight_samples_are_linear():
+    p = np.array([[[0.0, 0.0], [1.0, 2.0], [1.0, 2.0]]])
+    q, yaw, s = _motion.straight(p, np.array([[0.0, 1.0, 3.0]])).sample(4)
+    assert q.shape == (1, 9, 2) and s[-1] == 2.0
+    np.testing.assert_allclose(q[0, 2], [0.5, 1.0])
+    np.testing.assert_allclose(yaw[0, 6], 2.0)
