@@ -69,29 +69,43 @@ def _corner_controls(model) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=64)
-def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(positions (steps + 1, 2, C), turn (steps + 1,))`` of the corner-control rollouts.
+def corner_rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(states (steps + 1, nx, C), controls (nu, C))``: the corner-control rollouts.
 
-    ``positions``: where each of the ``C`` constant controls has taken the robot
-    from rest at the origin; ``turn`` [rad]: the largest heading change so far.
+    Each of the ``C`` constant controls (:func:`_corner_controls`) from rest at
+    the origin, in float64, the state clipped to its box after each step.
     """
     controls = _corner_controls(model)
     lower, upper = np.asarray(model.state_lower)[:, None], np.asarray(model.state_upper)[:, None]
-    heading = model.heading_index
     with jax.enable_x64(True):
         x0 = jnp.asarray(model.state_from_position(np.zeros((2, controls.shape[1]))), jnp.float64)
         u = jnp.asarray(controls, jnp.float64)
 
         def body(x, _):
             x = jnp.clip(model.step(x, u), lower, upper)
-            p = model.position(x)
-            turned = jnp.abs(x[heading] - x0[heading]) if heading is not None else 0.0 * p[0]
-            return x, (p, jnp.max(turned))
+            return x, x
 
-        _, (p, turn) = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
-        p, turn = np.asarray(p, np.float64), np.asarray(turn, np.float64)
+        _, xs = jax.jit(lambda x: jax.lax.scan(body, x, None, length=steps))(x0)
+        states = np.concatenate([np.asarray(x0, np.float64)[None], np.asarray(xs, np.float64)])
+    return states, controls
+
+
+@functools.lru_cache(maxsize=64)
+def _rollouts(model, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(positions (steps + 1, 2, C), turn (steps + 1,))`` of the corner-control rollouts.
+
+    ``positions``: where each of the ``C`` constant controls has taken the robot
+    from rest at the origin; ``turn`` [rad]: the largest heading change so far.
+    """
+    states = corner_rollouts(model, steps)[0]
+    heading = model.heading_index
+    with jax.enable_x64(True):
+        p = np.asarray(jax.vmap(model.position)(jnp.asarray(states[1:])), np.float64)
     positions = np.concatenate([np.zeros((1,) + p.shape[1:]), p])
-    return positions, np.maximum.accumulate(np.concatenate([[0.0], turn]))
+    turned = np.zeros(steps)
+    if heading is not None:
+        turned = np.max(np.abs(states[1:, heading] - states[:1, heading]), axis=1)
+    return positions, np.maximum.accumulate(np.concatenate([[0.0], turned]))
 
 
 def reach(model, steps: int, along=None) -> np.ndarray:

@@ -29,6 +29,7 @@ import numpy as np
 
 import dynamics
 from mdoc.cbs import SearchOptions
+from mdoc.chord import check_dt
 from mdoc.config import MDOCConfig
 from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError, MdocError
@@ -172,8 +173,9 @@ def build_task(
 
     Raises:
       InvalidInputError: a bad radius or goal tolerance, a start state outside the
-        model's state bounds, mismatched robot lists or a bad planner option
-        (``planner: ...``).
+        model's state bounds, mismatched robot lists, a bad planner option
+        (``planner: ...``) or a dt whose motion between states the margins do
+        not cover (:func:`mdoc.chord.check_dt`).
       InfeasibleInstanceError: a robot outside the map, in an obstacle, or two too close.
     """
     search = SearchOptions.create() if search is None else search
@@ -205,6 +207,8 @@ def build_task(
         config = MDOCConfig.create(**options)
     except MdocError as err:
         raise type(err)(f"planner: {err}") from None
+    # One robot has no other to bow towards: the robot-robot margin does not bound it.
+    check_dt(model, float(config.obstacle_margin), search.margin if len(starts) > 1 else np.inf)
     for array in (starts, goals, radii) + (() if goal_states is None else (goal_states,)):
         array.flags.writeable = False
     fields = (str(name), map, starts, goals, radii, goal_tolerance, model, config, search)

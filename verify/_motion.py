@@ -158,7 +158,7 @@ def follow(plan: Plan, model: Any, positions: np.ndarray, yaw: np.ndarray | None
     Args:
         positions: (N, H, 2) positions of the states [m]. yaw: (N, H) unwrapped [rad] or None.
     """
-    if plan.horizon < 2:
+    if plan.horizon < 2 or not plan.dt / MAX_SUBSTEPS > 0:  # a sub-step of 0 s: nothing to follow
         return straight(positions, yaw)
     sub = _substates(plan, model, BASE_SUBSTEPS)
     continuous = model.meta.time == "continuous"

@@ -33,6 +33,7 @@ import numpy as np
 from verify._contacts import CONTACT_TOL, Contact, first_per_pair, summarise
 from verify._motion import Motion, straight
 from verify._reach import far_outside, mark_skipped, nothing_checked
+from verify.errors import VerifyError
 from verify.mjcf import build_scene
 from verify.planfile import Plan
 from verify.verdict import Check
@@ -43,6 +44,15 @@ __all__ = ["DynamicReport", "KinematicReport", "dynamic_replay", "kinematic_repl
 # physics steps of dt = 5/64 s) is 0.49. A creeping double-integrator line went unstable
 # at 6.25 (dt = 1 s) and 12.5, not at 3.1 (tests/verify/test_motion.py plants it).
 STABLE_PHASE = 0.5
+# Most physics steps per plan step (dt up to ~10 s at 200 rad/s); a longer step is not replayed.
+MAX_PHYSICS_SUBSTEPS = 4096
+SUBSTEPS = 32  # default physics steps per plan step of the dynamic replay
+BANDWIDTH = 200.0  # [rad/s] default bandwidth of its position servo
+
+
+def physics_substeps(dt: float, substeps: int = SUBSTEPS, bandwidth: float = BANDWIDTH) -> float:
+    """Physics steps per plan step of ``dt`` [s]: ``substeps``, or more for a stable replay."""
+    return max(float(substeps), float(np.ceil(bandwidth * dt / STABLE_PHASE)))
 
 
 @contextlib.contextmanager
@@ -177,8 +187,8 @@ def dynamic_replay(
     positions: np.ndarray,
     yaw: np.ndarray | None,
     *,
-    substeps: int = 32,
-    bandwidth: float = 200.0,
+    substeps: int = SUBSTEPS,
+    bandwidth: float = BANDWIDTH,
     contact_tol: float = 1e-3,
     robots: Sequence[int] | None = None,
     motion: Motion | None = None,
@@ -186,13 +196,19 @@ def dynamic_replay(
     """Simulate actuators that follow the plan (see the module docstring).
 
     ``substeps``: physics steps per plan step, raised to keep
-    ``bandwidth * plan.dt / substeps <= STABLE_PHASE``.
+    ``bandwidth * plan.dt / substeps <= STABLE_PHASE`` (:func:`physics_substeps`).
     ``robots``: the robots to replay (default all); the others are left out of the scene.
     ``motion``: the motion between states (default: straight segments).
+
+    Raises:
+        VerifyError: a step needs more than ``MAX_PHYSICS_SUBSTEPS`` physics steps.
     """
     import mujoco
 
-    substeps = max(int(substeps), int(np.ceil(bandwidth * plan.dt / STABLE_PHASE)))
+    need = physics_substeps(plan.dt, substeps, bandwidth)
+    if need > MAX_PHYSICS_SUBSTEPS:
+        raise VerifyError(_too_long(plan.dt, need))
+    substeps = int(need)
     ids, p, y, s = _sampled(positions, yaw, motion, substeps, robots)
     h_phys = plan.dt / substeps
     scene = build_scene(plan, y is not None, timestep=h_phys, bandwidth=bandwidth, robots=ids)
@@ -240,6 +256,13 @@ def _dynamic_steps(plan: Plan, scene, data, ref, vel, s, contact_tol: float):
                 t_s = float(s[t - 1]) * plan.dt  # contacts are found before the step
                 events.append(Contact(robot, other, t_s, step, True, float(dist[c])))
     return worst_err, worst, events
+
+
+def _too_long(dt: float, need: float) -> str:
+    return (
+        f"a step of dt = {dt:.3g} s needs {need:.3g} physics steps to replay stably, "
+        f"more than {MAX_PHYSICS_SUBSTEPS}: not replayed"
+    )
 
 
 def _warned(checks: list[Check], warnings: tuple[str, ...]) -> list[Check]:
@@ -297,7 +320,13 @@ def mujoco_checks(
         ],
         kin.warnings,
     )
-    if dynamic:
+    need = physics_substeps(plan.dt)
+    if dynamic and need > MAX_PHYSICS_SUBSTEPS:
+        checks += [
+            Check(name, False, None, None, "", reason=_too_long(plan.dt, need))
+            for name in names[1:]
+        ]
+    elif dynamic:
         dyn = dynamic_replay(plan, positions, yaw, robots=ids, motion=motion)
         tol = 0.25 * float(plan.radii.min()) if tracking_tol is None else tracking_tol
         robot, t_s = dyn.worst
