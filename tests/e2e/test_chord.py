@@ -61,11 +61,11 @@ def test_cli_refuses_a_large_dt_before_planning(tmp_path, run_cli, monkeypatch):
 
 def test_planner_at_the_largest_covered_dt_plans_clear(tmp_path, run_cli):
     # One unicycle at dt = 0.2 s (bow 9.97 mm, within half the 2 cm obstacle margin)
-    # through the narrow passage: the plan verify follows along its arcs passes.
+    # through the narrow passage: solved, and verify, following its arcs, passes.
     out = tmp_path / "plan.json"
     argv = ["plan", "narrow", "--robots", "1", "--dynamics", "unicycle", "--param", "dt=0.2"]
-    argv += ["--samples", "16", "--steps", "20", "--no-pictures", "--quiet", "--out", str(out)]
-    code, _, err = run_cli(argv)
-    assert code == 0, err
+    argv += ["--samples", "8", "--steps", "10", "--no-pictures", "--quiet", "--out", str(out)]
+    code, stdout, err = run_cli(argv)
+    assert code == 0, stdout + err  # 0: solved and verified
     verdict = verify.verify_plan(out, dynamic=False)
-    assert verdict.passed, verdict.table()
+    assert verdict.passed and verdict["fcl.continuous_obstacle"].passed, verdict.table()
