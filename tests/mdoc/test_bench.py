@@ -410,8 +410,13 @@ def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
 
 
 def test_a_unicycle_trial_solves_and_verifies():
-    """The tiny planner of the smoke preset with another model, through the multi-robot path."""
-    trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, SMOKE.config, SMOKE.dt, "unicycle")
+    """The tiny planner of the smoke preset with another model, through the multi-robot path.
+
+    At dt = 0.1 s with twice the states: the smoke preset's 0.2 s bows a unicycle
+    1 cm off its chords, more than the robot-robot margin covers (mdoc.chord).
+    """
+    config = tuple((k, 2 * v if k == "horizon" else v) for k, v in SMOKE.config)
+    trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, config, 0.1, "unicycle")
     row = sweep.run_trial(trial)
     assert row["model"] == "unicycle" and row["status"] == "solved" and row["success"] == 1
     assert row["verify"] == f"pass [{'+'.join(available_checks())}]"

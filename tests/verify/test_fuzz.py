@@ -190,6 +190,149 @@ def test_fuzz_mutated_plans():
     assert stats["dynamic"] >= 5
 
 
+# ------------------------------------------------------------ inter-sample cuts at large dt
+
+CUT_EXAMPLES = 160
+CUT_DEPTH = 1e-3  # m: a cut (or a miss) is deeper (wider) than this; chords follow to 1e-4 m
+R = 0.05  # robot radius [m]
+
+
+def _true_path(name: str, x0: np.ndarray, u: np.ndarray, dt: float, t: np.ndarray) -> np.ndarray:
+    """(T, 2) positions [m] of the closed-form zero-order-hold motion at times ``t`` (T,)."""
+    if name == "double_integrator":
+        return x0[:2] + np.outer(t, x0[2:]) + 0.5 * np.outer(t**2, u)
+    v, w = u
+    theta = x0[2] + w * t
+    return x0[:2] + (v / w) * np.stack(
+        [np.sin(theta) - np.sin(x0[2]), np.cos(x0[2]) - np.cos(theta)], axis=1
+    )
+
+
+def _segment_distance(c: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    s = np.clip(np.dot(c - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
+    return float(np.linalg.norm(c - (a + s * ab)))
+
+
+cut_case = st.tuples(
+    st.sampled_from(["double_integrator", "unicycle"]),
+    st.sampled_from([0.5, 1.0]),
+    st.tuples(*[st.floats(-1.0, 1.0)] * 4),  # DI: v0, a; unicycle: theta, v, omega (scaled)
+    st.sampled_from(["circle", "robot"]),
+    st.sampled_from([1.0, -1.0]),  # side of the chord: the path's bulge (+1) or the other
+    st.floats(0.0, 1.3),  # gap at the chord's midpoint, a fraction of the path's bow
+    st.floats(0.03, 0.2),  # circle radius [m]
+)
+
+
+def _cut_plan(case):
+    """A one-step plan of a robot beside a circle or a parked robot; None if it is unusable.
+
+    Returns ``(plan, check name, oracle clearance [m])``: the oracle is the closed-form
+    path's distance to the other disk (dense in time), the chord is clear by construction.
+    """
+    import jax
+
+    import dynamics
+    from verify.planfile import Plan
+
+    name, dt, (p, q, r, s), kind, side, fraction, radius = case
+    if name == "double_integrator":
+        x0, u = np.array([-0.3, 0.0, p, q]), np.array([r, s])
+        if np.any(np.abs(x0[2:] + u * dt) > 1.0) or np.linalg.norm(u) < 0.2:
+            return None  # leaves the velocity box, or hardly bends
+    else:
+        omega = 2.0 * s if abs(s) > 0.2 else 0.4
+        x0, u = np.array([-0.3, 0.0, np.pi * p]), np.array([0.3 + 0.7 * abs(q), omega])
+    model = dynamics.get(name, dt=dt)
+    with jax.enable_x64(True):
+        x1 = np.asarray(model.step(x0, u), dtype=np.float64)
+    p0, p1 = x0[:2], x1[:2]
+    chord = p1 - p0
+    if np.linalg.norm(chord) < 1e-3:
+        return None
+    normal = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
+    curve = _true_path(name, x0, u, dt, np.linspace(0.0, dt, 20001))
+    off = (curve - p0) @ normal
+    bulge = 1.0 if off.max() >= -off.min() else -1.0
+    bow = float(np.max(np.abs(off)))  # how far the path strays from its chord [m]
+    other_r = R if kind == "robot" else radius
+    centre = 0.5 * (p0 + p1) + side * bulge * normal * (R + other_r + fraction * bow)
+    if _segment_distance(centre, p0, p1) - other_r - R <= 0.0:
+        return None
+    oracle = float(np.min(np.linalg.norm(curve - centre, axis=1)) - other_r - R)
+    states, controls = np.stack([x0, x1])[None], u[None, None]
+    goals, starts = [p1], [x0]
+    circles = np.zeros((0, 3))
+    if kind == "robot":  # parked at the centre for the whole step
+        rest = np.zeros(model.nx)
+        rest[:2] = centre
+        states = np.concatenate([states, np.stack([rest, rest])[None]])
+        controls = np.concatenate([controls, np.zeros((1, 1, model.nu))])
+        goals, starts = [p1, centre], [x0, rest]
+    else:
+        circles = np.array([[*centre, radius]])
+    plan = Plan.create(
+        states=states,
+        controls=controls,
+        starts=np.array(starts),
+        goals=np.array(goals),
+        dt=dt,
+        dynamics=name,
+        bounds=[-3.0, 3.0, -3.0, 3.0],
+        circles=circles,
+        map_name="cut",
+    )
+    check = "fcl.continuous_robot" if kind == "robot" else "fcl.continuous_obstacle"
+    return plan, check, oracle
+
+
+def test_fuzz_inter_sample_cuts():
+    """Plans whose states and chords are clear but whose motion between them may cut in.
+
+    A robot of the double integrator (a parabola) or the unicycle (an arc) at dt 0.5 or
+    1 s passes a circle or a parked robot on either side of its chord. The oracle is the
+    closed-form path: a cut deeper than CUT_DEPTH must fail the continuous check of its
+    kind (caught; else missed), a miss wider than CUT_DEPTH must pass it (else a false FAIL).
+    """
+    stats: Counter = Counter()
+
+    @settings(
+        max_examples=CUT_EXAMPLES,
+        derandomize=True,
+        database=None,
+        deadline=None,
+        suppress_health_check=list(HealthCheck),
+    )
+    @given(case=cut_case)
+    def one(case):
+        made = _cut_plan(case)
+        if made is None:
+            stats["unusable"] += 1
+            return
+        plan, check, oracle = made
+        if abs(oracle) <= CUT_DEPTH:
+            stats["grazing"] += 1
+            return
+        try:
+            verdict = verify.verify_plan(plan, mujoco=False)
+        except Exception:  # noqa: BLE001 -- counted, then asserted to be none
+            stats["crashed"] += 1
+            return
+        failed = {c.name for c in verdict.checks if not c.passed}
+        if oracle < 0:
+            stats["cuts"] += 1
+            stats["caught" if failed == {check} else "missed"] += 1
+        else:
+            stats["clear"] += 1
+            stats["false FAIL" if failed else "clear PASS"] += 1
+
+    one()
+    print(f"\ninter-sample cuts: {dict(stats)}")
+    assert stats["crashed"] == stats["missed"] == stats["false FAIL"] == 0, dict(stats)
+    assert stats["cuts"] >= CUT_EXAMPLES // 5 and stats["clear"] >= CUT_EXAMPLES // 5
+
+
 def _malformed(tmp_path, edit) -> Path:
     data = json.loads(json.dumps(BASE_DATA["unicycle-conveyor"]))
     edit(data)
