@@ -9,6 +9,7 @@ candidates, on two robots).
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -19,9 +20,9 @@ import dynamics
 import mdoc.cbs._lowlevel as lowlevel
 import mdoc.cbs._search as search
 from mdoc import cbs
-from mdoc.cbs._search import _bypass, _bypasses, _entry, _Node, _pop
+from mdoc.cbs._search import _entry
 from mdoc.config import MDOCConfig
-from mdoc.conflicts import _find_conflicts, busiest_conflict, find_conflicts, first_conflict
+from mdoc.conflicts import _find_conflicts, find_conflicts, first_conflict
 from mdoc.constraints import Paths
 from mdoc.errors import InvalidInputError, UnknownNameError
 from mdoc.maps import Map, load_map
@@ -34,11 +35,8 @@ RADIUS, MARGIN = 0.05, 0.005
 MODEL = dynamics.get("single_integrator", dt=0.2)
 ENV = load_map("empty")
 CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
-# Three search-mechanics tests count expansions and batches of this exact tiny setup, found
-# with the mean of the projected candidates (the nominal mean takes other search paths).
-PROJECTED = CONFIG.replace(weighted_mean="projected")
-# Without refinement key 0's root plans conflict; refined, they already pass each other, so
-# the tests of what a search does after the root use the diffusion's plans.
+# Refined root plans often pass each other already, so the tests of what a search does
+# after the root use the diffusion's plans.
 UNREFINED = CONFIG.replace(refine_steps=0)
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
@@ -48,6 +46,26 @@ PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
 def _solve(seed=0, solver=cbs.solve, problems=PROBLEMS, env=ENV, config=CONFIG, **options):
     opts = cbs.SearchOptions.create(**{"time_limit": 120.0, **options})
     return solver(MODEL, env, problems, config, key=jax.random.key(seed), options=opts)
+
+
+def _root_plans(seed, config=UNREFINED):
+    """The root's plans as the search makes them (same keys, same batch)."""
+    root_key = jax.random.fold_in(jax.random.key(seed), 0)
+    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
+    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, config, cbs.SearchOptions.create())
+    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
+    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned)
+
+
+@functools.cache
+def _conflicting_seed() -> int:
+    """The first key whose unrefined root plans are all feasible and conflict, so that a
+    test of what an expansion does never hangs on one key's search path."""
+    for seed in range(20):
+        root = _root_plans(seed)
+        if root.feasible.all() and find_conflicts(root.positions, RADIUS, MARGIN).num_pairs:
+            return seed
+    pytest.fail("no key of 20 gives a conflicting root: the crossing is too easy")
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +110,8 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, max_expansions=3, config=PROJECTED)
+    seed = _conflicting_seed()
+    result = _solve(seed, max_expansions=3, config=UNREFINED)
     assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
     root, children = calls[0][0], [c[0] for c in calls[1:]]
     assert len(children) == result.expansions  # no root retries needed here
@@ -104,7 +123,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
         for b in range(2):
             active = np.asarray(problems.spheres.active[b])
             assert active.any()
-            capacity = cbs.SearchOptions.create().sphere_capacity
+            capacity = lowlevel.SPHERE_CAPACITY
             assert problems.spheres.active.shape[-1] == capacity  # fixed, no recompile
             radii = np.asarray(problems.spheres.radii[b])[active]
             np.testing.assert_allclose(radii, sphere_radius, rtol=1e-6)
@@ -114,7 +133,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
             assert np.all(last <= CONFIG.horizon - 1)
     # the first expansion constrains each robot around the other's root position at h
     first_child = children[0]
-    root_positions = _root_positions()
+    root_positions = _root_plans(seed).positions
     i, j, h = first_conflict(find_conflicts(root_positions, RADIUS, MARGIN))
     np.testing.assert_allclose(first_child.start, np.asarray(STARTS)[[i, j]], atol=1e-6)
     centres = np.asarray(first_child.spheres.centers)[:, 0]
@@ -123,15 +142,6 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
     assert int(first_child.spheres.first[0, 0]) == max(0, h - 2)
     assert int(first_child.spheres.last[0, 0]) == min(CONFIG.horizon - 1, h + 2)
     assert root.start.shape[0] == N
-
-
-def _root_positions():
-    """The root's positions as the search planned them (same keys, same batch)."""
-    root_key = jax.random.fold_in(jax.random.key(0), 0)
-    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, PROJECTED, cbs.SearchOptions.create())
-    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
-    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 
 
 def test_time_limit_and_expansion_limit_stop_the_search():
@@ -168,8 +178,7 @@ def test_prioritized_solves_the_crossing():
     assert result.expansions >= 1  # later robots had to be replanned around earlier ones
 
 
-@pytest.mark.parametrize("all_conflicts", [True, False])
-def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
+def test_prioritized_sphere_rule(monkeypatch):
     counts = []
 
     def spy(model, env, problems, config, **kwargs):
@@ -178,14 +187,14 @@ def test_prioritized_sphere_rule(monkeypatch, all_conflicts):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED, all_conflicts=all_conflicts)
+    result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED)
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
     rounds = counts[1:]  # after the root: two requests for the same robot, same spheres
     assert all(r[0] == r[1] for r in rounds)
-    if not all_conflicts:  # one sphere per earlier conflicting robot and round at most
-        growth = [b[0] - a[0] for a, b in zip(rounds, rounds[1:], strict=False) if b[0] >= a[0]]
-        assert all(g <= N - 1 for g in growth)
+    # one sphere per earlier conflicting robot and round at most
+    growth = [b[0] - a[0] for a, b in zip(rounds, rounds[1:], strict=False) if b[0] >= a[0]]
+    assert all(g <= N - 1 for g in growth)
 
 
 @pytest.mark.parametrize("avoid_paths", [True, False])
@@ -287,13 +296,13 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
 def test_no_recompilation_over_twenty_expansions():
     # Warm-up: the root and the child programs, guided and (the fallback of a guided
     # child without a plan) unguided, each compiled once.
-    _solve(100, config=PROJECTED)
-    _solve(100, config=PROJECTED, avoid_paths=False)
+    _solve(100, config=UNREFINED)
+    _solve(100, config=UNREFINED, avoid_paths=False)
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
     before = [f._cache_size() for f in caches]
     expansions = 0
     for seed in range(101, 161):
-        expansions += _solve(seed, max_expansions=25, config=PROJECTED).expansions
+        expansions += _solve(seed, max_expansions=25, config=UNREFINED).expansions
         if expansions >= 20:
             break
     assert expansions >= 20
@@ -307,25 +316,11 @@ def test_no_recompilation_over_twenty_expansions():
         ({"time_limit": 0}, InvalidInputError, "time_limit"),
         ({"margin": -1.0}, InvalidInputError, "margin"),
         ({"margin": "wide"}, InvalidInputError, "margin"),
-        ({"expand_nodes": 0}, InvalidInputError, "expand_nodes"),
         ({"max_rounds": 0}, InvalidInputError, "max_rounds"),
         ({"window": -1}, InvalidInputError, "window"),
-        ({"sphere_capacity": 0}, InvalidInputError, "sphere_capacity"),
+        ({"sphere_capacity": 4}, UnknownNameError, "sphere_capacity"),
         ({"max_expansions": 1.5}, InvalidInputError, "max_expansions"),
         ({"select_candidates": "yes"}, InvalidInputError, "select_candidates"),
-        ({"all_conflicts": 1}, InvalidInputError, "all_conflicts"),
-        ({"busiest_conflict": "yes"}, InvalidInputError, "busiest_conflict"),
-        ({"merge_children": 0}, InvalidInputError, "merge_children"),
-        ({"focal_weight": 0.9}, InvalidInputError, "focal_weight"),
-        ({"focal_weight": float("inf")}, InvalidInputError, "focal_weight"),
-        ({"focal_weight": True}, InvalidInputError, "focal_weight"),
-        ({"warm_start": 0}, InvalidInputError, "warm_start"),
-        ({"warm_start": 1.5}, InvalidInputError, "warm_start"),
-        ({"warm_start": float("nan")}, InvalidInputError, "warm_start"),
-        ({"warm_start": True}, InvalidInputError, "warm_start"),
-        ({"bypass": -0.01}, InvalidInputError, "bypass"),
-        ({"bypass": float("inf")}, InvalidInputError, "bypass"),
-        ({"bypass": "5%"}, InvalidInputError, "bypass"),
     ],
 )
 def test_bad_options_are_one_line_errors(options, error, match):
@@ -348,30 +343,6 @@ def test_result_is_frozen(solved):
         solved.status = "x"
 
 
-def test_expanding_two_nodes_per_call_batches_four_children(monkeypatch):
-    sizes = []
-
-    def spy(model, env, problems, config, **kwargs):
-        sizes.append(problems.start.shape[0])
-        return real(model, env, problems, config, **kwargs)
-
-    real = lowlevel.plan
-    monkeypatch.setattr(lowlevel, "plan", spy)
-    seen = []
-    opts = cbs.SearchOptions.create(time_limit=120.0, expand_nodes=2, avoid_paths=False)
-    # key 1 with the projected mean and no refinement: an instance whose search takes
-    # several expansions (key 0, or a refined root, is solved by the first)
-    paper = PROJECTED.replace(refine_steps=0)
-    result = cbs.solve(
-        MODEL, ENV, PROBLEMS, paper, key=jax.random.key(1), options=opts, callback=seen.append
-    )
-    assert result.status == "solved"
-    assert cbs.check_solution(MODEL, ENV, result, GOALS).success
-    assert len(seen) == result.expansions and result.expansions >= 2
-    assert set(sizes[1:]) <= {2, 4} and 4 in sizes[1:]  # the root's batch of 4 is reused
-    assert result.low_level_calls < 1 + result.expansions  # fewer calls than expansions
-
-
 def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
     calls = []
 
@@ -381,26 +352,18 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    # the weighted mean this instance was found with: its root needs no retry
-    result = _solve(1, max_expansions=1, config=PROJECTED)
+    seed = _conflicting_seed()
+    result = _solve(seed, max_expansions=1, config=UNREFINED)
     assert result.expansions == 1
     (_, root_paths), (starts, paths) = calls[0], calls[1]
     assert not root_paths.active.any()  # the root plans every robot alone
-    root_positions = _root_positions_of_key(1, PROJECTED)
+    root_positions = _root_plans(seed).positions
     for b in range(2):  # each child: every other robot's parent path, its own row off
         robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
         expected = np.arange(N) != robot
         np.testing.assert_array_equal(paths.active[b], expected)
         np.testing.assert_allclose(paths.centers[b][expected], root_positions[expected], atol=1e-6)
         np.testing.assert_allclose(paths.radii[b][expected], 2 * RADIUS + MARGIN, rtol=1e-6)
-
-
-def _root_positions_of_key(seed, config=CONFIG):
-    root_key = jax.random.fold_in(jax.random.key(seed), 0)
-    keys = [jax.random.fold_in(root_key, r) for r in range(N)]
-    low = lowlevel.LowLevel(MODEL, ENV, PROBLEMS, config, cbs.SearchOptions.create())
-    unplanned = np.full((N, CONFIG.horizon, 2), np.nan)
-    return low.replan(list(range(N)), [p.spheres for p in PROBLEMS], keys, unplanned).positions
 
 
 @pytest.mark.parametrize("select", [True, False])
@@ -427,8 +390,8 @@ def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
     calls = []
     real = lowlevel.LowLevel.replan
 
-    def fail_guided(self, robots, spheres, keys, others, paths=None, warm=None):
-        plans = real(self, robots, spheres, keys, others, paths, warm)
+    def fail_guided(self, robots, spheres, keys, others, paths=None):
+        plans = real(self, robots, spheres, keys, others, paths)
         calls.append((list(robots), paths is not None))
         if paths is not None:  # as if F, kept away from the paths, missed every goal
             plans = dataclasses.replace(
@@ -477,40 +440,6 @@ def test_overrun_reports_the_time_past_the_limit():
     assert on_time.status == "solved" and on_time.overrun == 0.0
 
 
-def test_focal_list_bounds_the_cost_and_orders_by_conflicts():
-    def entries():  # (conflicts, sum of costs, node id, node)
-        return [(3, 10.0, 1, "a"), (1, 20.0, 2, "b"), (2, 12.0, 3, "c"), (1, 30.0, 4, "d")]
-
-    for weight, node in ((None, "b"), (1.0, "a"), (1.25, "c"), (2.0, "b"), (3.0, "b")):
-        open_nodes = entries()
-        assert _pop(open_nodes, weight) == node
-        assert len(open_nodes) == 3 and node not in [e[3] for e in open_nodes]
-
-
-@pytest.mark.parametrize(
-    ("options", "busiest", "weight"),
-    [({}, False, None), ({"busiest_conflict": True, "focal_weight": 1.0}, True, 1.0)],
-)
-def test_conflict_choice_and_focal_weight_reach_the_search(monkeypatch, options, busiest, weight):
-    chosen, weights = [], []
-
-    def spy_busiest(found):
-        chosen.append(busiest_conflict(found))
-        return chosen[-1]
-
-    def spy_pop(open_nodes, focal_weight):
-        weights.append(focal_weight)
-        return _pop(open_nodes, focal_weight)
-
-    monkeypatch.setattr(search, "busiest_conflict", spy_busiest)
-    monkeypatch.setattr(search, "_pop", spy_pop)
-    result = _solve(0, config=PROJECTED, **options)
-    assert result.status == "solved" and cbs.check_solution(MODEL, ENV, result, GOALS).success
-    assert result.expansions >= 1
-    assert len(weights) == result.expansions + 1 and set(weights) == {weight}
-    assert len(chosen) >= (result.expansions + 1 if busiest else 0) and bool(chosen) == busiest
-
-
 def _record_open_list(monkeypatch) -> list:
     """The nodes the search pushes onto its open list, in order (filled as it runs)."""
     pushed = []
@@ -523,112 +452,20 @@ def _record_open_list(monkeypatch) -> list:
     return pushed
 
 
-@pytest.mark.parametrize("merge", [False, True])
-def test_merged_child_takes_both_replanned_robots_and_both_spheres(monkeypatch, merge):
+def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeypatch):
     pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, merge_children=merge)
+    result = _solve(_conflicting_seed(), config=UNREFINED, max_expansions=1)
     assert result.status == "expansion_limit" and result.expansions == 1
-    root, first, second = pushed[:3]  # the root, then the children replanning i and j
+    root, first, second = pushed  # the root, then the children replanning i and j
     (i,), (j,) = (
-        [z for z in range(N) if not np.array_equal(c.states[z], root.states[z])]
+        [z for z in range(N) if not np.array_equal(c.joint.states[z], root.joint.states[z])]
         for c in (first, second)
     )
-    assert (i, j) == root.conflict[:2]
-    assert len(pushed) == 3 + merge and result.nodes == 3 + merge
-    if merge:
-        both = pushed[3]
-        assert both.id == 3
-        np.testing.assert_array_equal(both.states[i], first.states[i])
-        np.testing.assert_array_equal(both.states[j], second.states[j])
-        others = [z for z in range(N) if z not in (i, j)]
-        np.testing.assert_array_equal(both.states[others], root.states[others])
-        assert both.spheres[i] is first.spheres[i] and both.spheres[j] is second.spheres[j]
-        assert both.costs[i] == first.costs[i] and both.costs[j] == second.costs[j]
-
-
-def _node(node_id, conflicts, pairs, costs, conflict=(0, 1, 3), spheres=("s0", "s1", "s2")):
-    """A node for the rules of the search (its arrays hold only what they look at)."""
-    empty = np.zeros((3, 1, 2))
-    return _Node(node_id, spheres, empty, empty, empty, np.asarray(costs, float),
-                 np.zeros(3, np.int32), conflicts, conflict, frozenset(pairs))  # fmt: skip
-
-
-def test_bypass_rule_needs_the_conflict_resolved_no_new_pairs_and_the_cost_kept():
-    parent = _node(0, 2, {(0, 1), (1, 2)}, [1.0, 2.0, 1.0])
-    good = _node(1, 1, {(1, 2)}, [1.04, 2.0, 1.0])  # robot 0 replanned, 4 % dearer
-    assert _bypasses(parent, good, 0, 0.05)
-    assert not _bypasses(parent, good, 0, 0.03)  # beyond the tolerance
-    assert _bypasses(parent, _node(2, 2, {(1, 2), (0, 2)}, [1.0, 2.0, 1.0]), 0, 0.0)  # as many
-    assert not _bypasses(parent, _node(3, 3, {(1, 2), (0, 2), (0, 1)}, [0.5, 2, 1]), 0, 0.05)
-    assert not _bypasses(parent, _node(4, 1, {(0, 1)}, [0.5, 2.0, 1.0]), 0, 0.05)  # unresolved
-    # the conflict (i, j) may come with i > j (busiest conflict): the pair is looked up sorted
-    assert not _bypasses(_node(5, 2, {(0, 1)}, [1, 2, 1], conflict=(1, 0, 3)), parent, 1, 1.0)
-    # the adopted node: the best able child's plans and id, the parent's constraints
-    cheaper = _node(6, 1, {(1, 2)}, [1.0, 1.9, 1.0], spheres=("t0", "t1", "t2"))
-    adopted = _bypass(parent, [good, cheaper], [0, 1], 0.05)
-    assert adopted.id == 6 and adopted.spheres == parent.spheres
-    np.testing.assert_array_equal(adopted.costs, cheaper.costs)
-    assert _bypass(parent, [None, cheaper], [0, 1], None) is None
-    assert _bypass(parent, [None, None], [0, 1], 0.05) is None
-
-
-@pytest.mark.parametrize("tolerance", [None, 10.0])
-def test_bypass_reexpands_the_parent_instead_of_splitting(monkeypatch, tolerance):
-    pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, bypass=tolerance)
-    assert result.expansions == 1
-    root = pushed[0]
-    if tolerance is None:
-        assert result.bypasses == 0 and len(pushed) == 3  # the root and both children
-        return
-    # with a wide tolerance a child of the crossing resolves the root's conflict: one node
-    # goes back to the open list, replanned robot and all, with the root's constraints
-    assert result.bypasses == 1 and len(pushed) == 2
-    adopted = pushed[1]
-    assert adopted.spheres == root.spheres and adopted.conflicts <= root.conflicts
-    changed = [z for z in range(N) if not np.array_equal(adopted.states[z], root.states[z])]
-    assert len(changed) == 1 and changed[0] in root.conflict[:2]
-    assert tuple(sorted(root.conflict[:2])) not in adopted.pairs
-
-
-def test_children_are_warm_started_from_their_parents_controls(monkeypatch):
-    calls = []
-
-    def spy(*args, warm=None, **kwargs):
-        calls.append(warm)
-        return real(*args, warm=warm, **kwargs)
-
-    real = lowlevel.plan
-    monkeypatch.setattr(lowlevel, "plan", spy)
-    pushed = _record_open_list(monkeypatch)
-    result = _solve(0, config=PROJECTED, max_expansions=1, warm_start=0.5)
-    assert result.expansions == 1
-    root_warm, child_warm = calls[0], calls[1]
-    assert not np.any(np.asarray(root_warm.given))  # the root plans from noise
-    np.testing.assert_array_equal(np.asarray(child_warm.given), [True, True])
-    np.testing.assert_array_equal(np.asarray(child_warm.steps), [10, 10])  # 0.5 of K = 20
-    root = pushed[0]
-    i, j, _ = root.conflict
-    np.testing.assert_array_equal(np.asarray(child_warm.controls), root.controls[[i, j]])
-    # off: no warm start reaches the planner at all
-    calls.clear()
-    _solve(0, config=PROJECTED, max_expansions=1)
-    assert calls and all(w is None for w in calls)
-
-
-def test_no_recompilation_with_warm_starts_and_bypass():
-    options = {"config": PROJECTED, "warm_start": 0.5, "bypass": 0.05}
-    _solve(100, **options)
-    _solve(100, avoid_paths=False, **options)
-    caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
-    before = [f._cache_size() for f in caches]
-    expansions = 0
-    for seed in range(101, 161):
-        expansions += _solve(seed, max_expansions=25, **options).expansions
-        if expansions >= 12:
-            break
-    assert expansions >= 12
-    assert [f._cache_size() for f in caches] == before
+    assert (i, j) == root.conflict[:2] and result.nodes == 3
+    for c, z in ((first, i), (second, j)):
+        others = [o for o in range(N) if o != z]
+        np.testing.assert_array_equal(c.joint.states[others], root.joint.states[others])
+        assert c.spheres[z].count == 1 and all(c.spheres[o] is root.spheres[o] for o in others)
 
 
 # ------------------------------------------------------------ priority-based search
