@@ -8,6 +8,9 @@ against a circle the chord clears by 5 mm.
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import casadi as ca
 import jax
 import numpy as np
 import pytest
@@ -140,3 +143,78 @@ def test_straight_samples_are_linear():
     assert q.shape == (1, 9, 2) and s[-1] == 2.0
     np.testing.assert_allclose(q[0, 2], [0.5, 1.0])
     np.testing.assert_allclose(yaw[0, 6], 2.0)
+
+
+# ------------------------------------------------------------------ models of one's own
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _hop_point() -> dynamics.ModelSpec:
+    """A discrete point whose step of dt is no flow: dt/2 twice moves less than dt once."""
+    x, y, vx, vy, dt = (ca.SX.sym(n) for n in ("x", "y", "vx", "vy", "dt"))
+    return dynamics.ModelSpec.discrete(
+        "hop_point",
+        state=ca.vertcat(x, y),
+        control=ca.vertcat(vx, vy),
+        next_state=ca.vertcat(x + dt * (1 + dt) * vx, y + dt * (1 + dt) * vy),
+        position=ca.vertcat(x, y),
+        params={"dt": (dt, 0.1)},
+        control_lower=(-1.0, -1.0),
+        control_upper=(1.0, 1.0),
+    )
+
+
+@pytest.fixture(scope="module")
+def own_models():
+    """The example plugins' bicycle (continuous, RK4) and drag point (discrete), and hop_point."""
+    dynamics.load_plugin(EXAMPLES / "custom_bicycle.py")
+    dynamics.load_plugin(EXAMPLES / "discrete_drag.py")
+    if "hop_point" not in dynamics.available():
+        dynamics.register(_hop_point)
+
+
+def test_a_continuous_plugin_is_followed_along_its_xdot(own_models):
+    # Bicycle at 1 m/s, full steer: yaw rate tan(0.5) / 0.3 = 1.82 rad/s, an arc of
+    # radius 0.55 m over 0.91 rad at dt = 0.5 s, 5.6 cm off its chord.
+    xs, us = _rollout("bicycle", [-0.25, -0.2, 0.5, 1.0], [[0.0, 0.5]], 0.5)
+    outer = _plan("bicycle", xs, us, 0.5, _circle_beside_chord(xs, -1.0))
+    model = _model.resolve_model(outer)
+    motion = _motion.follow(outer, model, xs[None, :, :2], xs[None, :, 2])
+    assert motion.kind == "xdot" and motion.chord_error <= _motion.CHORD_TOL
+    assert np.max(np.linalg.norm(motion.deviation, axis=-1)) == pytest.approx(0.056, abs=2e-3)
+    assert all(c.passed for c in fcl_check(outer, xs[None, :, :2])[0])  # the chord is clear
+    verdict = verify.verify_plan(outer, dynamic=False)
+    assert _failed(verdict) == {"fcl.continuous_obstacle", "mujoco.kinematic_contacts"}
+    assert "robot 0 touches circle 0" in verdict["fcl.continuous_obstacle"].reason
+    inner = _plan("bicycle", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    assert verify.verify_plan(inner, dynamic=False).passed
+
+
+def test_a_discrete_plugin_whose_step_is_a_flow_is_followed(own_models):
+    # Drag point braking its y velocity (the parabola's plan with drag 1/s): it bows up.
+    xs, us = _rollout("drag_point", [-0.25, 0.0, 0.5, 0.5], [[0.0, -1.0], [0.0, -1.0]], 0.5)
+    plan = _plan("drag_point", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    motion = _motion.follow(plan, _model.resolve_model(plan), xs[None, :, :2], None)
+    assert motion.kind == "flow"
+    assert all(c.passed for c in fcl_check(plan, xs[None, :, :2])[0])
+    verdict = verify.verify_plan(plan, mujoco=False)
+    assert _failed(verdict) == {"fcl.continuous_obstacle"}
+    assert "between steps 0 and 1" in verdict["fcl.continuous_obstacle"].reason
+
+
+def test_a_discrete_plugin_that_is_no_flow_moves_on_its_chords(own_models):
+    # hop_point says nothing about the time between states: straight segments, and
+    # a circle 5 mm off the chord is clear, one 1 cm into it mid-step is hit.
+    xs, us = _rollout("hop_point", [-0.25, 0.0], [[0.5, 0.1], [0.5, 0.1]], 0.5)
+    plan = _plan("hop_point", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    motion = _motion.follow(plan, _model.resolve_model(plan), xs[None, :, :2], None)
+    assert motion.kind == "straight" and motion.substeps == 1
+    assert verify.verify_plan(plan, mujoco=False).passed
+    (x, y, _), d = _circle_beside_chord(xs, +1.0), R + 0.1 + GAP
+    middle = 0.5 * (xs[0] + xs[1])
+    centre = middle + (np.array([x, y]) - middle) * (R + 0.01) / d
+    hit = _plan("hop_point", xs, us, 0.5, [*centre, 0.02])
+    verdict = verify.verify_plan(hit, mujoco=False)
+    assert _failed(verdict) == {"fcl.continuous_obstacle"}
+    assert "between steps 0 and 1" in verdict["fcl.continuous_obstacle"].reason
