@@ -9,7 +9,8 @@ radius 0.15 m (controls rolled out through the dynamics model), so it is valid
 and every check does its full work. Each check is timed ``--repeats`` times
 after one warm-up call (which includes JAX / MJX compilation, reported as
 "first"); the median is reported, and ``all`` times ``verify_plan`` with every
-CPU check. The MJX batch holds ``--batch`` copies of the
+CPU check. ``motion`` times the path between states that ``verify_plan`` follows
+(:mod:`verify._motion`), which the FCL and MuJoCo rows are handed as there. The MJX batch holds ``--batch`` copies of the
 plan with different phases, checked in one jitted call. Writes ``bench.csv`` and
 ``bench.md`` to ``--out`` and prints the table and the devices.
 """
@@ -26,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify import _model
+from verify import _model, _motion
 from verify.planfile import Plan
 
 CHECKS = ("model", "fcl", "mujoco", "dynamic", "mjx")
@@ -116,6 +117,8 @@ def main(argv: list[str] | None = None) -> int:
     model = _model.resolve_model(plan)
     positions = _model.trajectory_positions(plan, model)
     yaw = _model.headings(plan, model)
+    # The motion between states that verify_plan hands every continuous check.
+    motion = _motion.follow(plan, model, positions, yaw)
     devices = ", ".join(str(d) for d in jax.devices())
     machine = f"{platform.node()} ({platform.processor() or platform.machine()})"
     print(f"jax {jax.__version__}, devices: {devices}; machine: {machine}")
@@ -131,22 +134,35 @@ def main(argv: list[str] | None = None) -> int:
         from verify.model_check import model_checks
 
         record("model", f"{size}: residual, bounds, start, goal", lambda: model_checks(plan, model))
+        record(
+            "motion",
+            f"{size}: path between states, {motion.substeps} sub-steps",
+            lambda: _motion.follow(plan, model, positions, yaw),
+        )
     if "fcl" in args.checks:
         from verify.fcl_check import fcl_check
 
-        record("fcl", f"{size}: discrete + continuous", lambda: fcl_check(plan, positions))
+        record(
+            "fcl",
+            f"{size}: discrete + continuous",
+            lambda: fcl_check(plan, positions, motion=motion),
+        )
     if "mujoco" in args.checks:
         from verify.mujoco_replay import kinematic_replay
 
         record(
             "mujoco",
             f"{size}: kinematic, {args.substeps} samples/step",
-            lambda: kinematic_replay(plan, positions, yaw, substeps=args.substeps),
+            lambda: kinematic_replay(plan, positions, yaw, substeps=args.substeps, motion=motion),
         )
     if "dynamic" in args.checks:
         from verify.mujoco_replay import dynamic_replay
 
-        record("dynamic", f"{size}: dynamic replay", lambda: dynamic_replay(plan, positions, yaw))
+        record(
+            "dynamic",
+            f"{size}: dynamic replay",
+            lambda: dynamic_replay(plan, positions, yaw, motion=motion),
+        )
     if set(CHECKS[:4]) <= set(args.checks):
         from verify._verify import verify_plan
 
@@ -159,10 +175,14 @@ def main(argv: list[str] | None = None) -> int:
         ]
         bp = np.stack([_model.trajectory_positions(p, model) for p in batch])
         by = None if yaw is None else np.stack([_model.headings(p, model) for p in batch])
+        motions = [
+            _motion.follow(p, model, bp[b], None if by is None else by[b])
+            for b, p in enumerate(batch)
+        ]
         record(
             "mjx",
             f"{args.batch} plans x {size}: kinematic, {args.mjx_substeps} samples/step",
-            lambda: mjx_contacts(plan, bp, by, substeps=args.mjx_substeps),
+            lambda: mjx_contacts(plan, bp, by, substeps=args.mjx_substeps, motions=motions),
             repeats=max(1, min(args.repeats, 3)),
         )
 
