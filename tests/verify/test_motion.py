@@ -73,11 +73,12 @@ def _failed(verdict) -> set[str]:
     return {c.name for c in verdict.checks if not c.passed}
 
 
-def test_double_integrator_parabola_into_a_circle_fails():
+def test_double_integrator_parabola_into_a_circle_fails(monkeypatch):
     xs, us = _parabola()
     plan = _plan("double_integrator", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
-    straight = fcl_check(plan, xs[None, :, :2])[0]
-    assert all(c.passed for c in straight)  # the chord alone is clear
+    with monkeypatch.context() as m:  # robots taken to move on their chords: all checks pass
+        m.setattr(_motion, "follow", lambda plan, model, p, yaw: _motion.straight(p, yaw))
+        assert verify.verify_plan(plan).passed
     verdict = verify.verify_plan(plan, dynamic=False)
     assert not verdict.passed
     assert _failed(verdict) == {"fcl.continuous_obstacle", "mujoco.kinematic_contacts"}
@@ -111,13 +112,19 @@ def test_parabola_leaving_the_workspace_fails_the_workspace_check():
 
 
 @pytest.mark.parametrize("dt", [1.0, 2.0])
-def test_slow_straight_line_at_large_dt_passes(dt):
-    # A double integrator creeping along a line: the dynamic replay stays stable.
-    steps = [[0.02, 0.0], [0.0, 0.0], [-0.02, 0.0]]
-    xs, us = _rollout("double_integrator", [-0.4, 0.1, 0.0, 0.0], steps, dt)
-    verdict = verify.verify_plan(_plan("double_integrator", xs, us, dt))
+@pytest.mark.parametrize(
+    "name, x0, steps",
+    [
+        ("double_integrator", [-0.4, 0.1, 0.0, 0.0], [[0.02, 0.0], [0.0, 0.0], [-0.02, 0.0]]),
+        ("unicycle", [-0.4, 0.1, 0.0], [[0.05, 0.0]] * 3),
+    ],
+)
+def test_slow_straight_line_at_large_dt_passes(dt, name, x0, steps):
+    # A robot creeping along a line: the dynamic replay stays stable (no "unstable").
+    xs, us = _rollout(name, x0, steps, dt)
+    verdict = verify.verify_plan(_plan(name, xs, us, dt))
     assert verdict.passed, verdict.table()
-    assert verdict["mujoco.tracking"].value < 1e-3
+    assert verdict["mujoco.dynamic_contacts"].passed and verdict["mujoco.tracking"].value < 1e-3
 
 
 def test_followed_path_is_the_models_motion():
