@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -60,12 +61,18 @@ def test_cli_refuses_a_large_dt_before_planning(tmp_path, run_cli, monkeypatch):
 
 
 def test_planner_at_the_largest_covered_dt_plans_clear(tmp_path, run_cli):
-    # One unicycle at dt = 0.2 s (bow 9.97 mm, within half the 2 cm obstacle margin)
-    # through the narrow passage: solved, and verify, following its arcs, passes.
+    # One unicycle through the narrow passage: dt = 0.5 s is refused with the largest
+    # dt that half the 2 cm obstacle margin covers; at that dt it solves, and verify,
+    # following its arcs, passes.
     out = tmp_path / "plan.json"
-    argv = ["plan", "narrow", "--robots", "1", "--dynamics", "unicycle", "--param", "dt=0.2"]
-    argv += ["--samples", "8", "--steps", "10", "--no-pictures", "--quiet", "--out", str(out)]
-    code, stdout, err = run_cli(argv)
+    argv = ["plan", "narrow", "--robots", "1", "--dynamics", "unicycle", "--no-pictures"]
+    argv += ["--samples", "8", "--steps", "10", "--quiet", "--out", str(out)]
+    code, _, err = run_cli([*argv, "--param", "dt=0.5"])
+    assert code == 2 and len(err.strip().splitlines()) == 1 and not out.exists(), err
+    covered = float(re.search(r"use dt <= ([0-9.]+) s", err).group(1))
+    assert 0.1 < covered < 0.5
+    code, stdout, err = run_cli([*argv, "--param", f"dt={covered}"])
     assert code == 0, stdout + err  # 0: solved and verified
     verdict = verify.verify_plan(out, dynamic=False)
     assert verdict.passed and verdict["fcl.continuous_obstacle"].passed, verdict.table()
+    assert verify.read_plan(out).dt == covered
