@@ -38,14 +38,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from mdoc.errors import InvalidInputError
+from verify._motion import composes, off_chord
 
 __all__ = ["chord_deviation", "check_dt"]
 
 SUBSTEPS = 8  # sub-steps per step at which the motion between states is sampled
 STEPS = 64  # steps of the corner-control rollouts whose motion is measured
-# A discrete model's step is a flow when its sub-steps give its step to this relative
-# accuracy (float64; the double integrator's: ~1e-16).
-FLOW_TOL = 1e-9
 
 
 @functools.lru_cache(maxsize=64)
@@ -64,13 +62,10 @@ def chord_deviation(model) -> float:
             xs.append(sub.step(xs[-1], jnp.asarray(u, jnp.float64)))
         whole = np.asarray(model.step(xs[0], jnp.asarray(u, jnp.float64)), np.float64)
         p = np.stack([np.asarray(model.position(s), np.float64) for s in xs])  # (K + 1, 2, S C)
-    end = np.asarray(xs[-1], np.float64)
-    if model.meta.time != "continuous":
-        finite = np.isfinite(end) & np.isfinite(whole)
-        if not np.all((np.abs(end - whole) <= FLOW_TOL * (1 + np.abs(whole))) | ~finite):
-            return 0.0
-    w = (np.arange(SUBSTEPS + 1) / SUBSTEPS)[:, None, None]
-    bow = np.hypot(*np.moveaxis(p - (p[:1] * (1 - w) + p[-1:] * w), 1, 0))  # (K + 1, S C)
+    # A discrete model whose sub-steps do not give its step: straight segments, as verify takes.
+    if model.meta.time != "continuous" and not composes(np.asarray(xs[-1], np.float64), whole):
+        return 0.0
+    bow = np.linalg.norm(off_chord(np.transpose(p, (2, 0, 1))), axis=-1)  # (S C, K + 1)
     bow = bow[np.isfinite(bow)]
     return float(bow.max()) if bow.size else 0.0
 

@@ -34,7 +34,7 @@ import numpy as np
 from verify import _model
 from verify.planfile import Plan
 
-__all__ = ["CHORD_TOL", "Motion", "follow", "straight"]
+__all__ = ["CHORD_TOL", "Motion", "composes", "follow", "off_chord", "straight"]
 
 # [m] bound on the distance between the followed path and the chords the engines
 # check: a tenth of model.residual's default resolution (verify.model_check.RESOLUTION).
@@ -128,17 +128,20 @@ def _substates(plan: Plan, model: Any, m: int) -> np.ndarray:
     return np.stack(out, axis=2)
 
 
-def _composes(plan: Plan, model: Any, sub: np.ndarray) -> bool:
-    """Whether the sub-steps' ends equal the model's own step of dt wherever both are finite."""
+def composes(end: np.ndarray, whole: np.ndarray) -> bool:
+    """Whether sub-steps ending at ``end`` give the model's step ``whole`` (same shapes).
+
+    Compared to ``FLOW_TOL`` relative, wherever both are finite: the test of a
+    discrete model's step being a flow (the planner's dt bound, ``mdoc.chord``,
+    makes the same test).
+    """
     with np.errstate(all="ignore"):
-        whole = _model.step(model, plan.states[:, :-1], plan.controls)
-        end = sub[:, :, -1]
         ok = np.abs(end - whole) <= FLOW_TOL * (1.0 + np.abs(whole))
     finite = np.isfinite(end) & np.isfinite(whole)
     return bool(np.all(ok | ~finite))
 
 
-def _deviation(values: np.ndarray) -> np.ndarray:
+def off_chord(values: np.ndarray) -> np.ndarray:
     """(..., m+1, c) samples minus their own chord from the first to the last."""
     m = values.shape[-2] - 1
     w = (np.arange(m + 1) / m)[:, None]
@@ -162,8 +165,11 @@ def follow(plan: Plan, model: Any, positions: np.ndarray, yaw: np.ndarray | None
         return straight(positions, yaw)
     sub = _substates(plan, model, BASE_SUBSTEPS)
     continuous = model.meta.time == "continuous"
-    if not continuous and not _composes(plan, model, sub):
-        return straight(positions, yaw)
+    if not continuous:  # followed only where its step is a flow
+        with np.errstate(all="ignore"):
+            whole = _model.step(model, plan.states[:, :-1], plan.controls)
+        if not composes(sub[:, :, -1], whole):
+            return straight(positions, yaw)
     d2 = _second_difference(_model.position(model, sub))
     need = np.sqrt(8.0 * d2 / CHORD_TOL)
     m = 1 if need <= 1 else min(MAX_SUBSTEPS, 1 << int(np.ceil(np.log2(need))))
@@ -171,11 +177,11 @@ def follow(plan: Plan, model: Any, positions: np.ndarray, yaw: np.ndarray | None
         return straight(positions, yaw)
     if m != BASE_SUBSTEPS:
         sub = _substates(plan, model, m)
-    p_dev = _deviation(_model.position(model, sub))
+    p_dev = off_chord(_model.position(model, sub))
     y_dev = None
     k = getattr(model, "heading_index", None)
     if yaw is not None and k is not None:
-        y_dev = _deviation(np.unwrap(sub[..., k], axis=-1)[..., None])[..., 0]
+        y_dev = off_chord(np.unwrap(sub[..., k], axis=-1)[..., None])[..., 0]
     return Motion(
         positions,
         yaw,
