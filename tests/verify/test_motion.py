@@ -89,6 +89,16 @@ def test_double_integrator_parabola_into_a_circle_fails(monkeypatch):
     assert -0.03 < depth < -0.02  # the parabola's cut: 3.1 cm bulge less the 5 mm gap
 
 
+def test_mjx_follows_the_parabola_too(monkeypatch):
+    xs, us = _parabola()
+    plan = _plan("double_integrator", xs, us, 0.5, _circle_beside_chord(xs, +1.0))
+    verdict = verify.verify_plan(plan, fcl=False, mujoco=False, mjx=True)
+    assert _failed(verdict) == {"mjx.kinematic_contacts"}
+    assert "robot 0 touches circle 0" in verdict["mjx.kinematic_contacts"].reason
+    monkeypatch.setattr(_motion, "follow", lambda plan, model, p, yaw: _motion.straight(p, yaw))
+    assert verify.verify_plan(plan, fcl=False, mujoco=False, mjx=True).passed
+
+
 def test_unicycle_arc_bulge_fails():
     xs, us = _arc()
     plan = _plan("unicycle", xs, us, 0.5, _circle_beside_chord(xs, -1.0))
