@@ -66,10 +66,29 @@ def _instance(stats):
     )
 
 
+def _cuts(stats):
+    yield (
+        "inter-sample cut > 1 mm at dt 0.5 or 1 s (a parabola or an arc past a circle or"
+        " a robot; the chord clear)",
+        stats["cuts"],
+        stats["caught"],
+        stats["missed"],
+        stats["crashed"],
+    )
+    yield (
+        "the same plans clear by > 1 mm (must PASS)",
+        stats["clear"],
+        "-",
+        stats["false FAIL"],
+        "-",
+    )
+
+
 FAMILIES = (
     (test_fuzz.fuzz_plan_files, _plan_files),
     (test_fuzz.fuzz_heading, _heading),
     (test_fuzz.fuzz_instance, _instance),
+    (test_fuzz.fuzz_inter_sample_cuts, _cuts),
 )
 """(run the family -> its counts, the table rows of those counts)."""
 

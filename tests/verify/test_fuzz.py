@@ -246,7 +246,7 @@ cut_case = st.tuples(
     st.sampled_from([0.5, 1.0]),
     st.tuples(*[st.floats(-1.0, 1.0)] * 4),  # DI: v0, a; unicycle: theta, v, omega (scaled)
     st.sampled_from(["circle", "robot"]),
-    st.sampled_from([1.0, -1.0]),  # side of the chord: the path's bulge (+1) or the other
+    st.sampled_from([1.0, 1.0, -1.0]),  # side of the chord: the path's bulge (+1), the other
     st.floats(0.0, 1.3),  # gap at the chord's midpoint, a fraction of the path's bow
     st.floats(0.03, 0.2),  # circle radius [m]
 )
@@ -265,9 +265,11 @@ def _cut_plan(case):
 
     name, dt, (p, q, r, s), kind, side, fraction, radius = case
     if name == "double_integrator":
-        x0, u = np.array([-0.3, 0.0, p, q]), np.array([r, s])
-        if np.any(np.abs(x0[2:] + u * dt) > 1.0) or np.linalg.norm(u) < 0.2:
-            return None  # leaves the velocity box, or hardly bends
+        u = np.array([r, s])
+        if np.linalg.norm(u) < 0.2:  # hardly bends: at least 0.2 m/s^2
+            u = 0.2 * (u / np.linalg.norm(u) if np.linalg.norm(u) > 0 else np.array([1.0, 0.0]))
+        # The velocity stays inside its box (|v| <= 1 m/s) over the step.
+        x0 = np.array([-0.3, 0.0, *(np.array([p, q]) * np.maximum(0.0, 1.0 - np.abs(u) * dt))])
     else:
         omega = 2.0 * s if abs(s) > 0.2 else 0.4
         x0, u = np.array([-0.3, 0.0, np.pi * p]), np.array([0.3 + 0.7 * abs(q), omega])
@@ -314,7 +316,7 @@ def _cut_plan(case):
     return plan, check, oracle
 
 
-def test_fuzz_inter_sample_cuts():
+def fuzz_inter_sample_cuts(examples: int = CUT_EXAMPLES) -> Counter:
     """Plans whose states and chords are clear but whose motion between them may cut in.
 
     A robot of the double integrator (a parabola) or the unicycle (an arc) at dt 0.5 or
@@ -325,7 +327,7 @@ def test_fuzz_inter_sample_cuts():
     stats: Counter = Counter()
 
     @settings(
-        max_examples=CUT_EXAMPLES,
+        max_examples=examples,
         derandomize=True,
         database=None,
         deadline=None,
@@ -355,6 +357,11 @@ def test_fuzz_inter_sample_cuts():
             stats["false FAIL" if failed else "clear PASS"] += 1
 
     one()
+    return stats
+
+
+def test_fuzz_inter_sample_cuts():
+    stats = fuzz_inter_sample_cuts()
     print(f"\ninter-sample cuts: {dict(stats)}")
     assert stats["crashed"] == stats["missed"] == stats["false FAIL"] == 0, dict(stats)
     assert stats["cuts"] >= CUT_EXAMPLES // 5 and stats["clear"] >= CUT_EXAMPLES // 5
