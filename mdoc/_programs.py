@@ -38,6 +38,8 @@ from typing import Any
 
 import jax
 
+from mdoc._xla import repair_unreadable_entries, warn_once
+
 logger = logging.getLogger(__name__)
 
 FOLDER = "mdoc-programs"
@@ -69,6 +71,7 @@ def call(fun: Callable, static: dict[str, Any], **dynamic: Any) -> Any:
     where = folder()
     if where is None:
         return fun(**static, **dynamic)
+    repair_unreadable_entries()
     leaves, tree = jax.tree.flatten(dynamic)
     key = _key(fun, static, tree, leaves)
     if key in _unexportable:
@@ -94,6 +97,7 @@ def _load(path: Path) -> tuple[Callable, Any] | None:
     except Exception as exc:  # noqa: BLE001  (missing, truncated, from another version)
         if path.exists():
             logger.debug("cannot load %s: %s", path, exc)
+            warn_once(f"kept programs in {path.parent} cannot be read; rewriting them")
         return None
 
 
