@@ -24,6 +24,7 @@ from typing import Any
 from dynamics._meta import ModelMeta
 from dynamics._model import Model
 from dynamics._spec import ModelSpec
+from dynamics.builtin import BUILTINS
 from dynamics.errors import (
     REGISTER_HINT,
     DuplicateModelError,
@@ -36,7 +37,8 @@ from dynamics.errors import (
 )
 
 ENTRY_POINT_GROUP = "mdoc.dynamics"
-BUILTIN_NAMES = ("single_integrator", "double_integrator", "unicycle")
+BUILTIN_NAMES = tuple(BUILTINS)
+"""The built-in models, whose generated code ships in ``dynamics/generated``."""
 
 
 @dataclass

@@ -17,7 +17,9 @@ from typing import Any
 from dynamics.errors import InvalidModelError
 
 DEFAULT_DT = 5.0 / 64.0
-"""Default integration step [s] of every built-in model."""
+"""Default integration step [s] of a model: mdoc's built-ins and user models.
+
+A built-in taken from dynobench keeps dynobench's step instead (``dynamics.builtin``)."""
 
 INTEGRATORS = ("euler", "rk4")
 """Integrators a continuous-time model may use."""

@@ -57,10 +57,17 @@ def _unicycle(x, u, dt):
     return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
+def _unicycle_second_order(x, u, dt):
+    theta, v, omega = x[2], x[3], x[4]
+    rate = jnp.stack([v * jnp.cos(theta), v * jnp.sin(theta), omega, u[0], u[1]])
+    return x + dt * rate
+
+
 HAND_WRITTEN: dict[str, Callable] = {
     "single_integrator": _single_integrator,
     "double_integrator": _double_integrator,
     "unicycle": _unicycle,
+    "unicycle_second_order": _unicycle_second_order,
 }
 """Built-in model name -> hand-written ``f(x, u, dt) -> x_next`` (per sample)."""
 

@@ -14,9 +14,16 @@ model                  state                control and bounds            discre
                        m/s
 ``unicycle``           x, y [m], theta      v in [-1, 1] m/s,             RK4
                        [rad]                omega in [-2, 2] rad/s
+``unicycle_second_``   x, y [m], theta      a in [-0.25, 0.25] m/s^2,     Euler (as
+``order``              [rad], v in [-0.5,   alpha in [-0.25, 0.25]        dynobench)
+                       0.5] m/s, omega in   rad/s^2
+                       [-0.5, 0.5] rad/s
 =====================  ===================  ============================  ===============
 
-All use ``dt = 5/64`` s by default; position is ``(x, y)``.
+Position is ``(x, y)``. The first three use ``dt = 5/64`` s by default; the
+second-order unicycle is dynobench's ``unicycle2_v0`` (db-CBS's
+``unicycle_second_order_0``) with its bounds, integrator and ``dt = 0.1`` s,
+so that an instance and a plan mean the same in both tools.
 """
 
 from __future__ import annotations
@@ -104,9 +111,47 @@ def unicycle() -> ModelSpec:
     )
 
 
+DYNOBENCH_UNICYCLE2_DT = 0.1
+"""dynobench's step [s] of ``unicycle2_v0`` (``models/unicycle2_v0.yaml``)."""
+
+
+def unicycle_second_order() -> ModelSpec:
+    """Unicycle driven by accelerations: dynobench's ``unicycle2_v0``.
+
+    ``xdot = v cos(theta)``, ``ydot = v sin(theta)``, ``thetadot = omega``,
+    ``vdot = a``, ``omegadot = alpha``; ``|a| <= 0.25`` m/s^2,
+    ``|alpha| <= 0.25`` rad/s^2, ``|v| <= 0.5`` m/s, ``|omega| <= 0.5`` rad/s.
+    Euler steps of ``dt = 0.1`` s, as dynobench integrates it, so a plan is
+    the same trajectory in both tools.
+    """
+    import casadi as ca
+
+    x, y, theta, v, omega = (ca.SX.sym(n) for n in ("x", "y", "theta", "v", "omega"))
+    a, alpha = ca.SX.sym("a"), ca.SX.sym("alpha")
+    inf = float("inf")
+    return ModelSpec.continuous(
+        "unicycle_second_order",
+        state=ca.vertcat(x, y, theta, v, omega),
+        control=ca.vertcat(a, alpha),
+        xdot=ca.vertcat(v * ca.cos(theta), v * ca.sin(theta), omega, a, alpha),
+        position=ca.vertcat(x, y),
+        control_lower=(-0.25, -0.25),
+        control_upper=(0.25, 0.25),
+        state_lower=(-inf, -inf, -inf, -0.5, -0.5),
+        state_upper=(inf, inf, inf, 0.5, 0.5),
+        integrator="euler",
+        dt=DYNOBENCH_UNICYCLE2_DT,
+        state_units=("m", "m", "rad", "m/s", "rad/s"),
+        control_units=("m/s^2", "rad/s^2"),
+        heading_index=2,
+        description="unicycle with acceleration control (dynobench unicycle2_v0)",
+    )
+
+
 BUILTINS = {
     "single_integrator": single_integrator,
     "double_integrator": double_integrator,
     "unicycle": unicycle,
+    "unicycle_second_order": unicycle_second_order,
 }
 """Name -> declaration factory of every built-in model."""

@@ -13,7 +13,7 @@ Instance files (``environment`` + ``robots``) become mdoc scenarios::
 Robot types map to mdoc models by prefix (:data:`ROBOT_TYPES`); all robots of
 one instance must share a model, since mdoc plans a team of one model. Starts
 are full states in the model's state order (dynobench and mdoc agree for these
-three models); a goal is a position or, where the instance gives one, a full
+models); a goal is a position or, where the instance gives one, a full
 state (a unicycle's heading, a double integrator's zero velocity), which the
 planner reaches and ``verify`` checks (``model.goal_state``). The
 environment is read by the map parser (:func:`mdoc.maps.map_from_dict`), which
@@ -52,6 +52,8 @@ __all__ = [
 ROBOT_TYPES: tuple[tuple[str, str], ...] = (
     ("unicycle_first_order", "unicycle"),
     ("unicycle1", "unicycle"),
+    ("unicycle_second_order", "unicycle_second_order"),
+    ("unicycle2", "unicycle_second_order"),
     ("double_integrator", "double_integrator"),
     ("integrator2_2d", "double_integrator"),
     ("single_integrator", "single_integrator"),

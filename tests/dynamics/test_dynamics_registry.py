@@ -44,8 +44,9 @@ def test_decorator_and_call_registration(cache):
         "double_integrator",
         "single_integrator",
         "unicycle",
+        "unicycle_second_order",
     )
-    assert [row["source"] for row in registry.describe()] == ["user"] * 3 + ["builtin"] * 3
+    assert [row["source"] for row in registry.describe()] == ["user"] * 3 + ["builtin"] * 4
     model = registry.get("by_decorator")
     assert (model.nx, model.nu, model.relative_degree) == (2, 2, 1)
     np.testing.assert_allclose(model.step(jnp.ones(2), jnp.ones(2)), 1 + model.dt)
@@ -83,7 +84,8 @@ def test_lookup_with_parameters_is_cached_and_hashable(cache):
 
 
 def test_builtins_and_module_level_functions():
-    assert {"single_integrator", "double_integrator", "unicycle"} <= set(dynamics.available())
+    builtins = {"single_integrator", "double_integrator", "unicycle", "unicycle_second_order"}
+    assert builtins <= set(dynamics.available())
     model = dynamics.get("double_integrator", dt=0.1)
     assert model is dynamics.get("double_integrator", dt=0.1)
     assert model.state_names == ("x", "y", "vx", "vy") and model.control_names == ("ax", "ay")
@@ -93,6 +95,13 @@ def test_builtins_and_module_level_functions():
     rows = {row["name"]: row for row in dynamics.describe()}
     assert rows["unicycle"]["controls"] == "v [m/s] in [-1, 1], omega [rad/s] in [-2, 2]"
     assert rows["double_integrator"]["parameters"] == "dt = 0.078125 s"
+    # dynobench's unicycle2_v0: its bounds, its Euler steps of 0.1 s.
+    second = dynamics.get("unicycle_second_order")
+    assert second.state_names == ("x", "y", "theta", "v", "omega") and second.heading_index == 2
+    assert second.state_lower[3:] == (-0.5, -0.5) and second.state_upper[3:] == (0.5, 0.5)
+    assert second.control_lower == (-0.25, -0.25) and second.control_upper == (0.25, 0.25)
+    assert second.dt == 0.1 and second.relative_degree == 2
+    assert rows["unicycle_second_order"]["parameters"] == "dt = 0.1 s"
 
 
 def _fake_entry_points(monkeypatch, module_name, *entries):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import dynamics
+from dynamics.builtin import BUILTINS
 from mdoc import feasibility
 from mdoc.barriers import all_barriers
 from mdoc.config import MDOCConfig
@@ -18,7 +19,7 @@ from mdoc.maps import Map, load_map
 
 R = 0.05
 RHO = R + 0.02
-MODELS = ("single_integrator", "double_integrator", "unicycle")
+MODELS = tuple(BUILTINS)
 
 
 def _map(boxes=(), circles=(), bound=1.0) -> Map:
