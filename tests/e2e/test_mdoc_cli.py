@@ -504,3 +504,18 @@ def test_a_robot_short_of_its_goal_is_told_which_option_helps(run_cli, tmp_path)
     hints = [line for line in out.splitlines() if line.startswith("hint: ")]
     assert [h.split()[2] for h in hints] == ["0", "1"]  # both robots named
     assert all("after H = 8 states" in h and "--horizon 16" in h for h in hints)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("map_name", ["wall", "cup"])
+def test_second_order_unicycle_plans_and_verifies_round_the_obstacle(map_name, tmp_path, run_cli):
+    """dynobench's unicycle2 at the planner's defaults, the map's own start and goal."""
+    out = tmp_path / "plan.json"
+    argv = ["plan", map_name, "--dynamics", "unicycle_second_order", "--robots", "1"]
+    code, stdout, err = run_cli([*argv, "--json", "--no-pictures", "--out", str(out)])
+    report = json.loads(stdout)
+    assert code == 0 and report["solved"] and report["verified"], err
+    plan = read_plan(out)
+    assert plan.dynamics == "unicycle_second_order" and plan.nx == 5 and plan.dt == 0.1
+    assert all(c["passed"] for c in report["verdict"]["checks"])
+    assert {c["name"] for c in report["verdict"]["checks"]} >= {"model.residual", "fcl.workspace"}

@@ -41,6 +41,14 @@ def test_hold_control_stops_every_built_in_model():
     want = np.clip(-np.asarray(s[2:]) / di.dt, -1.0, 1.0)  # brake as hard as the box allows
     np.testing.assert_allclose(held, want, atol=1e-4)
 
+    uni2 = dynamics.get("unicycle_second_order")
+    speeds = rng.uniform(-0.5, 0.5, (2, m))
+    s = jnp.asarray(np.r_[rng.uniform(-1, 1, (3, m)), speeds], jnp.float32)
+    held = np.asarray(hold_control(uni2, s, u, *_box(uni2))[0])
+    # Brake the forward speed as hard as the box allows; the turn is left alone (clipped).
+    np.testing.assert_allclose(held[0], np.clip(-speeds[0] / uni2.dt, -0.25, 0.25), atol=1e-4)
+    np.testing.assert_allclose(held[1], np.clip(np.asarray(u[1]), -0.25, 0.25), atol=1e-5)
+
 
 def test_candidates_are_held_from_their_arrival_on():
     si = dynamics.get("single_integrator", dt=0.1)
