@@ -269,15 +269,15 @@ def solve(
     best = root
     open_nodes = [_entry(root)]
     while open_nodes:
+        node = heapq.heappop(open_nodes)[3]
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:  # a solution in hand is kept, however late it came
+            return result(SOLVED, node)
         if clock.out():
             return result(TIME_LIMIT, best)
         if options.max_expansions is not None and expansions >= options.max_expansions:
             return result(EXPANSION_LIMIT, best)
-        node = heapq.heappop(open_nodes)[3]
-        if node.conflicts < best.conflicts:
-            best = node
-        if node.conflict is None:
-            return result(SOLVED, node)
         i, j, h = node.conflict
         window = (max(0, h - options.window), min(horizon - 1, h + options.window))
         sphere_radius = radii[i] + radii[j] + options.margin

@@ -30,6 +30,7 @@ class SearchOptions:
       time_limit: [s] wall-clock budget, compilation included, checked between
         expansions and before every low-level call (a running batched call is
         not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
+        A conflict-free node in hand when the time runs out is still ``solved``.
       max_expansions: stop after this many expansions (CBS, PBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it

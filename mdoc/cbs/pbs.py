@@ -204,15 +204,15 @@ def solve(
     best = root
     stack = [root]
     while stack:
+        node = stack.pop()
+        if node.conflicts < best.conflicts:
+            best = node
+        if node.conflict is None:  # a solution in hand is kept, however late it came
+            return result(SOLVED, node)
         if clock.out():
             return result(TIME_LIMIT, best)
         if options.max_expansions is not None and expansions >= options.max_expansions:
             return result(EXPANSION_LIMIT, best)
-        node = stack.pop()
-        if node.conflicts < best.conflicts:
-            best = node
-        if node.conflict is None:
-            return result(SOLVED, node)
         i, j, _ = node.conflict
         children = []
         for high, lowest in ((i, j), (j, i)):

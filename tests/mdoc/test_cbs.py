@@ -145,7 +145,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
 
 def test_time_limit_and_expansion_limit_stop_the_search():
-    timed = _solve(0, time_limit=1e-6)
+    timed = _solve(0, config=UNREFINED, time_limit=1e-6)  # a root with conflicts
     assert timed.status == "time_limit" and timed.expansions == 0
     capped = _solve(0, config=UNREFINED, max_expansions=0)
     assert capped.status == "expansion_limit" and capped.expansions == 0
@@ -433,11 +433,19 @@ def test_batch_sizes(count, size):
 
 
 def test_overrun_reports_the_time_past_the_limit():
-    late = _solve(0, time_limit=1e-6)  # the root call runs to its end regardless
+    late = _solve(0, config=UNREFINED, time_limit=1e-6)  # the root call runs to its end
     assert late.status == "time_limit" and late.overrun > 0
     assert late.overrun == pytest.approx(late.wall_time - 1e-6, abs=1e-3)
     on_time = _solve(0)
     assert on_time.status == "solved" and on_time.overrun == 0.0
+
+
+@pytest.mark.parametrize("solver", [cbs.solve, cbs.pbs.solve])
+def test_a_conflict_free_root_that_came_late_is_solved(solver):
+    # One robot alone has no conflict: its root plan is the answer, however long it took.
+    late = _solve(0, solver=solver, problems=PROBLEMS[:1], time_limit=1e-6)
+    assert late.overrun > 0 and late.expansions == 0
+    assert late.status == "solved" and late.solved and late.conflicts == 0
 
 
 def _record_open_list(monkeypatch) -> list:
@@ -594,8 +602,11 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
 def test_pbs_limits_and_one_line_errors():
     timed = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0 and timed.planner == "pbs"
-    capped = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, max_expansions=1)
-    assert capped.status == "expansion_limit" and capped.expansions == 1
+    # One expansion solves this root: a child without conflicts is kept, limit or not.
+    once = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, max_expansions=1)
+    assert once.status == "solved" and once.expansions == 1
+    capped = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, max_expansions=0)
+    assert capped.status == "expansion_limit" and capped.expansions == 0
     assert capped.conflicts >= 1  # the best node seen still has a conflict
     with pytest.raises(InvalidInputError, match="no robots") as info:
         cbs.pbs.solve(MODEL, ENV, [], CONFIG, key=jax.random.key(0))
