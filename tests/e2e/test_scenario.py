@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,6 +150,24 @@ def test_dynobench_instance_becomes_scenario():
     np.testing.assert_allclose(np.asarray(s.map.boxes), [[1.5, 0.75, 0.3, 0.3]])
     np.testing.assert_allclose(s.starts, [[0.5, 0.5, 0.0], [2.5, 0.5, 3.1]])
     np.testing.assert_allclose(s.goals, [[2.5, 1.0], [0.5, 1.0]])
+
+
+DBCBS = Path(__file__).parents[1] / "mdoc" / "fixtures" / "dbcbs"
+
+
+@pytest.mark.parametrize("name", ["swap1", "swap2", "swap3", "swap4", "window4"])
+def test_dbcbs_second_order_unicycle_instances_read_as_the_dynobench_model(name):
+    path = DBCBS / f"{name}_unicycle2.yaml"
+    data = yaml.safe_load(path.read_text())
+    s = dynobench.load_instance(path)
+    assert s.model.name == "unicycle_second_order" and s.model.dt == 0.1
+    robots = data["robots"]
+    assert s.num_robots == len(robots) and all(
+        r["type"] == "unicycle_second_order_0" for r in robots
+    )
+    np.testing.assert_allclose(s.starts, [r["start"] for r in robots])  # (x, y, theta, v, omega)
+    np.testing.assert_allclose(s.goal_states, [r["goal"] for r in robots])
+    np.testing.assert_allclose(np.asarray(s.map.bounds), [0, 5, 0, 5])
 
 
 @pytest.mark.parametrize(
