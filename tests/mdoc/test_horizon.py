@@ -75,6 +75,16 @@ def test_unicycle_drives_straight_and_turns_a_quarter_turn():
     assert steps_to_turn(model) == math.ceil((math.pi / 2) / (2.0 * DT)) == 11
 
 
+def test_second_order_unicycle_speeds_up_and_turns_by_its_accelerations():
+    # Euler steps of 0.1 s from rest at a = 0.25 m/s^2: p_h = dt^2 a h (h - 1) / 2 until
+    # v = 0.5 m/s (step 20), then 0.05 m a step; its heading likewise at alpha = 0.25 rad/s^2.
+    model = dynamics.get("unicycle_second_order")
+    h = np.arange(21)
+    np.testing.assert_allclose(reach(model, 20), 0.00125 * h * (h - 1), rtol=1e-12, atol=1e-15)
+    assert steps_to_cover(model, 3.0) == 21 + math.ceil((3.0 - 0.525) / 0.05) == 71
+    assert steps_to_turn(model) == 21 + math.ceil((math.pi / 2 - 0.525) / 0.05) == 42
+
+
 def test_custom_models_use_their_own_control_box(custom):
     # wheel_drive: 10 rad/s wheels of 0.05 m give 0.5 m/s and 5 rad/s.
     assert steps_to_cover(custom["wheel_drive"], 1.0) == math.ceil(1.0 / (0.5 * DT)) == 26
