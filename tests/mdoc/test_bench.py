@@ -170,6 +170,7 @@ def test_paper_presets_cover_the_issue_instances():
         ({"instances": "empty-weave"}, UnknownNameError, "empty-weave"),
         ({"seeds": 0}, InvalidInputError, "seeds"),
         ({"time_limit": -1.0}, InvalidInputError, "time-limit"),
+        ({"time_limit": float("inf")}, InvalidInputError, "--time-limit must be .* finite.* inf"),
         ({"robots": "two"}, InvalidInputError, "robots"),
         ({"option": [("bogus", 1)]}, UnknownNameError, "bogus"),
         ({"option": [("temperature", -1.0)]}, InvalidInputError, "temperature"),
@@ -420,8 +421,13 @@ def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
 
 
 def test_a_unicycle_trial_solves_and_verifies():
-    """The tiny planner of the smoke preset with another model, through the multi-robot path."""
-    trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, SMOKE.config, SMOKE.dt, "unicycle")
+    """The tiny planner of the smoke preset with another model, through the multi-robot path.
+
+    At dt = 0.1 s with twice the states: the smoke preset's 0.2 s bows a unicycle
+    1 cm off its chords, more than the robot-robot margin covers (mdoc.chord).
+    """
+    config = tuple((k, 2 * v if k == "horizon" else v) for k, v in SMOKE.config)
+    trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, config, 0.1, "unicycle")
     row = sweep.run_trial(trial)
     assert row["model"] == "unicycle" and row["status"] == "solved" and row["success"] == 1
     assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
@@ -468,3 +474,10 @@ def test_expansions_plot_covers_the_2x2_instances(tmp_path):
     path = plots.plot_expansions(rows, reference, sweep._PAPER_2X2, tmp_path)
     assert path == tmp_path / "expansions_2x2.png" and path.stat().st_size > 10_000
     assert plots.plot_expansions(rows, {}, ("empty-weave",), tmp_path / "none") is None
+
+
+def test_reference_csv_with_a_column_twice_is_refused(tmp_path):
+    path = tmp_path / "ref.csv"
+    path.write_text("method,instance,robots,robots\nMDOC-CBS,empty_circle,3,8\n")
+    with pytest.raises(InvalidInputError, match="has the column 'robots' twice"):
+        sweep.read_reference(path)
