@@ -25,6 +25,7 @@ from typing import Any
 from dynamics._meta import ModelMeta
 from dynamics._model import Model
 from dynamics._spec import ModelSpec
+from dynamics.builtin import BUILTINS
 from dynamics.errors import (
     REGISTER_HINT,
     DuplicateModelError,
@@ -37,7 +38,8 @@ from dynamics.errors import (
 )
 
 ENTRY_POINT_GROUP = "mdoc.dynamics"
-BUILTIN_NAMES = ("single_integrator", "double_integrator", "unicycle")
+BUILTIN_NAMES = tuple(BUILTINS)
+"""The built-in models, whose generated code ships in ``dynamics/generated``."""
 
 
 @dataclass
@@ -57,7 +59,7 @@ class _Entry:
                 from dynamics._translate import module_source
 
                 decl = self.declaration
-                self.code = _cache.load_or_generate(decl.meta, lambda: module_source(decl))
+                self.code = _cache.generated_module(decl.meta, lambda: module_source(decl))
         return self.code
 
     def load_meta(self) -> ModelMeta:
@@ -154,7 +156,9 @@ class Registry:
                     spec.loader.exec_module(module)
                 except DynamicsError as exc:  # same type, naming the file that caused it
                     raise type(exc)(f"plugin {path}: {exc}") from None
-                except Exception as exc:
+                except KeyboardInterrupt:
+                    raise
+                except BaseException as exc:  # sys.exit() in a plugin is its failure, not ours
                     raise PluginError(f"plugin {path} failed: {_one_line(exc)}") from exc
             self._plugins[file] = tuple(added)
             return tuple(added)
@@ -169,9 +173,9 @@ class Registry:
                     try:
                         obj = ep.load()
                         self.register(obj)
-                    except DynamicsError:
+                    except (DynamicsError, KeyboardInterrupt):
                         raise
-                    except Exception as exc:
+                    except BaseException as exc:
                         raise PluginError(
                             f"entry point {ep.name!r} ({ep.value}) of group "
                             f"{ENTRY_POINT_GROUP!r} failed: {_one_line(exc)}"

@@ -18,7 +18,9 @@ from typing import Any
 from dynamics.errors import InvalidModelError
 
 DEFAULT_DT = 5.0 / 64.0
-"""Default integration step [s] of every built-in model."""
+"""Default integration step [s] of a model: mdoc's built-ins and user models.
+
+A built-in taken from dynobench keeps dynobench's step instead (``dynamics.builtin``)."""
 
 INTEGRATORS = ("euler", "rk4")
 """Integrators a continuous-time model may use."""
@@ -43,7 +45,9 @@ class ModelSpec:
     ``control_lower``/``upper``   finite control box, length ``nu``
     ``state_lower``/``upper``     state box, ``±inf`` where unbounded; ``None`` = unbounded
     ``heading_index``             index of a yaw angle [rad] in the state, or ``None``;
-                                  with one the planner adds turning time to the
+                                  never a state that ``position`` uses (headings
+                                  compare modulo full turns); with one the planner
+                                  adds turning time to the
                                   horizon, wraps goal headings and colours half
                                   of its proposal noise (docs/design.md)
     ``state_from_position``       ``q -> x`` for an SX ``(2, 1)`` ``q``: a rest state at

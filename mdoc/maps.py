@@ -31,9 +31,8 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 import numpy as np
-import yaml
 
-from mdoc._input import read_yaml
+from mdoc._input import parse, read_yaml
 from mdoc.defaults import check_margin, robot_radii
 from mdoc.errors import (
     InfeasibleInstanceError,
@@ -41,6 +40,7 @@ from mdoc.errors import (
     UnknownNameError,
     did_you_mean,
 )
+from verify.planfile import MAX_COORD, MIN_SIZE
 
 __all__ = [
     "Map",
@@ -114,15 +114,25 @@ class Map:
             )
         bx = _as_float_array(boxes, (None, 4), "boxes [cx, cy, sx, sy]")
         cc = _as_float_array(circles, (None, 3), "circles [cx, cy, r]")
+        for what, values in (("map bounds", b), ("boxes", bx), ("circles", cc)):
+            if values.size and float(np.max(np.abs(values))) > MAX_COORD:
+                raise InvalidInputError(
+                    f"{what}: {float(np.max(np.abs(values))):g} m is beyond the {MAX_COORD:g} m"
+                    " that plan files hold"
+                )
         for i, (cx, cy, sx, sy) in enumerate(bx):
             if sx <= 0 or sy <= 0:
                 raise InvalidInputError(f"box {i} has a non-positive size ({sx}, {sy})")
+            if min(sx, sy) < MIN_SIZE:
+                raise InvalidInputError(f"box {i} has a side below {MIN_SIZE:g} m ({sx}, {sy})")
             misses_x = cx + sx / 2 <= b[0] or cx - sx / 2 >= b[1]
             if misses_x or cy + sy / 2 <= b[2] or cy - sy / 2 >= b[3]:
                 raise InvalidInputError(f"box {i} at ({cx}, {cy}) lies outside the workspace")
         for i, (cx, cy, r) in enumerate(cc):
             if r <= 0:
                 raise InvalidInputError(f"circle {i} has a non-positive radius {r}")
+            if r < MIN_SIZE:
+                raise InvalidInputError(f"circle {i} has a radius {r:g} below {MIN_SIZE:g} m")
             gap = math.hypot(max(b[0] - cx, 0, cx - b[1]), max(b[2] - cy, 0, cy - b[3]))
             if gap >= r:
                 raise InvalidInputError(f"circle {i} at ({cx}, {cy}) lies outside the workspace")
@@ -249,7 +259,7 @@ def _builtin_names() -> tuple[str, ...]:
 @functools.cache
 def _builtin_dict(name: str) -> dict[str, Any]:
     text = resources.files("mdoc").joinpath(_MAP_DIR, f"{name}.yaml").read_text()
-    return yaml.safe_load(text)
+    return parse(text, source=f"built-in map {name}")
 
 
 def load_map(name_or_path: str | os.PathLike, *, dtype: Any = jnp.float32) -> Map:

@@ -22,6 +22,7 @@ from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.guide import Guide, make_guide
 from mdoc.maps import Map, check_positions
+from verify.planfile import goal_state_band
 
 
 @dataclass(frozen=True)
@@ -70,8 +71,9 @@ class Problem:
         """A validated problem.
 
         Args:
-          start: a full state ``(nx,)`` or a position ``(2,)`` (then the robot
-            starts at rest there, ``model.state_from_position``).
+          start: a position ``(2,)`` (the robot starts at rest there,
+            ``model.state_from_position``; so for a model with ``nx = 2`` too) or a
+            full state ``(nx,)``.
           goal: a position ``(2,)`` or a full state ``(nx,)``: its position is the
             goal position and, unless ``goal_state`` is given, the whole state
             is the goal state.
@@ -85,16 +87,18 @@ class Problem:
             terminal cost on the given components and a plan misses its goal
             unless each is within its tolerance.
           goal_state_tolerance: a number or ``(nx,)`` per component; defaults to
-            ``goal_tolerance`` in each component's own unit.
+            the band ``verify`` checks (``verify.planfile.goal_state_band``: the
+            goal tolerance for positions, 0.1 of its unit for a heading or a
+            velocity), so planner and checker agree on what reaching it means.
           check: verify that start and goal lie in the free workspace.
         """
         start = _vector(start, "start")
         goal = _vector(goal, "goal")
         radius = float(robot_radii(radius, 1)[0])
-        if start.shape == (model.nx,):
-            start_pos = np.asarray(model.position(start), np.float64)
-        elif start.shape == (2,):
+        if start.shape == (2,):
             start_pos, start = start, np.asarray(model.state_from_position(start), np.float64)
+        elif start.shape == (model.nx,):
+            start_pos = np.asarray(model.position(start), np.float64)
         else:
             raise InvalidInputError(
                 f"start must have {model.nx} state entries or 2 position entries, got {start.size}"
@@ -113,7 +117,11 @@ class Problem:
             raise InvalidInputError(f"goal tolerance must be positive, got {tol}")
         if goal_state is not None:
             target = _goal_state(goal_state, model.nx)
-        band = _tolerances(tol if goal_state_tolerance is None else goal_state_tolerance, model.nx)
+        band = (
+            goal_state_band(model.state_units, tol)
+            if goal_state_tolerance is None
+            else _tolerances(goal_state_tolerance, model.nx)
+        )
         return cls(
             start=np.asarray(start, np.float32),
             goal=np.asarray(goal, np.float32),

@@ -2,7 +2,9 @@
 
 :func:`solve_scenario` runs a multi-robot high level on a
 :class:`~mdoc.task.Scenario`; :func:`to_plan` turns its result into a plan file
-(:class:`verify.planfile.Plan`) that ``verify`` checks independently.
+(:class:`verify.planfile.Plan`) that ``verify`` checks independently, and
+:func:`instance_of` gives what any plan of the scenario must solve, for
+``verify``'s check against the instance the user meant.
 """
 
 from __future__ import annotations
@@ -14,9 +16,9 @@ import numpy as np
 
 import dynamics
 from mdoc.errors import InvalidInputError, UnknownNameError
-from mdoc.task import Scenario
+from mdoc.task import Scenario, _start_states
 
-__all__ = ["HIGH_LEVELS", "check_result", "solve_scenario", "to_plan"]
+__all__ = ["HIGH_LEVELS", "check_result", "instance_of", "solve_scenario", "to_plan"]
 
 HIGH_LEVELS = ("cbs", "prioritized", "pbs")
 
@@ -61,8 +63,8 @@ def solve_scenario(scenario: Scenario, *, callback: Any = None, high_level: str 
 def check_result(scenario: Scenario, result: Any) -> Any:
     """Success of a search result on its scenario (:func:`mdoc.cbs.check_solution`).
 
-    Each robot with its own radius and the scenario's goal tolerance (default:
-    each robot's radius); returns a ``SolutionCheck``.
+    Each robot with its own radius, the scenario's goal tolerance (default:
+    each robot's radius) and its goal states; returns a ``SolutionCheck``.
     """
     from mdoc import cbs
 
@@ -73,6 +75,7 @@ def check_result(scenario: Scenario, result: Any) -> Any:
         scenario.goals,
         radius=scenario.radii,
         goal_tolerance=scenario.goal_tolerance,
+        goal_states=scenario.goal_states,
     )
 
 
@@ -116,6 +119,30 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         states=states,
         controls=np.asarray(result.controls, np.float64),
         starts=states[:, 0],
+        planner=stats,
+        created=created,
+        **_instance_keys(scenario),
+    )
+
+
+def instance_of(scenario: Scenario, source: str | None = None) -> Any:
+    """The :class:`verify.instance.Instance` of a scenario: what its plans must solve.
+
+    ``verify.verify_plan(plan, against=instance_of(scenario))`` fails a plan whose
+    map, robots, radii, starts, goals, tolerances or model differ from the
+    scenario's (``mdoc verify PLAN --against TARGET``). Starts given as positions
+    are the model's rest states there, as the planner starts from them.
+    """
+    from verify.instance import Instance
+
+    starts = _start_states(scenario.model, scenario.starts)
+    where = f"scenario {scenario.name!r}" if source is None else source
+    return Instance.create(starts=starts, source=where, **_instance_keys(scenario))
+
+
+def _instance_keys(scenario: Scenario) -> dict[str, Any]:
+    """The ``Plan.create`` arguments a scenario fixes: map, robots, goals, model."""
+    return dict(
         goals=scenario.goals,
         dt=scenario.model.dt,
         dynamics=scenario.model,
@@ -125,8 +152,6 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
         robot_radius=scenario.radii,
         map_name=scenario.map.name,
         goal_tolerance=scenario.goal_tolerance,
-        planner=stats,
-        created=created,
         **_goal_state_keys(scenario),
     )
 
@@ -134,13 +159,17 @@ def to_plan(scenario: Scenario, result: Any, *, created: str | None = None) -> A
 def _goal_state_keys(scenario: Scenario) -> dict[str, np.ndarray]:
     """The plan file's goal states, with the band the planner held each component to.
 
-    ``mdoc.problem.Problem`` holds each given component to the goal tolerance
-    (default: the robot's radius) in that component's own unit; writing the
-    band down makes ``verify`` check exactly what the planner promised.
+    ``mdoc.problem.Problem`` holds each given component to
+    ``verify.planfile.goal_state_band`` (the goal tolerance, default the robot's
+    radius, for positions; 0.1 of its unit otherwise); writing the band down
+    makes ``verify`` check exactly what the planner promised.
     """
     if scenario.goal_states is None:
         return {}
+    from verify.planfile import goal_state_band
+
     states = np.asarray(scenario.goal_states, np.float64)
     tol = scenario.radii if scenario.goal_tolerance is None else scenario.goal_tolerance
-    band = np.broadcast_to(np.asarray(tol, np.float64).reshape(-1, 1), states.shape)
+    tol = np.broadcast_to(np.asarray(tol, np.float64), (len(states),))
+    band = np.stack([goal_state_band(scenario.model.state_units, float(t)) for t in tol])
     return {"goal_states": states, "goal_state_tolerance": np.where(np.isnan(states), np.nan, band)}

@@ -587,6 +587,9 @@ def read_reference(path: Path) -> dict[tuple[str, int], dict[str, str]]:
             raise InvalidInputError(
                 f"--reference {path} is not a reference CSV (no column {missing[0]!r})"
             )
+        twice = [c for i, c in enumerate(header) if c in header[:i]]
+        if twice:
+            raise InvalidInputError(f"--reference {path} has the column {twice[0]!r} twice")
         for row in reader:
             if row["method"] == "MDOC-CBS" and row["instance"] in ours:
                 try:
@@ -708,6 +711,7 @@ def run(args: argparse.Namespace) -> int:
     apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
     import dynamics
     from mdoc.bench import executors, plots
+    from mdoc.cbs import SearchOptions
     from mdoc.config import MDOCConfig
 
     if args.preset not in PRESETS:
@@ -724,8 +728,10 @@ def run(args: argparse.Namespace) -> int:
     time_limit = preset.time_limit if args.time_limit is None else args.time_limit
     if seeds < 1:
         raise InvalidInputError(f"--seeds must be at least 1, got {seeds}")
-    if not time_limit > 0:
-        raise InvalidInputError(f"--time-limit must be positive, got {time_limit}")
+    try:
+        SearchOptions.create(time_limit=time_limit)  # what mdoc plan accepts
+    except InvalidInputError as err:
+        raise InvalidInputError(f"--{err}".replace("time_limit", "time-limit", 1)) from None
     if args.workers < 0:
         raise InvalidInputError(f"--workers must be >= 0, got {args.workers}")
     instances = preset.instances

@@ -21,9 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from mdoc.cli import COMMANDS, build_parser
+from mdoc.cli import COMMANDS, build_parser, verify_parser
 from mdoc.scenario import load_scenario
-from verify.cli import build_parser as build_verify_parser
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -71,7 +70,7 @@ def test_every_mdoc_command_parses():
             while "--plugin" in rest:  # mdoc verify loads plugins itself, then forwards
                 i = rest.index("--plugin")
                 rest = rest[:i] + rest[i + 2 :]
-            build_verify_parser("mdoc verify").parse_args(rest)
+            verify_parser().parse_args(rest)
         else:
             build_parser(argv[0] if argv else None).parse_args(argv or ["plan"])
 
@@ -156,6 +155,10 @@ _SUBSTITUTIONS = {
     "planner: {num_samples: 64, num_steps: 100, horizon: 64}": (
         "planner: {num_samples: 8, num_steps: 4, horizon: 16}"
     ),
+    # the --against examples name files of the reader's; these are the README's own
+    "verify plan.json --against": "verify mdoc_out/plan.json --against",
+    "--against my_task.yaml": "--against two_swap.yaml",
+    "--against reference_plan.json": "--against swap.json",
 }
 _TEST_COMMAND = "python -m pytest"
 """Blocks with this run the test suite (it would recurse); the CI one is checked above."""
@@ -212,11 +215,14 @@ def _shell_steps(block: str, name: str) -> list[dict]:
             if ">" in words:
                 stdout = words[words.index(">") + 1]
                 words = words[: words.index(">")]
+            label = name
+            if words[:3] == ["python", "-m", "verify"]:  # what mdoc verify runs
+                words, label = ["mdoc", "verify", *words[3:]], f"{name}, python -m verify"
             if words[:1] != ["mdoc"]:
                 assert words[:2] in ([], ["pip", "install"]), f"{name}: cannot run {part!r}"
                 continue
             argv = words[1:] + (_FAST if words[1:2] in (["plan"], []) else [])
-            steps.append({"kind": "mdoc", "payload": argv, "stdout": stdout, "block": name})
+            steps.append({"kind": "mdoc", "payload": argv, "stdout": stdout, "block": label})
     return steps
 
 
@@ -252,7 +258,7 @@ def _readme_steps() -> list[dict]:
 def test_readme_steps_cover_every_block():
     """Each ``mdoc`` command and Python snippet of the README is a step of the run below."""
     steps = _readme_steps()
-    runs = [s["payload"] for s in steps if s["kind"] == "mdoc"]
+    runs = [s["payload"] for s in steps if s["kind"] == "mdoc" and "python -m" not in s["block"]]
     every = [argv for block in _blocks(_fast(README), "bash") for argv in _mdoc_commands(block)]
     assert len(runs) == len(every) >= 10
     assert all(run[: len(argv)] == argv for run, argv in zip(runs, every, strict=True))
