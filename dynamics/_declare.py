@@ -20,19 +20,8 @@ import numpy as np
 
 from dynamics._meta import ModelMeta
 from dynamics._spec import INTEGRATORS, ModelSpec
+from dynamics._translate import FUNCTIONS, TRANSLATOR_VERSION, check_supported
 from dynamics.errors import InvalidModelError
-
-TRANSLATOR_VERSION = 3
-"""Bumped whenever generated code changes for the same model; part of the hash."""
-
-FUNCTIONS = (
-    ("step", ("x", "u", "p")),
-    ("step_with_jacobians", ("x", "u", "p")),
-    ("position", ("x", "p")),
-    ("position_with_jacobian", ("x", "p")),
-    ("state_from_position", ("q", "p")),
-)
-"""Generated functions and their argument names, in module order."""
 
 _PROBE_SEED = 20260
 _NONZERO = 1e-10
@@ -335,9 +324,6 @@ def declare(spec: ModelSpec) -> Declaration:
         raise _fail(name, f"position(state_from_position(q)) = {back.tolist()} != q = [0.3, -0.2]")
 
     rel = _relative_degree(name, functions["step"], functions["position"], x, u, p, dt, p0, probes)
-
-    # Imported here: _translate imports this module for FUNCTIONS.
-    from dynamics._translate import check_supported
 
     for fn in functions.values():
         check_supported(name, fn)

@@ -55,8 +55,8 @@ class _Entry:
                 from dynamics import _cache
                 from dynamics._translate import module_source
 
-                decl = self.declaration
-                self.code = _cache.load_or_generate(decl.meta, lambda: module_source(decl))
+                meta, functions = self.declaration.meta, self.declaration.functions
+                self.code = _cache.load_or_generate(meta, lambda: module_source(meta, functions))
         return self.code
 
     def load_meta(self) -> ModelMeta:

@@ -23,12 +23,24 @@ float32 in gives float32 out and float64 gives float64 -- the latter only with
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import casadi as ca
 
-from dynamics._declare import FUNCTIONS, TRANSLATOR_VERSION, Declaration
 from dynamics._meta import ModelMeta
 from dynamics.errors import UnsupportedOperationError
+
+TRANSLATOR_VERSION = 3
+"""Bumped whenever generated code changes for the same model; part of the hash."""
+
+FUNCTIONS = (
+    ("step", ("x", "u", "p")),
+    ("step_with_jacobians", ("x", "u", "p")),
+    ("position", ("x", "p")),
+    ("position_with_jacobian", ("x", "p")),
+    ("state_from_position", ("q", "p")),
+)
+"""Generated functions and their argument names, in module order."""
 
 # Templates over operands {0}, {1}. Every result is assigned to a fresh local.
 _UNARY = {
@@ -214,17 +226,19 @@ _DOCS = {
 }
 
 
-def module_source(decl: Declaration) -> str:
-    """Complete source of the generated module for one model."""
-    meta = decl.meta
-    functions = [
-        function_source(meta.name, decl.functions[name], name, args) for name, args in FUNCTIONS
-    ]
-    functions = [
+def module_source(meta: ModelMeta, functions: Mapping[str, ca.Function]) -> str:
+    """Complete source of the generated module for one model.
+
+    Args:
+      meta: the model's metadata (written as the module's constants).
+      functions: one CasADi function per name of :data:`FUNCTIONS`.
+    """
+    sources = [function_source(meta.name, functions[name], name, args) for name, args in FUNCTIONS]
+    sources = [
         src.replace(":\n", f':\n    """{_DOCS[name]}"""\n', 1)
-        for src, (name, _) in zip(functions, FUNCTIONS, strict=True)
+        for src, (name, _) in zip(sources, FUNCTIONS, strict=True)
     ]
-    code = "\n\n".join(functions + [JOIN_SOURCE])
+    code = "\n\n".join(sources + [JOIN_SOURCE])
     imports = ["import math", "", "import jax.numpy as jnp"]
     if "lax." in code:
         imports.append("from jax import lax")
@@ -239,12 +253,4 @@ def module_source(decl: Declaration) -> str:
         "The parameter vector p is ordered as PARAM_NAMES.\n"
         '"""\n'
     )
-    return (
-        header
-        + "\n"
-        + "\n".join(imports)
-        + "\n\n"
-        + "\n".join(constants)
-        + "\n\n\n"
-        + "\n\n".join(functions + [JOIN_SOURCE])
-    )
+    return header + "\n" + "\n".join(imports) + "\n\n" + "\n".join(constants) + "\n\n\n" + code

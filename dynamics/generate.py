@@ -20,7 +20,8 @@ def render(name: str) -> str:
     from dynamics._translate import module_source
     from dynamics.builtin import BUILTINS
 
-    return module_source(declare(BUILTINS[name]()))
+    decl = declare(BUILTINS[name]())
+    return module_source(decl.meta, decl.functions)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -205,7 +205,7 @@ def test_cache_is_keyed_by_model_hash(cache, monkeypatch):
     assert f"HASH = {meta.hash!r}" in path.read_text(encoding="utf-8")
 
     # Another registry (another process) declaring the same model reads the file back.
-    def no_translation(decl):
+    def no_translation(meta, functions):
         raise AssertionError("cache miss")
 
     monkeypatch.setattr(_translate, "module_source", no_translation)
