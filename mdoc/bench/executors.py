@@ -1,8 +1,10 @@
 """Where benchmark trials run: in this process, in local worker processes, or on Ray.
 
-Every executor calls :func:`mdoc.bench.sweep.run_trial` on each trial and hands
-the rows to ``on_row`` in the calling process as they finish (in completion
-order; the CSV is keyed, so order does not matter). Workers are long-lived, so
+Every executor calls ``run`` (the sweep's :func:`mdoc.bench.sweep.run_trial`,
+passed in: this module knows where trials run, not what they are) on each trial
+and hands the rows to ``on_row`` in the calling process as they finish (in
+completion order; the CSV is keyed, so order does not matter). ``run`` must be
+a module-level function, which worker processes import by name. Workers are long-lived, so
 each compiles a shape once and reuses it for all its later trials of that
 shape. This module imports neither JAX nor Ray at import time: a local worker
 must set its thread options before JAX loads.
@@ -22,11 +24,13 @@ import os
 import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from typing import Any
 
 from mdoc.errors import MdocError, MissingDependencyError
 
 Row = dict[str, object]
 OnRow = Callable[[Row], None]
+RunTrial = Callable[[Any], Row]
 
 # One worker per core: thread pools would otherwise oversubscribe the cores.
 _WORKER_ENV = {"OMP_NUM_THREADS": "1"}
@@ -41,12 +45,10 @@ def _worker_env(env: dict[str, str] | None, workers: int = 1) -> dict[str, str]:
     return {**_WORKER_ENV, **flags, **apply_gpu_memory(workers), **(env or {})}
 
 
-def run_serial(trials: Sequence, on_row: OnRow) -> None:
+def run_serial(trials: Sequence, run: RunTrial, on_row: OnRow) -> None:
     """Run the trials one after another in this process."""
-    from mdoc.bench.sweep import run_trial
-
     for trial in trials:
-        on_row(run_trial(trial))
+        on_row(run(trial))
 
 
 def _init_worker(env: dict[str, str], cores: tuple[int, ...], started) -> None:
@@ -63,14 +65,12 @@ def _init_worker(env: dict[str, str], cores: tuple[int, ...], started) -> None:
         pin_cores([cores[index % len(cores)]])
 
 
-def _run_in_worker(trial) -> Row:
-    from mdoc.bench.sweep import run_trial
-
-    return run_trial(trial)
-
-
 def run_local(
-    trials: Sequence, workers: int, on_row: OnRow, env: dict[str, str] | None = None
+    trials: Sequence,
+    run: RunTrial,
+    workers: int,
+    on_row: OnRow,
+    env: dict[str, str] | None = None,
 ) -> None:
     """Run the trials on ``workers`` spawned processes (1 = in this process).
 
@@ -82,7 +82,7 @@ def run_local(
         cache shared by all of them); ignored when running in this process.
     """
     if workers <= 1:
-        run_serial(trials, on_row)
+        run_serial(trials, run, on_row)
         return
     context = multiprocessing.get_context("spawn")  # JAX is not fork-safe
     cores = tuple(sorted(os.sched_getaffinity(0))) if hasattr(os, "sched_getaffinity") else ()
@@ -93,7 +93,7 @@ def run_local(
         initargs=(_worker_env(env, workers), cores, context.Value("i", 0)),
     )
     try:
-        futures = [pool.submit(_run_in_worker, t) for t in trials]
+        futures = [pool.submit(run, t) for t in trials]
         for future in concurrent.futures.as_completed(futures):
             on_row(future.result())
     except BrokenProcessPool:
@@ -119,6 +119,7 @@ def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
 
 def run_ray(
     trials: Sequence,
+    run: RunTrial,
     address: str,
     on_row: OnRow,
     env: dict[str, str] | None = None,
@@ -147,7 +148,7 @@ def run_ray(
         runner = ray.remote(num_cpus=1)(_RayRunner)
         env_vars = _worker_env(env, count)
         pool = ActorPool(
-            [runner.options(runtime_env={"env_vars": env_vars}).remote() for _ in range(count)]
+            [runner.options(runtime_env={"env_vars": env_vars}).remote(run) for _ in range(count)]
         )
         for row in pool.map_unordered(lambda actor, trial: actor.run.remote(trial), list(trials)):
             on_row(row)
@@ -159,5 +160,8 @@ def run_ray(
 class _RayRunner:
     """A Ray actor that keeps its compiled shapes between trials."""
 
+    def __init__(self, run: RunTrial) -> None:
+        self._run = run
+
     def run(self, trial) -> Row:
-        return _run_in_worker(trial)
+        return self._run(trial)

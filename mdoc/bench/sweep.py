@@ -41,6 +41,7 @@ from dynamics._registry import BUILTIN_NAMES
 from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
 from mdoc._output import atomic_output, check_writable
 from mdoc._xla import apply_compile_cache
+from mdoc.bench import executors
 from mdoc.errors import InvalidInputError, UnknownNameError
 
 logger = logging.getLogger(__name__)
@@ -706,7 +707,7 @@ def run(args: argparse.Namespace) -> int:
     pin_from_args(args)
     apply_compile_cache(args.compile_cache)  # before any compilation; the workers inherit it
     import dynamics
-    from mdoc.bench import executors, plots
+    from mdoc.bench import plots
     from mdoc.config import MDOCConfig
 
     if args.preset not in PRESETS:
@@ -767,9 +768,10 @@ def run(args: argparse.Namespace) -> int:
     on_row = _chain(sink.write, progress.update)
     try:
         if todo and args.ray:
-            executors.run_ray(todo, args.ray, on_row, env=env)
+            executors.run_ray(todo, run_trial, args.ray, on_row, env=env)
         elif todo:
-            executors.run_local(todo, args.workers or os.cpu_count() or 1, on_row, env=env)
+            workers = args.workers or os.cpu_count() or 1
+            executors.run_local(todo, run_trial, workers, on_row, env=env)
     except BaseException:
         if created and sink.written == 0:  # nothing to resume: leave no folder behind
             shutil.rmtree(out, ignore_errors=True)

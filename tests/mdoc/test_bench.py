@@ -41,7 +41,7 @@ def _comparable(rows):
 def serial_rows():
     trials = sweep.make_trials(SMOKE, ["cbs", "prioritized"], SMOKE.seeds, SMOKE.time_limit)
     rows = []
-    executors.run_serial(trials, rows.append)
+    executors.run_serial(trials, sweep.run_trial, rows.append)
     return trials, rows
 
 
@@ -71,11 +71,11 @@ def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
     trials, rows = serial_rows
     env = {"JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache")}
     local = []
-    executors.run_local(trials, 2, local.append, env=env)
+    executors.run_local(trials, sweep.run_trial, 2, local.append, env=env)
     assert _comparable(local) == _comparable(rows)
     pytest.importorskip("ray")
     remote = []
-    executors.run_ray(trials, "local", remote.append, env=env, workers=2)
+    executors.run_ray(trials, sweep.run_trial, "local", remote.append, env=env, workers=2)
     assert _comparable(remote) == _comparable(rows)
 
 
@@ -264,7 +264,7 @@ def fake_runs(monkeypatch):
     """``executors.run_local`` replaced: records the trials, hands back a valid row for each."""
     ran = []
 
-    def run_local(todo, workers, on_row, env=None):
+    def run_local(todo, run, workers, on_row, env=None):
         ran.append(sorted(t.seed for t in todo))
         for trial in todo:
             on_row(_row_for(trial))
