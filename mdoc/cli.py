@@ -225,7 +225,8 @@ def _add_plan(parser: argparse.ArgumentParser) -> None:
 
 def _scenario_from_args(args: argparse.Namespace):
     """The validated scenario that ``mdoc plan`` arguments describe."""
-    from mdoc.scenario import Overrides, load_target
+    from mdoc.scenario import Overrides
+    from mdoc.targets import load_target
 
     planner = dict(args.option)
     for name, value in (

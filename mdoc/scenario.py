@@ -32,8 +32,8 @@ obstacles, no two closer than ``R_i + R_j + margin``) and returns the immutable
 A start is a position ``[x, y]`` (the robot starts at rest) or a full state of
 the model; a goal is a position or a full goal state (the planner reaches it,
 ``verify`` checks it). :class:`Overrides` replace a scenario's values
-(the ``mdoc plan`` flags), and :func:`load_target` turns what ``mdoc plan`` is
-given -- a map, a scenario or a dynobench instance -- into a scenario.
+(the ``mdoc plan`` flags); :func:`mdoc.targets.load_target` turns what ``mdoc
+plan`` is given -- a map, a scenario or a dynobench instance -- into a scenario.
 """
 
 from __future__ import annotations
@@ -70,7 +70,6 @@ __all__ = [
     "builtin_scenario",
     "default_horizon",
     "load_scenario",
-    "load_target",
     "read_yaml",
     "scenario_from_dict",
     "solve_scenario",
@@ -199,38 +198,6 @@ def _merged(base: Mapping[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]
 
 
 # ------------------------------------------------------------------------------ entry points
-
-
-def load_target(target: str, overrides: Overrides | None = None) -> Scenario:
-    """The scenario of what ``mdoc plan TARGET`` is given, with ``overrides`` applied.
-
-    ``target`` is a built-in map or scenario name, a map file, a scenario file
-    or a dynobench instance file. A map gets the robots of :data:`MAP_SETUP`.
-    """
-    from mdoc import dynobench
-
-    overrides = Overrides() if overrides is None else overrides
-    path = Path(target)
-    is_map = target in available_maps()
-    if not is_map and target in available_scenarios():
-        path = builtin_scenario(target)
-    data = None
-    if not is_map and path.suffix.lower() in (".yaml", ".yml", ".json"):
-        data = read_yaml(path, "input")
-    if dynobench.is_instance(data):
-        return dynobench.instance_to_scenario(
-            data, source=f"instance {path.name}", name=path.stem, overrides=overrides
-        )
-    if isinstance(data, Mapping) and {"map", "robots", "setup"} & set(data):
-        return scenario_from_dict(
-            data,
-            source=f"scenario {path.name}",
-            name=path.stem,
-            base=path.parent,
-            overrides=overrides,
-        )
-    bare = {"map": target, "setup": dict(MAP_SETUP)}
-    return scenario_from_dict(bare, source="input", name=path.stem, overrides=overrides)
 
 
 def scenario_from_dict(
