@@ -1,15 +1,42 @@
-"""Test-wide set-up: the XLA CPU flags of the ``mdoc`` entry points.
+"""Test-wide set-up: the XLA CPU flags of the ``mdoc`` entry points and one compilation cache.
 
-Set before any test starts JAX's backend, so that the suite compiles the
-planner exactly as ``mdoc plan`` / ``mdoc bench`` and their worker processes
-do (``mdoc._xla``); the flags also make the suite faster.
+The flags are set before any test starts JAX's backend, so that the suite compiles the
+planner exactly as ``mdoc plan`` / ``mdoc bench`` and their worker processes do
+(``mdoc._xla``); they also make the suite faster.
+
+Compilation cache: the whole run (every pytest-xdist worker and every ``mdoc`` process a
+test starts) shares one fresh folder, removed at the end, so a program compiled once is
+loaded everywhere else; the user's own cache is left alone. Inside the test processes the
+traced programs are not kept (:mod:`mdoc._programs` is a plain call there), so the tests
+that count compilations see every trace.
 """
 
-from mdoc._xla import apply_cpu_flags
+from mdoc._xla import apply_compile_cache, apply_cpu_flags
 
 apply_cpu_flags()
 
 import os  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
 
-# The suite leaves the user's compilation cache alone (tests that need one pass their own).
-os.environ.setdefault("MDOC_COMPILE_CACHE", "none")
+import pytest  # noqa: E402
+
+_SHARED = "MDOC_TEST_COMPILE_CACHE"  # set by the first process of the run, inherited by the rest
+_OWNER = _SHARED not in os.environ
+if _OWNER:
+    os.environ[_SHARED] = tempfile.mkdtemp(prefix="mdoc-test-cache-")
+os.environ.pop("JAX_COMPILATION_CACHE_DIR", None)
+os.environ["MDOC_COMPILE_CACHE"] = os.environ[_SHARED]
+apply_compile_cache(os.environ[_SHARED])
+
+
+def pytest_unconfigure(config):
+    if _OWNER:
+        shutil.rmtree(os.environ[_SHARED], ignore_errors=True)
+
+
+@pytest.fixture(autouse=True)
+def _no_kept_programs(monkeypatch):
+    from mdoc import _programs
+
+    monkeypatch.setattr(_programs, "folder", lambda: None)
