@@ -7,6 +7,7 @@ import io
 import runpy
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 import verify
@@ -35,6 +36,7 @@ def test_every_example_is_tested():
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
+@pytest.mark.slow
 def test_plan_each_map(tmp_path):
     # one map per code path (circle setup, the map's own task, random setup): every map
     # compiles its own planner, too slow for CI with all eight
@@ -51,6 +53,7 @@ def test_plan_each_map(tmp_path):
         assert plan.num_robots == (1 if name == "narrow" else 2)
 
 
+@pytest.mark.slow
 def test_plan_each_dynamics(tmp_path):
     out = run_example("plan_each_dynamics", [*TINY, "--robots", "2", "--out", str(tmp_path)])
     for name in ("single_integrator", "double_integrator", "unicycle"):
@@ -59,6 +62,7 @@ def test_plan_each_dynamics(tmp_path):
         assert (tmp_path / f"{name}.png").is_file()
 
 
+@pytest.mark.slow
 def test_batch_verify(tmp_path):
     argv = [*TINY, "--count", "3", "--robots", "2", "--out", str(tmp_path)]
     out = run_example("batch_verify", argv)
@@ -69,6 +73,7 @@ def test_batch_verify(tmp_path):
     assert again.strip().splitlines()[-1].startswith(summary)
 
 
+@pytest.mark.slow
 def test_paper_benchmark_small(tmp_path):
     reference = tmp_path / "ref.csv"
     reference.write_text(
@@ -85,6 +90,7 @@ def test_paper_benchmark_small(tmp_path):
     assert row[-5:] == ["1.0", "1.5", "1.0", "1.7", "0.6"]  # the authors' numbers, from the CSV
 
 
+@pytest.mark.slow
 def test_diffusion_process(tmp_path):
     out = run_example("diffusion_process", [*TINY, "--maps", "narrow", "--out", str(tmp_path)])
     assert "narrow:" in out

@@ -20,6 +20,8 @@ import verify
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN = ROOT / "examples" / "discrete_drag.py"
 
+pytestmark = pytest.mark.slow  # fresh interpreters running mdoc and verify
+
 
 def _mdoc(*argv: str) -> subprocess.CompletedProcess:
     """``mdoc argv`` in a fresh interpreter (its own model registry)."""

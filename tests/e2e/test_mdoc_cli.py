@@ -156,6 +156,7 @@ def test_show_defaults_to_png_next_to_plan(tiny_plan, tmp_path, run_cli):
     assert (tmp_path / "copy.png").is_file()
 
 
+@pytest.mark.slow
 def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path):
     """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line."""
     video = tmp_path / "v.gif"
@@ -205,6 +206,7 @@ def test_dynamics_lists_plugin_models(run_cli):
     assert rows["bicycle"]["parameters"] == "dt = 0.078125 s, wheelbase = 0.3"
 
 
+@pytest.mark.slow
 def test_dynamics_lists_entry_point_models(tmp_path):
     """An installed distribution's ``mdoc.dynamics`` entry point shows up in a fresh process."""
     (tmp_path / "mdoc_ep_demo.py").write_text(
@@ -265,6 +267,7 @@ def test_scenario_file_plans(tmp_path, run_cli):
     np.testing.assert_allclose(plan.states[:, 0], [[-0.6, 0.0], [0.6, 0.0]], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_plan_verify_show_with_plugin_model(tmp_path, run_cli, tiny):
     """The README walk-through: a custom model from a plugin file to a verified plan."""
     plugin = ["--plugin", "examples/custom_bicycle.py"]
@@ -481,6 +484,7 @@ def test_maps_unknown_name(run_cli):
     assert code == 2 and "unknown map 'nope'" in err
 
 
+@pytest.mark.slow
 def test_console_script_prints_no_traceback(tmp_path):
     """The real process: exit status 2 and one line on stderr."""
     bad = _write(tmp_path, "map: empty\nrobots: [{start: [0, 0], goal: [0.5, 0], radius: -1}]\n")

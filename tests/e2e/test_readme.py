@@ -19,6 +19,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 from mdoc.cli import COMMANDS, build_parser
 from mdoc.scenario import load_scenario
 from verify.cli import build_parser as build_verify_parser
@@ -104,6 +106,7 @@ _DRIVER = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_custom_model_walkthrough(tmp_path, tiny):
     section = _section(CUSTOM_MODEL)
     plugin_code = _blocks(section, "python")[0]

@@ -59,13 +59,16 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
             assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
         else:
             assert row["verify"] == ""
-        assert row["overrun_s"] >= 0
+        # the time past the limit, 0 within it (both columns are rounded to 1 ms)
+        overrun = max(0.0, row["time_s"] - row["time_limit"])
+        assert row["overrun_s"] == pytest.approx(overrun, abs=2e-3)
         assert row["horizon"] == 16 and row["num_samples"] == 16
         assert sweep.row_problem({k: str(v) for k, v in row.items()}) is None  # reads back
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
 
 
 # ray.init starts its processes with fork + exec, which JAX warns about needlessly
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
 def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
     trials, rows = serial_rows

@@ -33,6 +33,7 @@ def test_small_coverage_run_solves_and_verifies(name):
     assert row["H"] >= 64
 
 
+@pytest.mark.slow
 def test_the_unicycle_gets_round_the_zigzag_wall_ends_at_defaults():
     # Pairs 3 and 42 of the coverage benchmark need two U-turns round wall ends. With white
     # proposal noise for every candidate both failed at every key tried: the robot stopped

@@ -32,6 +32,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("map_name", sorted(CASES))
 def test_plans_on_every_two_by_two_map(map_name):
     env = load_map(map_name)
