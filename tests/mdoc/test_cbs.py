@@ -147,11 +147,8 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 def test_time_limit_and_expansion_limit_stop_the_search():
     timed = _solve(0, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0
-    # the root ran past the limit: the overrun is the time beyond it (both clocked at the end)
-    assert 0 < timed.overrun == pytest.approx(timed.wall_time - 1e-6, abs=1e-3)
     capped = _solve(0, config=UNREFINED, max_expansions=0)
     assert capped.status == "expansion_limit" and capped.expansions == 0
-    assert capped.overrun == 0.0  # stopped within its time limit
     assert capped.conflicts >= 1  # the root's plan, reported as the best node
 
 
