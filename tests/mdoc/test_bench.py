@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -70,9 +71,11 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
 # ray.init starts its processes with fork + exec, which JAX warns about needlessly
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
-def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
+def test_local_workers_and_ray_give_identical_rows(serial_rows):
     trials, rows = serial_rows
-    env = {"JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache")}
+    # the workers load the programs serial_rows compiled from the run's cache, as a sweep's do
+    env = {k: v for k, v in os.environ.items() if k.startswith("JAX_")}
+    assert "JAX_COMPILATION_CACHE_DIR" in env
     local = []
     executors.run_local(trials, sweep.run_trial, 2, local.append, env=env)
     assert _comparable(local) == _comparable(rows)
