@@ -95,6 +95,7 @@ def _plan_and_check(s, high_level="cbs"):
     return result, check, verdict
 
 
+@pytest.mark.slow
 def test_docstring_example_mixed_radii_plans_and_verifies(tmp_path):
     data = _docstring_example()
     assert data["robots"][1]["radius"] == 0.06 and "radius" not in data["robots"][0]
@@ -124,6 +125,7 @@ MIXED_SWAP = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("high_level", HIGH_LEVELS)
 def test_mixed_fleet_keeps_pairwise_radius_sums(high_level):
     s = scenario_from_dict(MIXED_SWAP, overrides=SMALL)

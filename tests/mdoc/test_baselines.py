@@ -66,6 +66,7 @@ def results(model, empty, problems, base):
     return {name: _run(name, model, empty, problems, base, 0) for name in METHODS}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_reduces_cost_below_first_iterate(name, results, model, empty, problems, base):
     module, config_type = METHODS[name]
@@ -78,6 +79,7 @@ def test_reduces_cost_below_first_iterate(name, results, model, empty, problems,
         assert float(results[name].goal_error[i]) < 0.5  # it moved towards the goal
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_same_key_same_result_other_key_differs(name, results, model, empty, problems, base):
     again = _run(name, model, empty, problems, base, 0)
@@ -138,6 +140,7 @@ def test_plan_input_errors(model, empty, problems, base):
         )
 
 
+@pytest.mark.slow
 def test_one_batching_path_for_mdoc_and_the_baselines(model, empty, problems, base, results):
     # The same input checks for all three planners ...
     bad = stack_problems(problems).replace(start=np.zeros((2, 3), np.float32))

@@ -46,6 +46,7 @@ def serial_rows():
     return trials, rows
 
 
+@pytest.mark.slow
 def test_rows_have_every_column_and_valid_values(serial_rows):
     trials, rows = serial_rows
     assert len(rows) == len(trials) == 2 * SMOKE.seeds
@@ -85,6 +86,7 @@ def test_local_workers_and_ray_give_identical_rows(serial_rows):
     assert _comparable(remote) == _comparable(rows)
 
 
+@pytest.mark.slow
 def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
     out = tmp_path / "bench"
     assert sweep.run(_args(out, planner="cbs")) == 0
@@ -205,6 +207,7 @@ def test_a_foreign_csv_is_refused(tmp_path):
         sweep.run(_args(tmp_path))
 
 
+@pytest.mark.slow
 def test_python_m_mdoc_bench_runs():
     done = subprocess.run(
         [sys.executable, "-m", "mdoc.bench", "--preset", "nope"], capture_output=True, text=True
@@ -214,6 +217,7 @@ def test_python_m_mdoc_bench_runs():
     assert done.stderr.count("\n") == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("module", "argv"),
     [
@@ -233,6 +237,7 @@ def test_the_benchmark_modules_refuse_bad_input_in_one_line(module, argv, tmp_pa
     assert f"python -m mdoc.bench.{module}: error: " in done.stderr, done.stderr
 
 
+@pytest.mark.slow
 def test_planning_time_measures_the_named_model_with_the_given_options():
     row = planning_time.measure(8, 16, 2, 0, 2, "empty", "unicycle", {"attempts": 1})
     assert row["model"] == "unicycle" and (row["M"], row["H"], row["K"]) == (8, 16, 2)
@@ -425,6 +430,7 @@ def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
     sweep._check_setups(trials)  # every setup can be built with 4 robots
 
 
+@pytest.mark.slow
 def test_a_unicycle_trial_solves_and_verifies():
     """The tiny planner of the smoke preset with another model, through the multi-robot path."""
     trial = sweep.Trial("empty-circle", "cbs", 2, 0, 120.0, SMOKE.config, SMOKE.dt, "unicycle")
@@ -443,6 +449,7 @@ def test_a_csv_of_other_columns_is_refused(tmp_path, fake_runs):
     assert fake_runs == []
 
 
+@pytest.mark.slow
 def test_verify_cell_passes_solved_plans_and_names_a_planted_teleport(serial_rows):
     from mdoc.solving import solve_scenario
 

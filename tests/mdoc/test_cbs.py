@@ -93,6 +93,7 @@ def test_cbs_solves_a_crossing_and_the_plan_checks_out(solved):
     assert solved.nodes == 1 + 2 * solved.expansions
 
 
+@pytest.mark.slow
 def test_result_depends_only_on_instance_and_seed(solved):
     again = _solve(0)
     np.testing.assert_array_equal(again.states, solved.states)
@@ -101,6 +102,7 @@ def test_result_depends_only_on_instance_and_seed(solved):
     assert not np.array_equal(other.states, solved.states)
 
 
+@pytest.mark.slow
 def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypatch):
     calls = []
 
@@ -144,6 +146,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
     assert root.start.shape[0] == N
 
 
+@pytest.mark.slow
 def test_time_limit_and_expansion_limit_stop_the_search():
     timed = _solve(0, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0
@@ -152,6 +155,7 @@ def test_time_limit_and_expansion_limit_stop_the_search():
     assert capped.conflicts >= 1  # the root's plan, reported as the best node
 
 
+@pytest.mark.slow
 def test_unreachable_goals_give_no_solution():
     strict = cbs.make_problems(MODEL, ENV, STARTS, GOALS, goal_tolerance=1e-7)
     result = _solve(0, problems=strict, root_retries=0)
@@ -160,6 +164,7 @@ def test_unreachable_goals_give_no_solution():
     assert not cbs.check_solution(MODEL, ENV, result, GOALS).success
 
 
+@pytest.mark.slow
 def test_progress_callback_reports_every_expansion():
     seen = []
     opts = cbs.SearchOptions.create(time_limit=120.0)
@@ -171,6 +176,7 @@ def test_progress_callback_reports_every_expansion():
     assert all(a.elapsed <= b.elapsed for a, b in zip(seen, seen[1:], strict=False))
 
 
+@pytest.mark.slow
 def test_prioritized_solves_the_crossing():
     result = _solve(0, solver=cbs.prioritized.solve, config=UNREFINED)
     assert result.status == "solved" and result.planner == "prioritized"
@@ -178,6 +184,7 @@ def test_prioritized_solves_the_crossing():
     assert result.expansions >= 1  # later robots had to be replanned around earlier ones
 
 
+@pytest.mark.slow
 def test_prioritized_sphere_rule(monkeypatch):
     counts = []
 
@@ -197,6 +204,7 @@ def test_prioritized_sphere_rule(monkeypatch):
     assert all(g <= N - 1 for g in growth)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("avoid_paths", [True, False])
 def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch, avoid_paths):
     calls = []
@@ -233,6 +241,7 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
             assert gaps.min() >= 2 * RADIUS - 1e-4
 
 
+@pytest.mark.slow
 def test_prioritized_restarts_with_a_blocked_robot_first():
     # A dead-end corridor (free for |y| < 0.12 from x = 0.2 to the east wall). Robot 0 waits
     # in it at x = 0.5 (its start is its goal); robot 1 starts deeper inside and must get
@@ -254,6 +263,7 @@ def test_prioritized_restarts_with_a_blocked_robot_first():
     assert cbs.check_solution(MODEL, env, result, goals).success
 
 
+@pytest.mark.slow
 def test_without_candidate_selection_the_plan_is_the_planners(monkeypatch):
     flags = []
 
@@ -293,6 +303,7 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
     np.testing.assert_array_equal(np.asarray(hits), [[0, 1, 0, 0]])
 
 
+@pytest.mark.slow
 def test_no_recompilation_over_twenty_expansions():
     # Warm-up: the root and the child programs, guided and (the fallback of a guided
     # child without a plan) unguided, each compiled once.
@@ -343,6 +354,7 @@ def test_result_is_frozen(solved):
         solved.status = "x"
 
 
+@pytest.mark.slow
 def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
     calls = []
 
@@ -366,6 +378,7 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
         np.testing.assert_allclose(paths.radii[b][expected], 2 * RADIUS + MARGIN, rtol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("select", [True, False])
 def test_paths_guide_but_never_decide_feasibility(select):
     # robot 0 starts inside a parked disk of radius 0.3 m: its plan violates that path at
@@ -386,6 +399,7 @@ def test_paths_guide_but_never_decide_feasibility(select):
     assert np.linalg.norm(plans.positions[0, -1] - GOALS[0]) <= RADIUS
 
 
+@pytest.mark.slow
 def test_guided_children_without_a_plan_are_replanned_unguided(monkeypatch):
     calls = []
     real = lowlevel.LowLevel.replan
@@ -432,6 +446,7 @@ def test_batch_sizes(count, size):
     assert lowlevel.batch_size(count) == size
 
 
+@pytest.mark.slow
 def test_overrun_reports_the_time_past_the_limit():
     late = _solve(0, time_limit=1e-6)  # the root call runs to its end regardless
     assert late.status == "time_limit" and late.overrun > 0
@@ -452,6 +467,7 @@ def _record_open_list(monkeypatch) -> list:
     return pushed
 
 
+@pytest.mark.slow
 def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeypatch):
     pushed = _record_open_list(monkeypatch)
     result = _solve(_conflicting_seed(), config=UNREFINED, max_expansions=1)
@@ -471,6 +487,7 @@ def test_an_expansion_pushes_both_children_each_with_one_robot_replanned(monkeyp
 # ------------------------------------------------------------ priority-based search
 
 
+@pytest.mark.slow
 def test_pbs_solves_the_crossing_and_the_plan_checks_out():
     result = _solve(6, solver=cbs.pbs.solve, config=UNREFINED)
     assert result.status == "solved" and result.planner == "pbs" and result.conflicts == 0
@@ -549,6 +566,7 @@ def test_pbs_update_replans_in_topological_order_against_the_robots_above(monkey
     assert made == [(0, (4,))]
 
 
+@pytest.mark.slow
 def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
     updates, sizes = [], []
     real_update, real_plan = cbs.pbs._update, lowlevel.plan
@@ -591,6 +609,7 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
             np.testing.assert_array_equal(active[b], np.arange(N) != robot)
 
 
+@pytest.mark.slow
 def test_pbs_limits_and_one_line_errors():
     timed = _solve(0, solver=cbs.pbs.solve, config=UNREFINED, time_limit=1e-6)
     assert timed.status == "time_limit" and timed.expansions == 0 and timed.planner == "pbs"

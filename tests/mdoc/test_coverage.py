@@ -25,6 +25,7 @@ TINY = {"num_samples": 32, "num_steps": 30}
 FIXTURES = Path(__file__).parent / "fixtures" / "custom_models.py"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["single_integrator", "double_integrator", "unicycle"])
 def test_small_coverage_run_solves_and_verifies(name):
     row = coverage.coverage_row(dynamics.get(name), load_map("empty"), 2, TINY)
@@ -60,6 +61,7 @@ def test_markdown_table_counts_every_row():
     assert "Overall 7/8 (87.5 %); worst row a × m 3/4" in text
 
 
+@pytest.mark.slow
 def test_proposals_are_scaled_by_each_control_box():
     # y in normalised units becomes centre + half_range * y: wheel speeds in [-10, 10] rad/s
     # get ten times the spread of a [-1, 1] box. The robot sits in the open, so F keeps it.

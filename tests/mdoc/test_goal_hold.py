@@ -64,6 +64,7 @@ HOLD = MDOCConfig.create(num_samples=32, num_steps=50, horizon=64)
 
 # The latest arrival step that still leaves time to hold: the double integrator's plans
 # arrive later (they brake over ~1 s before the goal).
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "name, latest", [("single_integrator", 50), ("double_integrator", 60), ("unicycle", 50)]
 )

@@ -69,6 +69,7 @@ def test_a_missed_heading_is_goal_missed():
     assert int(result.status) == FEASIBLE
 
 
+@pytest.mark.slow
 def test_planner_reaches_a_goal_heading():
     goal = [0.4, 0.0, 1.0]
     problems = [Problem.create(UNICYCLE, ENV, [-0.3, 0.0], goal, goal_state_tolerance=0.1)]

@@ -20,6 +20,9 @@ from mdoc.result import FEASIBLE, GOAL_MISSED, status_name
 SI = dynamics.get("single_integrator")
 # The defaults (M = 64, K = 100, H = 64): what users get.
 CONFIG = MDOCConfig.create()
+# For the tests of what the planner's interface does (determinism, batching, compilation),
+# not of how well it plans.
+TINY = MDOCConfig.create(num_samples=16, num_steps=10, horizon=32)
 
 # One valid start/goal pair per 2x2 map that has to get around its obstacles.
 CASES = {
@@ -51,6 +54,7 @@ def test_plans_on_every_two_by_two_map(map_name):
         assert np.all(np.abs(np.asarray(result.controls[b])) <= 1.0 + 1e-6)
 
 
+@pytest.mark.slow
 def test_the_plan_is_the_rollout_not_an_overwritten_goal():
     env = load_map("empty")
     # Too far for the horizon: the robot cannot reach the goal, and the plan must say so.
@@ -63,22 +67,25 @@ def test_the_plan_is_the_rollout_not_an_overwritten_goal():
     assert float(result.goal_error[0]) > 1.0
 
 
+@pytest.mark.slow
 def test_same_key_same_plan_and_problems_independent_of_batch_order():
     env = load_map("drop_region")
     a = Problem.create(SI, env, (-0.8, -0.8), (0.8, 0.8))
     b = Problem.create(SI, env, (0.8, -0.8), (-0.8, 0.8))
     keys = jax.random.split(jax.random.key(7), 2)
-    first = planner.plan(SI, env, [a, b], CONFIG, key=keys)
-    again = planner.plan(SI, env, [a, b], CONFIG, key=keys)
+    first = planner.plan(SI, env, [a, b], TINY, key=keys)
+    again = planner.plan(SI, env, [a, b], TINY, key=keys)
     np.testing.assert_array_equal(np.asarray(first.states), np.asarray(again.states))
-    swapped = planner.plan(SI, env, [b, a], CONFIG, key=keys[::-1])
+    swapped = planner.plan(SI, env, [b, a], TINY, key=keys[::-1])
     np.testing.assert_array_equal(np.asarray(first.states), np.asarray(swapped.states[::-1]))
-    other = planner.plan(SI, env, [a, b], CONFIG, key=jax.random.split(jax.random.key(8), 2))
+    other = planner.plan(SI, env, [a, b], TINY, key=jax.random.split(jax.random.key(8), 2))
     assert not np.array_equal(np.asarray(first.states), np.asarray(other.states))
 
 
+@pytest.mark.slow
 def test_new_constraints_do_not_recompile_until_capacity_doubles():
     env = load_map("empty")
+    # the program of the time-windowed sphere test below (same map, batch, capacity)
     base = Problem.create(SI, env, (-0.8, 0.0), (0.8, 0.0), spheres=Spheres.empty(4))
     planner.plan(SI, env, [base, base], CONFIG, key=jax.random.key(0))
     compiled = planner.compiled_programs()
@@ -94,6 +101,7 @@ def test_new_constraints_do_not_recompile_until_capacity_doubles():
     assert planner.compiled_programs() == compiled + 1
 
 
+@pytest.mark.slow
 def test_a_time_windowed_sphere_is_respected_by_the_plan():
     env = load_map("empty")
     spheres = Spheres.empty(4).add((0.0, 0.0), 0.3, 20, 44)  # blocks the straight line mid-way
@@ -119,6 +127,7 @@ def test_candidates_and_history_have_documented_shapes():
     assert int(result.status[0]) in (FEASIBLE, GOAL_MISSED)
 
 
+@pytest.mark.slow
 def test_noise_blocks_and_their_padding_do_not_change_the_plan(monkeypatch):
     # With the proposal noise switched off the plan depends on the schedule only, so
     # drawing the noise in 3 blocks of 4 steps (K + 1 = 11: one padded k = 0 step)
@@ -189,6 +198,7 @@ def test_bad_input_gives_one_line_errors():
         )
 
 
+@pytest.mark.slow
 def test_attempts_take_the_first_feasible_attempt_else_the_cheapest():
     assert CONFIG.attempts == 2  # the default: one more attempt for a plan that is not feasible
     # A horizon too short for some draws (about half of the tiny config's attempts miss the goal).

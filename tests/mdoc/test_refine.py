@@ -72,6 +72,7 @@ def _objective(config, result, b):
     return float(refine.objective(config, result.cost[b], positions))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "options",
     [
@@ -103,6 +104,7 @@ def test_refinement_never_raises_the_objective_nor_loses_a_solved_plan(options):
         assert bend[1] < 0.5 * bend[0]
 
 
+@pytest.mark.slow
 def test_the_plan_is_the_rollout_and_shapes_do_not_depend_on_refinement():
     env = load_map("empty")
     problem = Problem.create(SI, env, (-0.6, 0.0), (0.6, 0.0))
