@@ -7,8 +7,9 @@ planner exactly as ``mdoc plan`` / ``mdoc bench`` and their worker processes do
 Compilation cache: the whole run (every pytest-xdist worker and every ``mdoc`` process a
 test starts) shares one fresh folder, removed at the end, so a program compiled once is
 loaded everywhere else; the user's own cache is left alone. Inside the test processes the
-traced programs are not kept (:mod:`mdoc._programs` is a plain call there), so the tests
-that count compilations see every trace.
+traced programs are not kept (:mod:`mdoc._programs` is a plain call there): the tests that
+count compilations see every trace, and a program traced under one test's monkeypatch never
+reaches another test (the compiled cache is keyed by the lowered program, so it is safe).
 """
 
 from mdoc._xla import apply_compile_cache, apply_cpu_flags

@@ -4,9 +4,9 @@ Every executor calls ``run`` (the sweep's :func:`mdoc.bench.sweep.run_trial`,
 passed in: this module knows where trials run, not what they are) on each trial
 and hands the rows to ``on_row`` in the calling process as they finish (in
 completion order; the CSV is keyed, so order does not matter). ``run`` must be
-a module-level function, which worker processes import by name. Workers are long-lived, so
-each compiles a shape once and reuses it for all its later trials of that
-shape. This module imports neither JAX nor Ray at import time: a local worker
+a module-level function, which worker processes import by name. Workers are
+long-lived, so each compiles a shape once and reuses it for all its later
+trials of that shape. This module imports neither JAX nor Ray at import time: a local worker
 must set its thread options before JAX loads.
 
 Stopping: local workers ignore SIGINT (a terminal's Ctrl-C reaches the whole
