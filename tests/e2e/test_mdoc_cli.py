@@ -108,6 +108,7 @@ def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
     assert len(out.strip().splitlines()) == 1 and "plan" in out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("high_level", "said"), [("prioritized", "prioritized MDOC"), ("pbs", "PBS")]
 )
@@ -500,6 +501,7 @@ def test_console_script_prints_no_traceback(tmp_path):
     ]
 
 
+@pytest.mark.slow
 def test_a_robot_short_of_its_goal_is_told_which_option_helps(run_cli, tmp_path):
     argv = ["plan", "--robots", "2", "--samples", "8", "--steps", "4", "--horizon", "8"]
     argv += ["--no-verify", "--no-pictures", "--out", str(tmp_path / "plan.json")]

@@ -89,6 +89,7 @@ def test_same_key_same_result_other_key_differs(name, results, model, empty, pro
     assert not np.array_equal(np.asarray(other.controls), np.asarray(results[name].controls))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_shapes_bounds_and_plain_dynamics(name, results, model, problems):
     r = results[name]

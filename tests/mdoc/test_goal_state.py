@@ -57,6 +57,7 @@ def test_state_error_wraps_the_heading_and_ignores_free_components():
     np.testing.assert_allclose(cost, [2 * 0.5 * math.pi, 2 * 0.25], rtol=1e-5)
 
 
+@pytest.mark.slow
 def test_a_missed_heading_is_goal_missed():
     problem = Problem.create(UNICYCLE, ENV, [0.0, 0.0], [0.0, 0.0, 0.5], goal_state_tolerance=0.1)
     states = jnp.zeros((3, 3))

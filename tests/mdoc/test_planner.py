@@ -114,6 +114,7 @@ def test_a_time_windowed_sphere_is_respected_by_the_plan():
         assert float(result.sphere_clearance[b]) >= 0.0
 
 
+@pytest.mark.slow
 def test_candidates_and_history_have_documented_shapes():
     env = load_map("empty")
     cfg = MDOCConfig.create(num_samples=8, num_steps=5, horizon=16)

@@ -45,6 +45,7 @@ def test_planner_plan_passes_every_check(model, map_name):
     assert len(verdict.checks) == 14
 
 
+@pytest.mark.slow
 def test_live_planner_plan_passes(tmp_path):
     model = dynamics.get("single_integrator")
     env = load_map("conveyor")
