@@ -6,6 +6,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 from dynamics.generate import GENERATED_DIR
 
 PLAN_WITHOUT_CASADI = """
@@ -33,6 +35,7 @@ print(json.dumps({"heavy": heavy, "models": list(dynamics.available())}))
 """
 
 
+@pytest.mark.slow
 def test_planning_with_builtins_does_not_import_casadi():
     out = subprocess.run(
         [sys.executable, "-c", textwrap.dedent(PLAN_WITHOUT_CASADI)],

@@ -208,6 +208,7 @@ def test_rrt_star_config_errors():
         RRTStarConfig.create(timeout=1.0)
 
 
+@pytest.mark.slow
 def test_rrt_star_runs_are_clear_and_reach_the_goal():
     # OMPL is in the test extra, so this runs on CI instead of skipping
     env = load_map("narrow")
@@ -227,6 +228,7 @@ def test_rrt_star_runs_are_clear_and_reach_the_goal():
     np.testing.assert_array_equal(again.paths, runs.paths)  # iteration budget: reproducible
 
 
+@pytest.mark.slow
 def test_pf_yield_command_writes_table_and_figures(tmp_path):
     from mdoc.bench import pf_yield as bench
 

@@ -96,6 +96,7 @@ def _tiny_plan():
     return model, env, config, problem, jax.random.key(3)
 
 
+@pytest.mark.slow
 def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypatch):
     where, new_process = kept
     model, env, config, problem, key = _tiny_plan()
@@ -110,6 +111,7 @@ def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypa
     np.testing.assert_array_equal(kept_plan.states, plain.states)
 
 
+@pytest.mark.slow
 def test_another_batch_is_its_own_kept_program_and_loads_bit_identically(kept):
     where, new_process = kept
     model, env, config, problem, key = _tiny_plan()

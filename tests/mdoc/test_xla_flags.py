@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import importlib.metadata
 
+import pytest
+
 from mdoc import _xla
 
 
@@ -35,8 +37,6 @@ def test_user_flags_opt_out_and_unchecked_versions_are_left_alone(monkeypatch):
 
 def test_pin_cores_pins_and_names_bad_cores():
     import os
-
-    import pytest
 
     from mdoc.errors import InvalidInputError
 
@@ -84,6 +84,7 @@ def test_compile_cache_defaults_to_the_user_cache_dir_and_can_be_moved_or_off(
         jax.config.update("jax_compilation_cache_dir", before)
 
 
+@pytest.mark.slow
 def test_a_second_process_loads_the_compiled_program_from_the_cache(tmp_path):
     import os
     import subprocess
@@ -106,8 +107,6 @@ def test_a_second_process_loads_the_compiled_program_from_the_cache(tmp_path):
 
 
 def test_gpu_memory_is_shared_between_workers_without_overriding_the_user(monkeypatch):
-    import pytest
-
     from mdoc.bench import executors
     from mdoc.errors import InvalidInputError
 

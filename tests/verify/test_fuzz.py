@@ -138,6 +138,7 @@ def _plant(data: dict, spec) -> bool:
     return moved
 
 
+@pytest.mark.slow
 def test_fuzz_mutated_plans():
     stats: Counter = Counter()
 
