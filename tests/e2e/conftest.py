@@ -39,6 +39,7 @@ def tiny_plan(tmp_path_factory) -> dict:
     argv += ["--result-yaml", str(folder / "result.yaml")]
     code, out, err = _run_cli(argv)
     assert code in (0, 1), err
+    assert out, err  # empty: the time limit ran out before the first plans (a loaded machine)
     report = json.loads(out)
     report["exit"] = code
     report["folder"] = folder
