@@ -5,11 +5,15 @@ import importlib.util
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import dynamics
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 EXAMPLE = EXAMPLES / "custom_bicycle.py"
+
+
+pytestmark = pytest.mark.slow  # the example scripts plan end to end
 
 
 def _load(path: Path):

@@ -11,6 +11,9 @@ from verify.mujoco_replay import kinematic_replay
 SUBSTEPS = 2
 
 
+pytestmark = pytest.mark.slow  # MJX compiles a batched MuJoCo step with JAX
+
+
 @pytest.fixture(scope="module")
 def batch(waypoint_plan):
     h = np.arange(6)
