@@ -257,7 +257,8 @@ def _add_instance(group) -> None:
 
 def _scenario_from_args(args: argparse.Namespace):
     """The validated scenario that ``mdoc plan`` arguments describe."""
-    from mdoc.scenario import Overrides, load_target
+    from mdoc.scenario import Overrides
+    from mdoc.targets import load_target
 
     planner = dict(args.option)
     for name, value in (
@@ -595,7 +596,8 @@ def _add_against(parser: argparse.ArgumentParser) -> None:
 
 def _reference(args: argparse.Namespace):
     """The instance ``mdoc verify --against TARGET [flags]`` names, or None without one."""
-    from mdoc.scenario import Overrides, instance_of, load_target, read_yaml
+    from mdoc.scenario import Overrides, instance_of, read_yaml
+    from mdoc.targets import load_target
 
     flags = {k: getattr(args, k) for k in _INSTANCE_FLAGS}
     given = [f"--{k}" for k, v in flags.items() if v is not None] + ["--param"] * bool(args.param)

@@ -133,6 +133,7 @@ def test_plan_progress_and_table_and_quiet(tmp_path, run_cli, tiny):
     assert len(out.strip().splitlines()) == 1 and "plan" in out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("high_level", "said"), [("prioritized", "prioritized MDOC"), ("pbs", "PBS")]
 )
@@ -190,6 +191,7 @@ def _egl_renders() -> bool:
     return done.returncode == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", [None, "osmesa"])
 def test_show_mujoco_video_or_clear_message(tiny_plan, tmp_path, backend):
     """A fresh process (MuJoCo picks its OpenGL backend at import): a video or one line
@@ -250,6 +252,7 @@ def test_dynamics_lists_plugin_models(run_cli):
     assert rows["bicycle"]["parameters"] == "dt = 0.078125 s, wheelbase = 0.3"
 
 
+@pytest.mark.slow
 def test_dynamics_lists_entry_point_models(tmp_path):
     """An installed distribution's ``mdoc.dynamics`` entry point shows up in a fresh process."""
     (tmp_path / "mdoc_ep_demo.py").write_text(
@@ -310,6 +313,7 @@ def test_scenario_file_plans(tmp_path, run_cli):
     np.testing.assert_allclose(plan.states[:, 0], [[-0.6, 0.0], [0.6, 0.0]], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_plan_verify_show_with_plugin_model(tmp_path, run_cli, tiny):
     """The README walk-through: a custom model from a plugin file to a verified plan."""
     plugin = ["--plugin", "examples/custom_bicycle.py"]
@@ -526,6 +530,7 @@ def test_maps_unknown_name(run_cli):
     assert code == 2 and "unknown map 'nope'" in err
 
 
+@pytest.mark.slow
 def test_console_script_prints_no_traceback(tmp_path):
     """The real process: exit status 2 and one line on stderr."""
     bad = _write(tmp_path, "map: empty\nrobots: [{start: [0, 0], goal: [0.5, 0], radius: -1}]\n")
@@ -541,6 +546,7 @@ def test_console_script_prints_no_traceback(tmp_path):
     ]
 
 
+@pytest.mark.slow
 def test_a_robot_short_of_its_goal_is_told_which_option_helps(run_cli, tmp_path):
     argv = ["plan", "--robots", "2", "--samples", "8", "--steps", "4", "--horizon", "8"]
     argv += ["--no-verify", "--no-pictures", "--out", str(tmp_path / "plan.json")]

@@ -105,6 +105,7 @@ _DRIVER = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_custom_model_walkthrough(tmp_path, tiny):
     section = _section(CUSTOM_MODEL)
     plugin_code = _blocks(section, "python")[0]

@@ -21,6 +21,7 @@ from mdoc.maps import check_positions, load_map
 from mdoc.scenario import Overrides, load_scenario, scenario_from_dict
 from mdoc.setups import make_setup
 from mdoc.solving import HIGH_LEVELS, check_result, solve_scenario, to_plan
+from mdoc.targets import load_target
 from verify.planfile import read_plan
 
 SMALL = Overrides(params={"dt": 0.2}, planner={"num_samples": 16, "num_steps": 20, "horizon": 16})
@@ -95,6 +96,7 @@ def _plan_and_check(s, high_level="cbs"):
     return result, check, verdict
 
 
+@pytest.mark.slow
 def test_docstring_example_mixed_radii_plans_and_verifies(tmp_path):
     data = _docstring_example()
     assert data["robots"][1]["radius"] == 0.06 and "radius" not in data["robots"][0]
@@ -124,6 +126,7 @@ MIXED_SWAP = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("high_level", HIGH_LEVELS)
 def test_mixed_fleet_keeps_pairwise_radius_sums(high_level):
     s = scenario_from_dict(MIXED_SWAP, overrides=SMALL)
@@ -307,7 +310,7 @@ def test_flags_on_a_listed_scenario_keep_each_robots_radius(tmp_path):
 
 def test_a_task_with_goal_states_gets_the_rule_without_the_map_floor():
     swap = "tests/mdoc/fixtures/dbcbs/swap1_double_integrator.yaml"
-    with_states = mdoc.scenario.load_target(swap)
+    with_states = load_target(swap)
     assert with_states.goal_states is not None
     s = with_states
     floored = task.default_horizon(s.model, s.map, s.starts, s.goals, slack=2.5, radius=0.05)

@@ -18,7 +18,8 @@ import pytest
 import yaml
 
 import verify
-from mdoc.scenario import instance_of, load_target, scenario_from_dict, to_plan
+from mdoc.scenario import instance_of, scenario_from_dict, to_plan
+from mdoc.targets import load_target
 from verify.instance import Instance
 from verify.planfile import read_plan, write_plan
 

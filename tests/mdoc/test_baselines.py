@@ -66,6 +66,7 @@ def results(model, empty, problems, base):
     return {name: _run(name, model, empty, problems, base, 0) for name in METHODS}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_reduces_cost_below_first_iterate(name, results, model, empty, problems, base):
     module, config_type = METHODS[name]
@@ -78,6 +79,7 @@ def test_reduces_cost_below_first_iterate(name, results, model, empty, problems,
         assert float(results[name].goal_error[i]) < 0.5  # it moved towards the goal
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_same_key_same_result_other_key_differs(name, results, model, empty, problems, base):
     again = _run(name, model, empty, problems, base, 0)
@@ -87,6 +89,7 @@ def test_same_key_same_result_other_key_differs(name, results, model, empty, pro
     assert not np.array_equal(np.asarray(other.controls), np.asarray(results[name].controls))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(METHODS))
 def test_shapes_bounds_and_plain_dynamics(name, results, model, problems):
     r = results[name]
@@ -138,6 +141,7 @@ def test_plan_input_errors(model, empty, problems, base):
         )
 
 
+@pytest.mark.slow
 def test_one_batching_path_for_mdoc_and_the_baselines(model, empty, problems, base, results):
     # The same input checks for all three planners ...
     bad = stack_problems(problems).replace(start=np.zeros((2, 3), np.float32))
@@ -204,6 +208,7 @@ def test_rrt_star_config_errors():
         RRTStarConfig.create(timeout=1.0)
 
 
+@pytest.mark.slow
 def test_rrt_star_runs_are_clear_and_reach_the_goal():
     # OMPL is in the test extra, so this runs on CI instead of skipping
     env = load_map("narrow")
@@ -223,6 +228,7 @@ def test_rrt_star_runs_are_clear_and_reach_the_goal():
     np.testing.assert_array_equal(again.paths, runs.paths)  # iteration budget: reproducible
 
 
+@pytest.mark.slow
 def test_pf_yield_command_writes_table_and_figures(tmp_path):
     from mdoc.bench import pf_yield as bench
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import os
 import subprocess
 import sys
 import time
@@ -42,10 +43,11 @@ def _comparable(rows):
 def serial_rows():
     trials = sweep.make_trials(SMOKE, ["cbs", "prioritized"], SMOKE.seeds, SMOKE.time_limit)
     rows = []
-    executors.run_serial(trials, rows.append)
+    executors.run_serial(trials, sweep.run_trial, rows.append)
     return trials, rows
 
 
+@pytest.mark.slow
 def test_rows_have_every_column_and_valid_values(serial_rows):
     trials, rows = serial_rows
     assert len(rows) == len(trials) == 2 * SMOKE.seeds
@@ -60,26 +62,32 @@ def test_rows_have_every_column_and_valid_values(serial_rows):
             assert row["verify"] == f"pass [{'+'.join(available_checks())}]"
         else:
             assert row["verify"] == ""
-        assert row["overrun_s"] >= 0
+        # the time past the limit, 0 within it (both columns are rounded to 1 ms)
+        overrun = max(0.0, row["time_s"] - row["time_limit"])
+        assert row["overrun_s"] == pytest.approx(overrun, abs=2e-3)
         assert row["horizon"] == 16 and row["num_samples"] == 16
         assert sweep.row_problem({k: str(v) for k, v in row.items()}) is None  # reads back
     assert sum(r["success"] for r in rows) >= len(rows) // 2  # the tiny planner mostly succeeds
 
 
 # ray.init starts its processes with fork + exec, which JAX warns about needlessly
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
-def test_local_workers_and_ray_give_identical_rows(serial_rows, tmp_path):
+def test_local_workers_and_ray_give_identical_rows(serial_rows):
     trials, rows = serial_rows
-    env = {"JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache")}
+    # the workers load the programs serial_rows compiled from the run's cache, as a sweep's do
+    env = {k: v for k, v in os.environ.items() if k.startswith("JAX_")}
+    assert "JAX_COMPILATION_CACHE_DIR" in env
     local = []
-    executors.run_local(trials, 2, local.append, env=env)
+    executors.run_local(trials, sweep.run_trial, 2, local.append, env=env)
     assert _comparable(local) == _comparable(rows)
     pytest.importorskip("ray")
     remote = []
-    executors.run_ray(trials, "local", remote.append, env=env, workers=2)
+    executors.run_ray(trials, sweep.run_trial, "local", remote.append, env=env, workers=2)
     assert _comparable(remote) == _comparable(rows)
 
 
+@pytest.mark.slow
 def test_sweep_writes_outputs_and_resumes(tmp_path, monkeypatch, serial_rows):
     out = tmp_path / "bench"
     assert sweep.run(_args(out, planner="cbs")) == 0
@@ -201,6 +209,7 @@ def test_a_foreign_csv_is_refused(tmp_path):
         sweep.run(_args(tmp_path))
 
 
+@pytest.mark.slow
 def test_python_m_mdoc_bench_runs():
     done = subprocess.run(
         [sys.executable, "-m", "mdoc.bench", "--preset", "nope"], capture_output=True, text=True
@@ -210,6 +219,7 @@ def test_python_m_mdoc_bench_runs():
     assert done.stderr.count("\n") == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("module", "argv"),
     [
@@ -229,6 +239,7 @@ def test_the_benchmark_modules_refuse_bad_input_in_one_line(module, argv, tmp_pa
     assert f"python -m mdoc.bench.{module}: error: " in done.stderr, done.stderr
 
 
+@pytest.mark.slow
 def test_planning_time_measures_the_named_model_with_the_given_options():
     row = planning_time.measure(8, 16, 2, 0, 2, "empty", "unicycle", {"attempts": 1})
     assert row["model"] == "unicycle" and (row["M"], row["H"], row["K"]) == (8, 16, 2)
@@ -266,7 +277,7 @@ def fake_runs(monkeypatch):
     """``executors.run_local`` replaced: records the trials, hands back a valid row for each."""
     ran = []
 
-    def run_local(todo, workers, on_row, env=None):
+    def run_local(todo, run, workers, on_row, env=None):
         ran.append(sorted(t.seed for t in todo))
         for trial in todo:
             on_row(_row_for(trial))
@@ -421,6 +432,7 @@ def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
     sweep._check_setups(trials)  # every setup can be built with 4 robots
 
 
+@pytest.mark.slow
 def test_a_unicycle_trial_solves_and_verifies():
     """The tiny planner of the smoke preset with another model, through the multi-robot path.
 
@@ -444,6 +456,7 @@ def test_a_csv_of_other_columns_is_refused(tmp_path, fake_runs):
     assert fake_runs == []
 
 
+@pytest.mark.slow
 def test_verify_cell_passes_solved_plans_and_names_a_planted_teleport(serial_rows):
     from mdoc.solving import solve_scenario
 

@@ -58,6 +58,7 @@ def test_state_error_wraps_the_heading_and_ignores_free_components():
     np.testing.assert_allclose(cost, [2 * 0.5 * math.pi, 2 * 0.25], rtol=1e-5)
 
 
+@pytest.mark.slow
 def test_a_missed_heading_is_goal_missed():
     problem = Problem.create(UNICYCLE, ENV, [0.0, 0.0], [0.0, 0.0, 0.5], goal_state_tolerance=0.1)
     states = jnp.zeros((3, 3))
@@ -70,6 +71,7 @@ def test_a_missed_heading_is_goal_missed():
     assert int(result.status) == FEASIBLE
 
 
+@pytest.mark.slow
 def test_planner_reaches_a_goal_heading():
     goal = [0.4, 0.0, 1.0]
     problems = [Problem.create(UNICYCLE, ENV, [-0.3, 0.0], goal, goal_state_tolerance=0.1)]

@@ -207,6 +207,7 @@ def fuzz_plan_files(examples: int = EXAMPLES) -> Counter:
     return stats
 
 
+@pytest.mark.slow
 def test_fuzz_mutated_plans():
     stats = fuzz_plan_files()
     print(f"\nfuzz: {dict(stats)}")
@@ -360,6 +361,7 @@ def fuzz_inter_sample_cuts(examples: int = CUT_EXAMPLES) -> Counter:
     return stats
 
 
+@pytest.mark.slow
 def test_fuzz_inter_sample_cuts():
     stats = fuzz_inter_sample_cuts()
     print(f"\ninter-sample cuts: {dict(stats)}")
@@ -520,6 +522,7 @@ def fuzz_text(examples: int = TEXT_EXAMPLES) -> Counter:
     return stats
 
 
+@pytest.mark.slow
 def test_fuzz_duplicate_keys_and_deep_nesting():
     stats = fuzz_text()
     print(f"\ntext fuzz: {dict(stats)}")
@@ -631,6 +634,7 @@ def fuzz_heading(examples: int = HEADING_EXAMPLES) -> Counter:
     return stats
 
 
+@pytest.mark.slow
 def test_fuzz_heading_on_a_position_coordinate():
     stats = fuzz_heading()
     print(f"\nheading fuzz: {dict(stats)}")
@@ -718,6 +722,7 @@ def fuzz_instance(examples: int = INSTANCE_EXAMPLES) -> Counter:
     return stats
 
 
+@pytest.mark.slow
 def test_fuzz_an_edited_instance_fails_against_the_original():
     stats = fuzz_instance()
     print(f"\ninstance fuzz: {dict(stats)}")
