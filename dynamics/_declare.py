@@ -152,6 +152,29 @@ def _probe_points(meta_bounds, rng: np.random.Generator, n: int):
     return [lo_f + (hi_f - lo_f) * rng.uniform(0.15, 0.85, size=lo.shape) for _ in range(n)]
 
 
+def _check_heading_is_an_angle(name, fpos, heading, state_names, p0, xs) -> None:
+    """Refuse a heading whose full turn moves the position.
+
+    A heading is compared modulo full turns; on a position coordinate (``position = x``
+    with ``heading_index`` on ``x``) that would let a robot jump 2 pi metres unseen. A
+    position that uses the heading through its sine and cosine (a point ahead of the axle)
+    is the same after a full turn, and is accepted.
+    """
+    for xp in xs:
+        turned = np.array(xp, dtype=float)
+        turned[heading] += 2 * np.pi
+        before = np.asarray(fpos(xp, p0)).ravel()
+        after = np.asarray(fpos(turned, p0)).ravel()
+        if not np.allclose(before, after, rtol=1e-9, atol=1e-9):
+            raise _fail(
+                name,
+                f"heading_index {heading} is the state {state_names[heading]!r}, and a full turn"
+                f" of it moves the position from {np.round(before, 3).tolist()} to"
+                f" {np.round(after, 3).tolist()} m; a heading is a yaw angle [rad] that the"
+                " position uses only through its sine and cosine, if at all",
+            )
+
+
 def _relative_degree(name, fstep, fpos, x, u, p, dt, p_default, probes) -> int:
     """Order in ``dt`` of the control's effect on the position over one step.
 
@@ -264,14 +287,6 @@ def declare(spec: ModelSpec) -> Declaration:
     _check_free_symbols(
         name, "position", pos, [x, p], {"control": u}, of="the state and parameters"
     )
-    if heading is not None and ca.depends_on(pos, x[heading]):
-        # A heading is compared modulo full turns: on a position coordinate that would let
-        # the robot jump by 2 pi metres unseen.
-        raise _fail(
-            name,
-            f"heading_index {heading} is the state {state_names[heading]!r}, which position"
-            " uses; a heading is a yaw angle [rad] apart from the position coordinates",
-        )
 
     q = ca.SX.sym("q", 2)
     if spec.state_from_position is not None:
@@ -328,6 +343,8 @@ def declare(spec: ModelSpec) -> Declaration:
                     f"non-finite {label} at the probe input x={np.round(xp, 3).tolist()}, "
                     f"u={np.round(up, 3).tolist()}",
                 )
+    if heading is not None:
+        _check_heading_is_an_angle(name, functions["position"], heading, state_names, p0, xs)
     q0 = np.array([0.3, -0.2])
     back = np.asarray(functions["position"](functions["state_from_position"](q0, p0), p0)).ravel()
     if not np.allclose(back, q0, atol=1e-9):

@@ -19,7 +19,14 @@ from model_specs import point_spec
 
 import dynamics
 from dynamics._cache import cache_path
+from dynamics._declare import declare
 from dynamics._translate import module_source
+
+
+def _source(spec) -> str:
+    """The module text the registry renders for ``spec``."""
+    declaration = declare(spec)
+    return module_source(declaration.meta, declaration.functions)
 
 
 @pytest.fixture()
@@ -108,9 +115,7 @@ def test_the_file_holds_what_runs_and_is_not_rewritten_when_equal(cache):
     meta = registry.meta("cached")
     path = cache_path(meta)
     assert path.parent == cache and path.name == f"cached-{meta.hash[:20]}.py"
-    from dynamics._declare import declare
-
-    assert path.read_text(encoding="utf-8") == module_source(declare(point_spec("cached")))
+    assert path.read_text(encoding="utf-8") == _source(point_spec("cached"))
     before = path.stat().st_mtime_ns, path.stat().st_ino
     _registry().get("cached")
     assert (path.stat().st_mtime_ns, path.stat().st_ino) == before
@@ -120,9 +125,8 @@ def test_the_file_holds_what_runs_and_is_not_rewritten_when_equal(cache):
 def test_the_edit_of_the_test_changes_the_model_when_run():
     """The planted edit is a real change of the model (else the tests above prove nothing)."""
     from dynamics._cache import module_from_source
-    from dynamics._declare import declare
 
-    text = module_source(declare(point_spec("cached")))
+    text = _source(point_spec("cached"))
     true, edited = (module_from_source(t, "m", "<m>") for t in (text, _double_first_product(text)))
     p = np.array([5 / 64, 1.0])
     assert float(true.step(np.zeros(2), np.ones(2), p)[0]) == pytest.approx(5 / 64)

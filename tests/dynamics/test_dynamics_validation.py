@@ -126,9 +126,13 @@ INVALID = {
     ),
     "heading on a position coordinate": (
         # Headings are compared modulo full turns: x would jump by 2 pi m unseen.
-        dict(heading_index=1, position=ca.vertcat(100 * x_sym[0], x_sym[0] + x_sym[1])),
+        dict(
+            heading_index=1,
+            position=ca.vertcat(100 * x_sym[0], x_sym[0] + x_sym[1]),
+            state_from_position=lambda q: ca.vertcat(q[0] / 100, q[1] - q[0] / 100),
+        ),
         InvalidModelError,
-        "heading_index 1 is the state 'x_1', which position uses; a heading is a yaw angle",
+        "heading_index 1 is the state 'x_1', and a full turn of it moves the position",
     ),
     "state names wrong length": (
         dict(state_names=("x",)),

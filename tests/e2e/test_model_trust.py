@@ -86,7 +86,7 @@ def test_an_edited_cache_file_changes_neither_plan_nor_verify(
 ):
     monkeypatch.setenv("MDOC_CACHE_DIR", str(tmp_path / "cache"))
     plugin, decl = _plugin(tmp_path, "trusted_walker")
-    true_code = module_source(decl)
+    true_code = module_source(decl.meta, decl.functions)
     # What an edit of the file would make the model: twice as far per step.
     edited, count = re.subn(r"(t\d+ = )(p_0 \* u_0)", r"\g<1>2 * \g<2>", true_code, count=1)
     assert count == 1

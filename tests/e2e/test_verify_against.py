@@ -65,6 +65,7 @@ def _line_plan(scenario, reach: float = 1.0):
         low_level_calls=n,
         nodes=1,
         wall_time=0.0,
+        compile_time=0.0,
     )
     return to_plan(scenario, result)
 
