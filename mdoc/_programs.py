@@ -9,6 +9,10 @@ it instead, kept under ``<compilation cache>/mdoc-programs``: the first
 process with a new key traces, lowers and writes it; later ones deserialize
 it (milliseconds) and look the executable up in the compilation cache. It
 is the same program, so results are bit-identical to calling the function.
+Processes that share the folder compile each program once: the first to need
+it holds a lock on it while it exports and compiles, and the others wait,
+then load both (a benchmark sweep's workers start together and plan the
+same shapes).
 (JAX's serialized executables, which would skip the lookup too, fail to load
 on CPU: "Function ... not found".)
 
@@ -24,6 +28,7 @@ package that serialization needs, or for a function JAX cannot export,
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.metadata
@@ -75,15 +80,41 @@ def call(fun: Callable, static: dict[str, Any], **dynamic: Any) -> Any:
         return fun(**static, **dynamic)
     if key not in _loaded:
         try:
-            _loaded[key] = _load(where / f"{key}.bin") or _export(
-                fun, static, tree, leaves, where, key
-            )
+            with _first(where, key):
+                run, out_tree = _load(where / f"{key}.bin") or _export(
+                    fun, static, tree, leaves, where, key
+                )
+                # compiled (or read from the compilation cache) before the lock is released
+                _loaded[key] = run.lower(*leaves).compile(), out_tree
         except Exception as exc:  # noqa: BLE001  (any failure to export: call the function)
             logger.debug("no export of %s: %s", _name(fun), exc)
             _unexportable.add(key)
             return fun(**static, **dynamic)
     run, out_tree = _loaded[key]
     return jax.tree.unflatten(out_tree, run(*leaves))
+
+
+@contextlib.contextmanager
+def _first(where: Path, key: str):
+    """Hold ``<key>.lock`` while this process exports and compiles the program ``key``.
+
+    Processes that share the folder (the workers of a benchmark sweep) then
+    compile each program once: the others wait for the first, and find its
+    kept program and compiled executable in the caches. Without ``fcntl``
+    (Windows) every process compiles its own.
+    """
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    where.mkdir(parents=True, exist_ok=True)
+    with open(where / f"{key}.lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def _load(path: Path) -> tuple[Callable, Any] | None:

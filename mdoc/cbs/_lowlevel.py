@@ -1,10 +1,14 @@
 """The low level of the multi-robot searches: batched MDOC replans of single robots.
 
-Every call of :meth:`LowLevel.replan` is one call of :func:`mdoc.planner.plan`
-on a padded batch (:func:`batch_size`), with every robot's spheres
-padded to one capacity, so a whole search compiles the planner once per batch
-size and never again (until a robot holds more spheres than the capacity, when
-the capacity doubles).
+Every call of :meth:`LowLevel.replan` plans its requests in calls of
+:func:`mdoc.planner.plan` of one batch size (:func:`search_batch`), the last
+one padded, with every robot's spheres padded to one capacity and the other
+robots' paths to one capacity (N rows with ``SearchOptions.avoid_paths``,
+inactive where a request has none), so a whole search compiles the planner
+once and never again (until a robot holds more spheres than the capacity, when
+the capacity doubles). Compilation is most of a cold search's time (seconds
+per planner program on a CPU, minutes on a GPU), and one program per search
+is the fewest there can be.
 
 Candidate selection (``SearchOptions.select_candidates``): the planner's plan
 and its M final candidate rollouts are scored in one jitted, vmapped function
@@ -97,10 +101,24 @@ more (one recompile each time). Small: every slot costs F one barrier row per st
 or not (docs/benchmarks.md, "XLA and kernel choices")."""
 
 
-def batch_size(count: int) -> int:
-    """Padded batch size: the next power of two up to 8 (at least 2), then the next
-    multiple of 8 (a root of 20 robots plans 24, not 32)."""
-    return max(2, 1 << (count - 1).bit_length()) if count <= 8 else -(-count // 8) * 8
+#: Batch of every planner call of a search on a CPU: the two children of an expansion.
+#: A robot costs about the same on a CPU core in any batch, so a root of N robots runs
+#: as N / 2 calls and the search compiles one program instead of one per batch size.
+CPU_BATCH = 2
+
+#: The same on a GPU, where a call is latency-bound (a batch of 16 robots costs little
+#: more than one, docs/benchmarks.md, "Planning time"): an expansion's two children
+#: run in one call of 8, a root of 128 robots in 16.
+GPU_BATCH = 8
+
+
+def search_batch(backend: str | None = None) -> int:
+    """The one batch size of every planner call of a search on ``backend`` (default JAX's)."""
+    backend = jax.default_backend() if backend is None else backend
+    return CPU_BATCH if backend == "cpu" else GPU_BATCH
+
+
+_PLAN_FIELDS = tuple(f.name for f in dataclasses.fields(Plans))
 
 
 @partial(jax.jit, static_argnames=("model",))
@@ -162,6 +180,9 @@ class LowLevel:
         self.problems = problems
         self.radii = np.array([float(p.radius) for p in problems])  # (N,) R_i [m]
         self.capacity = SPHERE_CAPACITY
+        self.batch = search_batch()
+        # every call carries N path rows when some bring paths, so that all share one program
+        self.path_capacity = len(problems) if options.avoid_paths else 0
         self.calls = 0
 
     def replan(
@@ -172,7 +193,7 @@ class LowLevel:
         others: np.ndarray,
         paths: list[Paths] | None = None,
     ) -> Plans:
-        """Replan ``robots[b]`` under ``spheres[b]`` with ``keys[b]``, all in one call.
+        """Replan ``robots[b]`` under ``spheres[b]`` with ``keys[b]``, in calls of :attr:`batch`.
 
         Args:
           robots: robot indices (repeats allowed).
@@ -186,20 +207,43 @@ class LowLevel:
           paths: each request's other-robot paths to keep away from (default none).
         """
         count = len(robots)
-        size = batch_size(count)
+        self.calls += 1
+        paths = [Paths.empty()] * count if paths is None else list(paths)
+        need = max(s.count for s in spheres)
+        while self.capacity < need:
+            self.capacity *= 2
+        others = np.asarray(others, np.float32)
+        if others.ndim == 3:
+            others = np.broadcast_to(others, (count,) + others.shape)
+        parts = [
+            self._call(
+                robots[lo : lo + self.batch],
+                spheres[lo : lo + self.batch],
+                keys[lo : lo + self.batch],
+                others[lo : lo + self.batch],
+                paths[lo : lo + self.batch],
+            )
+            for lo in range(0, count, self.batch)
+        ]
+        return Plans(*(np.concatenate([getattr(p, f) for p in parts]) for f in _PLAN_FIELDS))
+
+    def _call(self, robots, spheres, keys, others, paths) -> Plans:
+        """One planner call of at most :attr:`batch` requests, padded to :attr:`batch`."""
+        count = len(robots)
+        size = self.batch
         pad = size - count
-        paths = [Paths.empty()] * count if paths is None else paths
+        guided = any(q.capacity for q in paths)
+        cap = max([self.path_capacity] + [q.capacity for q in paths])
+        if cap:
+            length = max([self.config.horizon] + [q.length for q in paths])
+            paths = [q.padded(cap, length) for q in paths]
         batch = [
             self.problems[r].replace(spheres=s, paths=q)
             for r, s, q in zip(robots, spheres, paths, strict=True)
         ]
-        need = max(s.count for s in spheres)
-        while self.capacity < need:
-            self.capacity *= 2
         stacked = stack_problems(batch + [batch[-1]] * pad, capacity=self.capacity)
         key_batch = jnp.stack(list(keys) + [keys[-1]] * pad)
         select = self.options.select_candidates
-        guided = any(q.capacity for q in paths)
         result = plan(
             self.model,
             self.env,
@@ -208,7 +252,6 @@ class LowLevel:
             key=key_batch,
             return_candidates=select,
         )
-        self.calls += 1
         states = np.asarray(result.states)[:count]
         controls = np.asarray(result.controls)[:count]
         costs = np.asarray(result.cost)[:count]
@@ -218,7 +261,7 @@ class LowLevel:
             states, controls, costs, status, feasible = self._select(
                 stacked, result, robots, others, size, (states, controls, costs, status, feasible)
             )
-        # positions of the padded batch, so that every call of one batch size shares a shape
+        # positions of the padded batch, so that every call shares one shape
         padded = np.concatenate([states, np.repeat(states[-1:], pad, axis=0)])
         positions = np.asarray(_positions(self.model, jnp.asarray(padded)))[:count]
         return Plans(states, controls, positions, costs, status, feasible)
@@ -237,9 +280,6 @@ class LowLevel:
         all_costs = np.concatenate(
             [np.asarray(result.cost)[:, None]] + [np.asarray(c.cost) for c in extra], 1
         )
-        others = np.asarray(others, np.float32)
-        if others.ndim == 3:
-            others = np.broadcast_to(others, (count,) + others.shape)
         others = np.concatenate([others, np.repeat(others[-1:], size - count, axis=0)])
         mask = np.all(np.isfinite(others), axis=(2, 3))  # (size, N)
         mask[np.arange(count), robots] = False

@@ -122,7 +122,8 @@ class SearchResult:
       robot_status: ``(N,)`` int32 low-level status codes (``mdoc.result``).
       conflicts: conflicting robot pairs left in ``states``.
       expansions: CBS nodes expanded (prioritized: replanning rounds).
-      low_level_calls: batched planner calls.
+      low_level_calls: low-level replans (one batch of requests each, run as one or more
+        planner calls of the search's batch size).
       nodes: nodes generated (CBS) / robot plans made (prioritized).
       wall_time: [s] of the whole search, compilation included.
       planner: ``"cbs"``, ``"prioritized"`` or ``"pbs"``.

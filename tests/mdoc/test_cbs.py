@@ -427,9 +427,19 @@ def test_plans_merged_replaces_only_the_given_rows():
     assert merged.states[1].min() == 1 and merged.states[2].max() == 0
 
 
-@pytest.mark.parametrize(("count", "size"), [(1, 2), (2, 2), (3, 4), (8, 8), (9, 16), (20, 24)])
-def test_batch_sizes(count, size):
-    assert lowlevel.batch_size(count) == size
+def test_every_planner_call_of_a_search_has_the_search_batch_size():
+    assert lowlevel.search_batch("cpu") == lowlevel.CPU_BATCH == 2
+    assert lowlevel.search_batch("gpu") == lowlevel.GPU_BATCH == 8
+    # the root of N robots (guided by no paths) and the children (guided by N paths) share
+    # one compiled program: a fresh static shape compiles exactly one
+    config = UNREFINED.replace(num_steps=UNREFINED.num_steps + 3)
+    before = _plan_batch._cache_size()
+    for seed in range(10):
+        found = _solve(seed, config=config)
+        if found.expansions:
+            break
+    assert found.expansions >= 1, "no key of 10 expands: the crossing is too easy"
+    assert _plan_batch._cache_size() == before + 1
 
 
 def test_overrun_reports_the_time_past_the_limit():
