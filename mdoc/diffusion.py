@@ -204,6 +204,20 @@ def noise_blocks(config: MDOCConfig, nu: int) -> tuple[int, int]:
     return blocks, -(-total // blocks)
 
 
+def _empty_evaluation(model: Model, config: MDOCConfig) -> Evaluation:
+    """Zeros of an :class:`Evaluation`'s shapes (a scan's first carry; tracing F for its
+    shape would trace the rollout once more)."""
+    h, m = config.horizon, config.num_samples
+    zeros = lambda *shape: jnp.zeros(shape, jnp.float32)  # noqa: E731
+    return Evaluation(
+        zeros(h, model.nx, m),
+        zeros(h - 1, model.nu, m),
+        zeros(h - 1, model.nu, m),
+        zeros(m),
+        zeros(m),
+    )
+
+
 def first_candidate(ev: Evaluation) -> tuple[jax.Array, jax.Array, jax.Array]:
     """``(states (H, nx), controls (H-1, nu), cost)`` of candidate 0."""
     return ev.states[..., 0], ev.controls[..., 0], ev.cost[0]
@@ -257,11 +271,13 @@ def solve(
         i, _, best = carry
         return (i == 0) | ((i < config.attempts) & ~best.feasible)
 
-    shape = jax.eval_shape(lambda k: _attempt(model, env, problem, config, key=k, **flags), key)
+    # _attempt is jitted: the loop body reuses the trace that gave the result's shape
+    shape = jax.eval_shape(partial(_attempt, model, env, problem, config, **flags), key=key)
     empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
     return jax.lax.while_loop(unsolved, again, (jnp.int32(0), key, empty))[2]
 
 
+@partial(jax.jit, static_argnames=("model", "return_candidates", "record"))
 def _attempt(
     model: Model,
     env: Map,
@@ -275,11 +291,7 @@ def _attempt(
     """One attempt of :func:`solve`: the reverse diffusion from ``key``, then refinement."""
     abar = alpha_bars(config.num_steps, config.beta_start, config.beta_end)
     state = init(model, config, key=key)
-    shape = jax.eval_shape(
-        lambda y: evaluate(model, env, problem, config, y, hold=False),
-        jax.ShapeDtypeStruct(state.y.shape + (config.num_samples,), state.y.dtype),
-    )
-    empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), shape)
+    empty = _empty_evaluation(model, config)
 
     # One (H-1) x (H-1) product per reverse step on the coloured candidates' noise;
     # with none coloured (a model without a heading) nothing of it is traced.
@@ -301,7 +313,7 @@ def _attempt(
     def one_block(carry, ks):
         state = carry[0]
         key, sub = jax.random.split(state.key)
-        noise = standard_normal(sub, ks.shape + shape.y.shape)
+        noise = standard_normal(sub, ks.shape + empty.y.shape)
         carry = (state._replace(key=key),) + carry[1:]
         return jax.lax.scan(one_step, carry, (ks, noise))
 

@@ -56,6 +56,7 @@ from mdoc.defaults import ROBOT_RADIUS, robot_radii
 from mdoc.errors import InvalidInputError
 from mdoc.maps import Map, check_positions
 from mdoc.problem import Problem
+from mdoc.result import status_name
 
 logger = logging.getLogger(__name__)
 
@@ -313,6 +314,13 @@ def solve(
             if plans.feasible[b]:
                 new = child(node, robots[b], spheres[b], ids[b], plans, b)
                 heapq.heappush(open_nodes, _entry(new))
+            else:
+                logger.debug(
+                    "cbs: no child for robot %d at step %d (%s)",
+                    robots[b],
+                    h,
+                    status_name(plans.status[b]),
+                )
         expansions += 1
         if callback is not None:
             callback(Progress(expansions, node.conflicts, clock.elapsed()))
