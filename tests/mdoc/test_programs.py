@@ -48,7 +48,7 @@ def test_a_new_process_loads_the_program_instead_of_tracing(kept):
     where, new_process = kept
     x = jnp.array([1.0, -2.0, 3.0])
     first = _programs.call(_affine, {"scale": 2.0}, x=x, shift=0.5)
-    assert TRACES == [2.0] and len(list(where.iterdir())) == 1
+    assert TRACES == [2.0] and len(list(where.glob("*.bin"))) == 1
     new_process()
     again = _programs.call(_affine, {"scale": 2.0}, x=x, shift=0.5)
     assert TRACES == [2.0]  # loaded: the Python body did not run
@@ -63,13 +63,13 @@ def test_a_new_static_value_or_shape_is_a_new_program(kept):
     _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(3), shift=2.0)  # same shapes: kept
     _programs.call(_affine, {"scale": 3.0}, x=jnp.ones(3), shift=0.0)
     _programs.call(_affine, {"scale": 3.0}, x=jnp.ones(4), shift=0.0)
-    assert TRACES == [2.0, 3.0, 3.0] and len(list(where.iterdir())) == 3
+    assert TRACES == [2.0, 3.0, 3.0] and len(list(where.glob("*.bin"))) == 3
 
 
 def test_an_unreadable_file_is_rewritten(kept):
     where, new_process = kept
     _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
-    (path,) = where.iterdir()
+    (path,) = where.glob("*.bin")
     path.write_bytes(b"not a program")
     new_process()
     out = _programs.call(_affine, {"scale": 2.0}, x=jnp.ones(2), shift=0.0)
@@ -81,10 +81,10 @@ def test_without_a_folder_or_an_export_it_is_a_plain_call(kept, monkeypatch):
     where, _ = kept
     out = _programs.call(_host, {}, x=jnp.zeros(2))  # host callbacks cannot be exported
     np.testing.assert_array_equal(out, [0.0, 0.0])
-    assert list(where.iterdir()) == [] and len(_programs._unexportable) == 1
+    assert list(where.glob("*.bin")) == [] and len(_programs._unexportable) == 1
     monkeypatch.setattr(_programs, "folder", lambda: None)
     _programs.call(_affine, {"scale": 5.0}, x=jnp.ones(2), shift=0.0)
-    assert TRACES == [5.0] and list(where.iterdir()) == []
+    assert TRACES == [5.0] and list(where.glob("*.bin")) == []
 
 
 def _tiny_plan():
@@ -104,7 +104,7 @@ def test_the_planner_through_a_kept_program_plans_bit_identically(kept, monkeypa
     loaded = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
     monkeypatch.setattr(_programs, "folder", lambda: None)
     plain = planner.plan(model, env, [problem] * 2, config, key=key, return_candidates=True)
-    assert len(list(where.iterdir())) == 1
+    assert len(list(where.glob("*.bin"))) == 1
     for a, b in zip(jax.tree.leaves(plain), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(kept_plan.states, plain.states)
@@ -115,9 +115,40 @@ def test_another_batch_is_its_own_kept_program_and_loads_bit_identically(kept):
     model, env, config, problem, key = _tiny_plan()
     planner.plan(model, env, [problem] * 2, config, key=key)
     kept_plan = planner.plan(model, env, [problem] * 3, config, key=key)
-    assert len(list(where.iterdir())) == 2  # the argument shapes are part of the key
+    assert len(list(where.glob("*.bin"))) == 2  # the argument shapes are part of the key
     new_process()
     loaded = planner.plan(model, env, [problem] * 3, config, key=key)
-    assert len(list(where.iterdir())) == 2
+    assert len(list(where.glob("*.bin"))) == 2
     for a, b in zip(jax.tree.leaves(kept_plan), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_second_process_waits_for_the_first_to_compile_a_program(tmp_path):
+    # flock locks belong to open files, so two threads that open the lock file stand in
+    # for two processes sharing the folder
+    import threading
+
+    pytest.importorskip("fcntl")
+    order: list[str] = []
+    inside = threading.Event()
+
+    def first():
+        with _programs._first(tmp_path, "k"):
+            order.append("first in")
+            inside.set()
+            threading.Event().wait(0.3)
+            order.append("first out")
+
+    def second():
+        inside.wait()
+        with _programs._first(tmp_path, "k"):
+            order.append("second in")
+
+    threads = [threading.Thread(target=f) for f in (first, second)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(10)
+    assert order == ["first in", "first out", "second in"]
+    with _programs._first(tmp_path, "other"):  # another program is not held up by "k"'s lock
+        pass
