@@ -30,6 +30,7 @@ class SearchOptions:
       time_limit: [s] wall-clock budget, compilation included, checked between
         expansions and before every low-level call (a running batched call is
         not interrupted; ``SearchResult.overrun`` reports by how much it ran over).
+        A conflict-free node in hand when the time runs out is still ``solved``.
       max_expansions: stop after this many expansions (CBS, PBS) or replanning
         rounds (prioritized); None for no limit.
       margin: [m] robots i and j conflict closer than ``R_i + R_j + margin``; it
@@ -70,8 +71,9 @@ class SearchOptions:
         """Validated options; unknown names are an error, never ignored."""
         check_names(options, (f.name for f in dataclasses.fields(cls)), "search option")
         out = cls(**options)
-        if not (_is_number(out.time_limit) and out.time_limit > 0):
-            raise InvalidInputError(f"time_limit must be a positive number, got {out.time_limit!r}")
+        limit = out.time_limit
+        if not (_is_number(limit) and math.isfinite(limit) and limit > 0):
+            raise InvalidInputError(f"time_limit must be a positive finite number, got {limit!r}")
         if not (_is_number(out.margin) and math.isfinite(out.margin) and out.margin >= 0):
             raise InvalidInputError(f"margin must be a number >= 0, got {out.margin!r}")
         for name, low in (

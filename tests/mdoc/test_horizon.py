@@ -75,6 +75,16 @@ def test_unicycle_drives_straight_and_turns_a_quarter_turn():
     assert steps_to_turn(model) == math.ceil((math.pi / 2) / (2.0 * DT)) == 11
 
 
+def test_second_order_unicycle_speeds_up_and_turns_by_its_accelerations():
+    # Euler steps of 0.1 s from rest at a = 0.25 m/s^2: p_h = dt^2 a h (h - 1) / 2 until
+    # v = 0.5 m/s (step 20), then 0.05 m a step; its heading likewise at alpha = 0.25 rad/s^2.
+    model = dynamics.get("unicycle_second_order")
+    h = np.arange(21)
+    np.testing.assert_allclose(reach(model, 20), 0.00125 * h * (h - 1), rtol=1e-12, atol=1e-15)
+    assert steps_to_cover(model, 3.0) == 21 + math.ceil((3.0 - 0.525) / 0.05) == 71
+    assert steps_to_turn(model) == 21 + math.ceil((math.pi / 2 - 0.525) / 0.05) == 42
+
+
 def test_custom_models_use_their_own_control_box(custom):
     # wheel_drive: 10 rad/s wheels of 0.05 m give 0.5 m/s and 5 rad/s.
     assert steps_to_cover(custom["wheel_drive"], 1.0) == math.ceil(1.0 / (0.5 * DT)) == 26
@@ -126,6 +136,43 @@ def test_the_slow_model_gets_time_for_the_circle(custom):
     expected = ROUND_TO * math.ceil((1 + math.ceil(slack * 69)) / ROUND_TO)
     assert planning_horizon(custom["slow_point"], env, starts, goals, slack=slack) == expected
     assert planning_horizon(custom["fast_point"], env, starts, goals, slack=slack) == 64
+
+
+def _registered(name: str, xdot):
+    import casadi as ca
+
+    x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 2)
+    registry = dynamics.Registry(builtins=False, entry_points=False)
+    spec = dynamics.ModelSpec.continuous(
+        name,
+        state=x,
+        control=u,
+        xdot=xdot(x, u),
+        position=x,
+        control_lower=(-1.0, -1.0),
+        control_upper=(1.0, 1.0),
+    )
+    registry.register(spec)
+    return registry.get(name)
+
+
+def test_a_stiff_model_is_refused_as_diverging_not_as_moving_nan_metres():
+    model = _registered("stiff", lambda x, u: -1e5 * x + u)  # RK4 at dt 5/64: unstable
+    with pytest.raises(InvalidInputError) as info:
+        steps_to_cover(model, 1.6)
+    text = str(info.value)
+    assert text.startswith("model 'stiff' cannot be planned with: from rest with the constant")
+    assert "it diverges: its position is not finite after" in text and "dt = 0.078125 s" in text
+    assert "nan" not in text and "\n" not in text
+
+
+def test_a_model_not_finite_at_rest_is_refused_at_its_first_step():
+    import casadi as ca
+
+    # Finite at the declaration's random probes, 1 / 0 at rest at the origin.
+    model = _registered("pole", lambda x, u: ca.vertcat(1 / (x[0] * x[0]), 0) + u)
+    with pytest.raises(InvalidInputError, match="its next state is not finite at rest"):
+        horizon_for(model, 1.0, slack=1.0)
 
 
 def test_the_slack_is_a_planner_option_of_the_task_not_of_the_compiled_planner():
