@@ -102,6 +102,7 @@ def test_result_depends_only_on_instance_and_seed(solved):
 
 
 def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypatch):
+    seed = _conflicting_seed()  # before the spy: finding the key plans roots of its own
     calls = []
 
     def spy(model, env, problems, config, *, return_candidates=False, **kwargs):
@@ -110,11 +111,13 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    seed = _conflicting_seed()
     result = _solve(seed, max_expansions=3, config=UNREFINED)
     assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
+    assert len(calls) == result.low_level_calls  # the spy sees the search's calls only
     root, children = calls[0][0], [c[0] for c in calls[1:]]
-    assert len(children) == result.expansions  # no root retries needed here
+    # this key's root plans every robot (no retry) and each expansion's guided call finds
+    # both children a plan (no unguided second call): one call per expansion
+    assert len(children) == result.expansions
     assert all(c[1] for c in calls)  # candidate selection asks for candidates
     sphere_radius = 2 * RADIUS + MARGIN
     for problems in children:
@@ -298,9 +301,11 @@ def test_candidate_scoring_marks_collisions_conflicts_and_goals():
 
 def test_no_recompilation_over_twenty_expansions():
     # Warm-up: the root and the child programs, guided and (the fallback of a guided
-    # child without a plan) unguided, each compiled once.
-    _solve(100, config=UNREFINED)
-    _solve(100, config=UNREFINED, avoid_paths=False)
+    # child without a plan) unguided, each compiled once. The warm-up key must have a
+    # root with conflicts: a conflict-free root never calls the child programs.
+    seed = _conflicting_seed()
+    assert _solve(seed, config=UNREFINED, max_expansions=1).expansions == 1
+    assert _solve(seed, config=UNREFINED, max_expansions=1, avoid_paths=False).expansions == 1
     caches = (_plan_batch, lowlevel._score, lowlevel._positions, _find_conflicts)
     before = [f._cache_size() for f in caches]
     expansions = 0
@@ -347,6 +352,7 @@ def test_result_is_frozen(solved):
 
 
 def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
+    seed = _conflicting_seed()  # before the spy: finding the key plans roots of its own
     calls = []
 
     def spy(model, env, problems, config, **kwargs):
@@ -355,9 +361,9 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
 
     real = lowlevel.plan
     monkeypatch.setattr(lowlevel, "plan", spy)
-    seed = _conflicting_seed()
     result = _solve(seed, max_expansions=1, config=UNREFINED)
     assert result.expansions == 1
+    assert len(calls) == result.low_level_calls  # calls[0] is the search's root
     (_, root_paths), (starts, paths) = calls[0], calls[1]
     assert not root_paths.active.any()  # the root plans every robot alone
     root_positions = _root_plans(seed).positions
