@@ -14,8 +14,11 @@ from PIL import Image
 
 import verify
 from mdoc.maps import available_maps
+from mdoc.result import COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED, status_name
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+INFEASIBLE = "|".join(status_name(c) for c in (COLLISION, CONSTRAINT_VIOLATED, GOAL_MISSED))
+"""What an example prints for a plan that is not feasible."""
 TINY = ["--samples", "8", "--steps", "4", "--horizon", "16"]
 
 
@@ -30,7 +33,7 @@ def run_example(name: str, argv: list[str], status: int | None = 0) -> str:
     with contextlib.redirect_stdout(out):
         code = module["main"]([*argv, "--quiet"])
     if status is None:
-        status = 1 if re.search(r"FAIL|success 0", out.getvalue()) else 0
+        status = 1 if re.search(rf"FAIL|success 0|{INFEASIBLE}", out.getvalue()) else 0
     assert code == status, out.getvalue()
     return out.getvalue()
 

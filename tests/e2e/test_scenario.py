@@ -168,7 +168,9 @@ def test_dbcbs_second_order_unicycle_instances_read_as_the_dynobench_model(name)
     )
     np.testing.assert_allclose(s.starts, [r["start"] for r in robots])  # (x, y, theta, v, omega)
     np.testing.assert_allclose(s.goal_states, [r["goal"] for r in robots])
-    np.testing.assert_allclose(np.asarray(s.map.bounds), [0, 5, 0, 5])
+    # The environment bounds the position: the map is it grown by the robot radius.
+    r = float(np.max(s.radii))
+    np.testing.assert_allclose(np.asarray(s.map.bounds), [-r, 5 + r, -r, 5 + r], rtol=1e-6)
 
 
 @pytest.mark.parametrize(

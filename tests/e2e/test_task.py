@@ -100,7 +100,9 @@ def _plan_and_check(s, high_level="cbs"):
 def test_docstring_example_mixed_radii_plans_and_verifies(tmp_path):
     data = _docstring_example()
     assert data["robots"][1]["radius"] == 0.06 and "radius" not in data["robots"][0]
-    s = scenario_from_dict(data, overrides=SMALL)
+    # a unicycle: dt 0.1 s, the largest whose arcs the margin covers (mdoc.chord)
+    small = dataclasses.replace(SMALL, params={"dt": 0.1}, planner={**SMALL.planner, "horizon": 32})
+    s = scenario_from_dict(data, overrides=small)
     np.testing.assert_array_equal(s.radii, [0.05, 0.06])
     result, check, verdict = _plan_and_check(s)
     assert result.solved and check.success and check.robot_contacts == 0

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from dynamics._registry import BUILTIN_NAMES
 from mdoc.bench import executors, planning_time, plots, sweep
 from mdoc.bench.verification import available_checks, verify_cell
 from mdoc.errors import InvalidInputError, UnknownNameError
@@ -422,13 +423,13 @@ def test_a_plugin_model_reaches_the_workers(tmp_path, fake_runs, monkeypatch):
 
 def test_models_preset_covers_every_2x2_map_with_circle_and_weave():
     preset = sweep.PRESETS["models"]
-    assert preset.models == ("single_integrator", "double_integrator", "unicycle")
+    assert preset.models == BUILTIN_NAMES  # every built-in model
     assert preset.seeds == 10 and {n for _, n in preset.instances} == {(4,)}
     setups = {sweep.INSTANCES[name][:2] for name, _ in preset.instances}
     maps = ("empty", "conveyor", "drop_region", "random")
     assert setups == {(m, s) for m in maps for s in ("circle", "weave")}
     trials = sweep.make_trials(preset, ["cbs"], preset.seeds, preset.time_limit)
-    assert len(trials) == len({t.key for t in trials}) == 8 * 3 * 10
+    assert len(trials) == len({t.key for t in trials}) == 8 * len(preset.models) * 10
     sweep._check_setups(trials)  # every setup can be built with 4 robots
 
 

@@ -40,6 +40,8 @@ CONFIG = MDOCConfig.create(num_samples=16, num_steps=20, horizon=16)
 UNREFINED = CONFIG.replace(refine_steps=0)
 STARTS, GOALS = make_setup(ENV, "circle", 4)
 N = len(STARTS)
+ROOT_CALLS = -(-N // lowlevel.search_batch())
+"""Planner calls of a root: every robot, in calls of the search's one batch size."""
 PROBLEMS = cbs.make_problems(MODEL, ENV, STARTS, GOALS)
 
 
@@ -115,8 +117,9 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
     monkeypatch.setattr(lowlevel, "plan", spy)
     result = _solve(seed, max_expansions=3, config=UNREFINED)
     assert result.expansions >= 1, "four robots crossing the centre conflict at the root"
-    assert len(calls) == result.low_level_calls  # the spy sees the search's calls only
-    root, children = calls[0][0], [c[0] for c in calls[1:]]
+    # the spy sees the search's calls only: the root's, then one per child replan
+    assert len(calls) == ROOT_CALLS + result.low_level_calls - 1
+    root, children = [c[0] for c in calls[:ROOT_CALLS]], [c[0] for c in calls[ROOT_CALLS:]]
     # this key's root plans every robot (no retry) and each expansion's guided call finds
     # both children a plan (no unguided second call): one call per expansion
     assert len(children) == result.expansions
@@ -146,7 +149,7 @@ def test_both_children_are_replanned_in_one_call_with_the_right_spheres(monkeypa
     np.testing.assert_allclose(centres[1], root_positions[i, h], atol=1e-6)
     assert int(first_child.spheres.first[0, 0]) == max(0, h - 2)
     assert int(first_child.spheres.last[0, 0]) == min(CONFIG.horizon - 1, h + 2)
-    assert root.start.shape[0] == N
+    assert sum(r.start.shape[0] for r in root) == ROOT_CALLS * lowlevel.search_batch() >= N
 
 
 @pytest.mark.slow
@@ -227,8 +230,8 @@ def test_prioritized_replans_keep_away_from_the_earlier_robots_paths(monkeypatch
     )
     assert result.status == "solved"
     assert cbs.check_solution(MODEL, ENV, result, GOALS).success
-    root, rounds = calls[0], calls[1:]
-    assert not root.active.any()  # the root plans every robot without paths
+    root, rounds = calls[:ROOT_CALLS], calls[ROOT_CALLS:]
+    assert not any(r.active.any() for r in root)  # the root plans every robot without paths
     assert rounds  # some robot was replanned
     for paths in rounds:
         if not avoid_paths:
@@ -375,9 +378,9 @@ def test_cbs_children_are_guided_by_the_parents_other_paths(monkeypatch):
     monkeypatch.setattr(lowlevel, "plan", spy)
     result = _solve(seed, max_expansions=1, config=UNREFINED)
     assert result.expansions == 1
-    assert len(calls) == result.low_level_calls  # calls[0] is the search's root
-    (_, root_paths), (starts, paths) = calls[0], calls[1]
-    assert not root_paths.active.any()  # the root plans every robot alone
+    assert len(calls) == ROOT_CALLS + result.low_level_calls - 1  # the search's root first
+    starts, paths = calls[ROOT_CALLS]
+    assert not any(p.active.any() for _, p in calls[:ROOT_CALLS])  # the root: every robot alone
     root_positions = _root_plans(seed).positions
     for b in range(2):  # each child: every other robot's parent path, its own row off
         robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
@@ -628,10 +631,10 @@ def test_pbs_children_keep_the_order_and_replan_both_in_one_call(monkeypatch):
             for a, b in np.asarray(found.pairs)[hit]:
                 assert not (above[a, b] or above[b, a])
     # a round replans both children's robots in one call, one plan each (CBS's batch)
-    assert sizes[0] == N and set(sizes[1:]) == {2}
-    first = guides[1][0]  # the root's first conflict (i, j): i and j, one in each child
+    assert set(sizes) == {lowlevel.search_batch()} and ROOT_CALLS * sizes[0] >= N
+    first = guides[ROOT_CALLS][0]  # the root's first conflict (i, j): i and j, one in each child
     assert not np.array_equal(first[0], first[1])
-    for starts, active in guides[1:]:  # every other robot's path guides F
+    for starts, active in guides[ROOT_CALLS:]:  # every other robot's path guides F
         for b in range(len(starts)):
             robot = int(np.argmin(np.linalg.norm(np.asarray(STARTS) - starts[b, :2], axis=1)))
             np.testing.assert_array_equal(active[b], np.arange(N) != robot)

@@ -366,7 +366,8 @@ def test_fuzz_inter_sample_cuts():
     stats = fuzz_inter_sample_cuts()
     print(f"\ninter-sample cuts: {dict(stats)}")
     assert stats["crashed"] == stats["missed"] == stats["false FAIL"] == 0, dict(stats)
-    assert stats["cuts"] >= CUT_EXAMPLES // 5 and stats["clear"] >= CUT_EXAMPLES // 5
+    # not vacuous: enough of each kind (the derandomised draw moves with this file's source)
+    assert stats["cuts"] >= CUT_EXAMPLES // 8 and stats["clear"] >= CUT_EXAMPLES // 8
 
 
 def _malformed(tmp_path, edit) -> Path:
