@@ -39,6 +39,7 @@ import numpy as np
 
 from mdoc.errors import InvalidInputError
 from verify._motion import composes, off_chord
+from verify.mujoco_replay import longest_replayed_dt
 
 __all__ = ["chord_deviation", "check_dt"]
 
@@ -68,6 +69,22 @@ def chord_deviation(model) -> float:
     bow = np.linalg.norm(off_chord(np.transpose(p, (2, 0, 1))), axis=-1)  # (S C, K + 1)
     bow = bow[np.isfinite(bow)]
     return float(bow.max()) if bow.size else 0.0
+
+
+def check_step_length(model) -> None:
+    """Refuse a ``dt`` [s] longer than a step that ``verify``'s dynamic replay follows.
+
+    Checked before the horizon rule, which a step of 1e300 s would overflow.
+
+    Raises:
+      InvalidInputError: one line with the longest dt that can be verified.
+    """
+    longest = longest_replayed_dt()
+    if not model.dt <= longest:
+        raise InvalidInputError(
+            f"dynamics: dt = {model.dt:g} s is longer than the {longest:g} s step that"
+            f" verify's dynamic replay follows; use dt <= {longest:g} s"
+        )
 
 
 def check_dt(model, obstacle_margin: float, robot_margin: float) -> None:

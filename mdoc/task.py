@@ -29,7 +29,7 @@ import numpy as np
 
 import dynamics
 from mdoc.cbs import SearchOptions
-from mdoc.chord import check_dt
+from mdoc.chord import check_dt, check_step_length
 from mdoc.config import MDOCConfig
 from mdoc.defaults import ROBOT_RADIUS, check_seed, robot_radii
 from mdoc.errors import InvalidInputError, MdocError
@@ -192,10 +192,12 @@ def build_task(
     Raises:
       InvalidInputError: a bad radius or goal tolerance, a start state outside the
         model's state bounds, mismatched robot lists, a bad planner option
-        (``planner: ...``) or a dt whose motion between states the margins do
-        not cover (:func:`mdoc.chord.check_dt`).
+        (``planner: ...``), a dt whose motion between states the margins do
+        not cover (:func:`mdoc.chord.check_dt`) or that is too long to verify
+        (:func:`mdoc.chord.check_step_length`).
       InfeasibleInstanceError: a robot outside the map, in an obstacle, or two too close.
     """
+    check_step_length(model)
     search = SearchOptions.create() if search is None else search
     if goal_tolerance is not None:
         goal_tolerance = float(robot_radii(goal_tolerance, 1, "goal_tolerance")[0])

@@ -50,6 +50,11 @@ SUBSTEPS = 32  # default physics steps per plan step of the dynamic replay
 BANDWIDTH = 200.0  # [rad/s] default bandwidth of its position servo
 
 
+def longest_replayed_dt(bandwidth: float = BANDWIDTH) -> float:
+    """The longest plan step [s] the dynamic replay follows stably (at ``bandwidth``)."""
+    return MAX_PHYSICS_SUBSTEPS * STABLE_PHASE / float(bandwidth)
+
+
 def physics_substeps(dt: float, substeps: int = SUBSTEPS, bandwidth: float = BANDWIDTH) -> float:
     """Physics steps per plan step of ``dt`` [s]: ``substeps``, or more for a stable replay."""
     return max(float(substeps), float(np.ceil(bandwidth * dt / STABLE_PHASE)))

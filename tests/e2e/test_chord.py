@@ -9,7 +9,7 @@ import pytest
 
 import dynamics
 import verify
-from mdoc.chord import check_dt, chord_deviation
+from mdoc.chord import check_dt, check_step_length, chord_deviation
 from mdoc.errors import InvalidInputError
 
 DEFAULT_MARGINS = (0.02, 0.005)  # MDOCConfig.obstacle_margin, SearchOptions.margin [m]
@@ -76,3 +76,13 @@ def test_planner_at_the_largest_covered_dt_plans_clear(tmp_path, run_cli):
     verdict = verify.verify_plan(out, dynamic=False)
     assert verdict.passed and verdict["fcl.continuous_obstacle"].passed, verdict.table()
     assert verify.read_plan(out).dt == covered
+
+
+@pytest.mark.parametrize("dt", [10.5, 1e6, 1e300])
+def test_a_step_too_long_to_verify_is_refused_before_the_horizon_rule(dt):
+    # the single integrator never bows, so only the replay's bound can refuse it
+    model = dynamics.get("single_integrator", dt=dt)
+    with pytest.raises(InvalidInputError, match=r"longer than the 10\.24 s step") as info:
+        check_step_length(model)
+    assert "\n" not in str(info.value)
+    check_step_length(dynamics.get("single_integrator", dt=10.24))  # the longest: accepted
