@@ -162,6 +162,22 @@ def plan_root(low: LowLevel, key: jax.Array, clock: _Clock) -> Joint | None:
     return joint
 
 
+def stop(node, clock: _Clock, options: SearchOptions, expansions: int) -> str | None:
+    """Whether a best-first or depth-first high level stops at ``node``, and with what.
+
+    ``SOLVED`` for a node without a conflict, however late it came (a solution in
+    hand is kept); ``TIME_LIMIT`` / ``EXPANSION_LIMIT`` when a limit ran out; None:
+    expand it.
+    """
+    if node.conflict is None:
+        return SOLVED
+    if clock.out():
+        return TIME_LIMIT
+    if options.max_expansions is not None and expansions >= options.max_expansions:
+        return EXPANSION_LIMIT
+    return None
+
+
 def finish(
     planner: str,
     status: str,
@@ -283,12 +299,9 @@ def solve(
         node = heapq.heappop(open_nodes)[3]
         if node.conflicts < best.conflicts:
             best = node
-        if node.conflict is None:  # a solution in hand is kept, however late it came
-            return result(SOLVED, node)
-        if clock.out():
-            return result(TIME_LIMIT, best)
-        if options.max_expansions is not None and expansions >= options.max_expansions:
-            return result(EXPANSION_LIMIT, best)
+        status = stop(node, clock, options, expansions)
+        if status is not None:
+            return result(status, node if status == SOLVED else best)
         i, j, h = node.conflict
         window = (max(0, h - options.window), min(horizon - 1, h + options.window))
         sphere_radius = radii[i] + radii[j] + options.margin

@@ -50,9 +50,8 @@ import numpy as np
 from dynamics import Model
 from mdoc.cbs._avoid import Avoidance, replan_round
 from mdoc.cbs._lowlevel import Joint, LowLevel
-from mdoc.cbs._search import Callback, finish, plan_root, start_search
+from mdoc.cbs._search import Callback, finish, plan_root, start_search, stop
 from mdoc.cbs._types import (
-    EXPANSION_LIMIT,
     NO_SOLUTION,
     SOLVED,
     TIME_LIMIT,
@@ -207,12 +206,9 @@ def solve(
         node = stack.pop()
         if node.conflicts < best.conflicts:
             best = node
-        if node.conflict is None:  # a solution in hand is kept, however late it came
-            return result(SOLVED, node)
-        if clock.out():
-            return result(TIME_LIMIT, best)
-        if options.max_expansions is not None and expansions >= options.max_expansions:
-            return result(EXPANSION_LIMIT, best)
+        status = stop(node, clock, options, expansions)
+        if status is not None:
+            return result(status, node if status == SOLVED else best)
         i, j, _ = node.conflict
         children = []
         for high, lowest in ((i, j), (j, i)):
