@@ -13,7 +13,8 @@ and the plan is checked by ``verify`` inside that command. One row per instance:
   ``note``), ``killed`` past the wall limit;
 * ``verified``: ``PASS`` / ``FAIL`` from ``verify`` (the failed checks in
   ``note``), ``-`` where there is no plan;
-* ``time_s``: the planner's wall time, compilation included [s];
+* ``time_s``: the search's time, compilation apart [s]; ``compile_s``: its JAX
+  compilation [s];
 * ``expansions``: CBS expansions;
 * ``P_m``: path length P summed over the robots [m] (``mdoc.metrics``);
 * ``duration_s``: the sum over the robots of the time each arrives at its goal
@@ -50,6 +51,7 @@ FIELDS = (
     "status",
     "verified",
     "time_s",
+    "compile_s",
     "expansions",
     "P_m",
     "duration_s",
@@ -119,7 +121,8 @@ def plan_row(path: Path, time_limit: float, grace: float, plans: Path) -> dict:
     row.update(
         robots=len(out["robots"]),
         status=out["status"],
-        time_s=round(out["wall_time_s"], 1),
+        time_s=round(out["search_time"], 1),
+        compile_s=round(out["compile_time"], 1),
         expansions=out["expansions"],
     )
     if out["verified"] is not None:
@@ -131,7 +134,7 @@ def plan_row(path: Path, time_limit: float, grace: float, plans: Path) -> dict:
         plan = read_plan(plan_file)
         arrive = arrival_times(plan)
         row.update(
-            P_m=round(sum(r["path length [m]"] for r in out["robots"]), 2),
+            P_m=round(sum(r["path_length"] for r in out["robots"]), 2),
             duration_s=round(float(np.sum(arrive)), 2),
             makespan_s=round(float(np.max(arrive)), 2),
         )

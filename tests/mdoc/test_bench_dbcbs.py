@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 from mdoc.bench import dbcbs
 from verify.planfile import Plan
+
+FIXTURES = Path(__file__).parent / "fixtures" / "dbcbs"
 
 
 def test_arrival_time_is_the_last_entry_into_the_goal_tolerance():
@@ -55,3 +60,12 @@ def test_false_successes_are_counted_in_the_summary():
     text = dbcbs.markdown(rows, "cmd", "here")
     assert text.startswith("1 of 3 instances solved and verified (median time 4.0 s);")
     assert "false successes (solved, verify FAIL): 1 (b)" in text
+
+
+@pytest.mark.slow
+def test_a_row_from_a_real_plan_of_an_instance(tmp_path):
+    """The row is read from ``mdoc plan --json`` as it is (its keys, its plan file)."""
+    row = dbcbs.plan_row(FIXTURES / "swap1_unicycle.yaml", 60.0, 120.0, tmp_path)
+    assert (row["robots"], row["status"], row["verified"]) == (1, "solved", "PASS"), row
+    assert 0 <= row["time_s"] <= 60 and row["compile_s"] >= 0
+    assert row["P_m"] > 0 and 0 < row["makespan_s"] == row["duration_s"]
