@@ -24,7 +24,6 @@ Writes ``coverage.csv`` and ``coverage.md`` to ``--out``.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import time
 from collections.abc import Sequence
@@ -39,6 +38,7 @@ from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
 from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
 from mdoc.bench.planning_time import machine
+from mdoc.bench.tables import write_table
 from mdoc.config import MDOCConfig
 from mdoc.defaults import check_seed
 from mdoc.errors import InvalidInputError
@@ -223,12 +223,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = markdown(rows, command)
     print(text)
     if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        with open(args.out / "coverage.csv", "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=FIELDS)
-            writer.writeheader()
-            writer.writerows(rows)
-        (args.out / "coverage.md").write_text(text)
+        write_table(args.out, "coverage", FIELDS, rows, text)
     return 0
 
 

@@ -29,7 +29,6 @@ to ``--out`` and the plan files under ``--out/plans/``.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import statistics
@@ -43,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from mdoc._signals import run_command
+from mdoc.bench.tables import write_table
 from mdoc.errors import InvalidInputError
 
 FIELDS = (
@@ -202,12 +202,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = markdown(rows, " ".join(["python -m mdoc.bench.dbcbs", *given]), machine())
     print(text)
     if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        with open(args.out / "dbcbs.csv", "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=FIELDS)
-            writer.writeheader()
-            writer.writerows(rows)
-        (args.out / "dbcbs.md").write_text(text)
+        write_table(args.out, "dbcbs", FIELDS, rows, text)
     return 1 if false_successes(rows) else 0
 
 

@@ -23,7 +23,6 @@ inherit it; see ``mdoc._xla.pin_cores`` for what that changes).
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import platform
 import statistics
@@ -39,6 +38,7 @@ from mdoc import planner
 from mdoc._args import add_cpus, add_options, add_plugin, pin_from_args
 from mdoc._signals import run_command
 from mdoc._xla import apply_cpu_flags
+from mdoc.bench.tables import write_table
 from mdoc.config import MDOCConfig
 from mdoc.errors import InvalidInputError
 from mdoc.maps import load_map
@@ -177,12 +177,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"per robot in a batch of {row['batch']} {row['per_robot_batched_ms']:8.1f} ms",
                 flush=True,
             )
-    with open(args.out / "planning_time.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-    (args.out / "planning_time.md").write_text(markdown(rows))
-    print(markdown(rows))
+    text = markdown(rows)
+    write_table(args.out, "planning_time", FIELDS, rows, text)
+    print(text)
     return 0
 
 
